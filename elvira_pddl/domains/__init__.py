@@ -1,0 +1,1 @@
+"""The box-stacking and navigation domain and its compilation to planning problems."""

@@ -1,0 +1,112 @@
+"""The engine-neutral planning problem: one task over one set of locations (a level of the AH-graph).
+
+Every engine (unified-planning, the fast SAS+ engine, a PDDL export) starts from a ``PlanningProblem``. All names
+in it are PDDL object names; ``names.py`` and ``compile.py`` keep the mapping back to world ids.
+
+Goal atoms are tuples: ``("on", b, under)``, ``("box-at", b, loc)``, ``("robot-at", loc)``, ``("on-floor", b)``,
+``("clear", b)``, ``("holding", b)``, ``("hand-empty",)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator
+
+Atom = tuple[str, ...]
+#: Ground action as (action name, argument names...), e.g. ``("move", "p1", "p2")``.
+Action = tuple[str, ...]
+
+#: predicate -> argument types ("box" or "location")
+GOAL_SIGNATURES: dict[str, tuple[str, ...]] = {
+    "on": ("box", "box"),
+    "box-at": ("box", "location"),
+    "robot-at": ("location",),
+    "on-floor": ("box",),
+    "clear": ("box",),
+    "holding": ("box",),
+    "hand-empty": (),
+}
+
+#: action -> parameter types, in PDDL parameter order
+ACTION_SIGNATURES: dict[str, tuple[str, ...]] = {
+    "move": ("location", "location"),
+    "pick-up": ("box", "location"),
+    "put-down": ("box", "location"),
+    "stack": ("box", "box", "location"),
+    "unstack": ("box", "box", "location"),
+}
+
+#: Cost of a manipulation action when action costs are on (moves cost their length in centimetres).
+MANIPULATION_COST = 1
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """A box-stacking and navigation task, ready for any engine.
+
+    ``edges`` are undirected ``(a, b, cost)`` with integer cost (centimetres); ``on_floor`` maps each bottom box to
+    its location and ``on`` each stacked box to the box under it; a box in ``holding`` is in the robot's hand.
+    """
+
+    name: str
+    locations: tuple[str, ...]
+    edges: tuple[tuple[str, str, int], ...]
+    boxes: tuple[str, ...]
+    robot: str
+    on_floor: tuple[tuple[str, str], ...]
+    on: tuple[tuple[str, str], ...]
+    goal: tuple[Atom, ...]
+    holding: str | None = None
+    use_costs: bool = True
+    _key: tuple | None = field(default=None, repr=False, compare=False, hash=False)
+
+    def key(self) -> tuple:
+        """A hashable identity of the problem's content (for caches)."""
+        if self._key is None:
+            k = (
+                tuple(sorted(self.locations)),
+                tuple(sorted((min(a, b), max(a, b), c) for a, b, c in self.edges)),
+                tuple(sorted(self.boxes)),
+                self.robot,
+                tuple(sorted(self.on_floor)),
+                tuple(sorted(self.on)),
+                tuple(sorted(self.goal)),
+                self.holding,
+                self.use_costs,
+            )
+            object.__setattr__(self, "_key", k)
+        return self._key  # type: ignore[return-value]
+
+    def box_location(self) -> dict[str, str]:
+        """Box -> the location of its stack (held boxes are left out)."""
+        below = dict(self.on)
+        floor = dict(self.on_floor)
+        result = {}
+        for box in self.boxes:
+            current = box
+            while current in below:
+                current = below[current]
+            if current in floor:
+                result[box] = floor[current]
+        return result
+
+    def clear_boxes(self) -> set[str]:
+        """Boxes with nothing on them and not in the hand."""
+        covered = {under for _, under in self.on}
+        return {b for b in self.boxes if b not in covered and b != self.holding}
+
+    def init_atoms(self) -> Iterator[Atom]:
+        """The fluent atoms of the initial state (static ``connected`` facts excluded)."""
+        yield ("robot-at", self.robot)
+        for box, loc in self.box_location().items():
+            yield ("box-at", box, loc)
+        for box, _ in self.on_floor:
+            yield ("on-floor", box)
+        for box, under in self.on:
+            yield ("on", box, under)
+        for box in sorted(self.clear_boxes()):
+            yield ("clear", box)
+        if self.holding is None:
+            yield ("hand-empty",)
+        else:
+            yield ("holding", self.holding)

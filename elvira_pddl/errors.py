@@ -1,0 +1,39 @@
+"""The project's exceptions; ``cli.py`` maps them to exit codes (see the README)."""
+
+from __future__ import annotations
+
+
+class ElviraError(Exception):
+    """Base of every error the project raises on purpose; ``exit_code`` is what the CLI returns."""
+
+    exit_code = 3
+
+
+class UsageError(ElviraError):
+    """The command line asks for something that makes no sense (exit 2)."""
+
+    exit_code = 2
+
+
+class BadInput(ElviraError):
+    """An input file or value is malformed or inconsistent (exit 3)."""
+
+    exit_code = 3
+
+
+class Unsolvable(ElviraError):
+    """The task has no plan (exit 1)."""
+
+    exit_code = 1
+
+
+class PlannerTimeout(ElviraError):
+    """The planner ran out of time (exit 4)."""
+
+    exit_code = 4
+
+
+class PlannerFailure(ElviraError):
+    """The planner crashed or returned something we cannot use (exit 5)."""
+
+    exit_code = 5
