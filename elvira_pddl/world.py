@@ -64,6 +64,8 @@ class World:
     robot: str
     version: int = 0
     _graph: nx.Graph | None = field(default=None, repr=False, compare=False)
+    #: derived data (PDDL names, the flat hierarchy...) kept while the world is unchanged
+    cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     # ----------------------------------------------------------------- queries
     def graph(self) -> nx.Graph:
@@ -107,12 +109,14 @@ class World:
 
     def pddl_names(self) -> dict[str, str]:
         """World id (place or box) -> PDDL object name; ids that are valid PDDL names map to themselves."""
-        return build_name_map(list(self.places) + list(self.boxes), "place/box")
+        if "pddl_names" not in self.cache:
+            self.cache["pddl_names"] = build_name_map(list(self.places) + list(self.boxes), "place/box")
+        return self.cache["pddl_names"]
 
     def with_changes(self, **changes: Any) -> "World":
         """A copy with fields replaced and the version bumped (the cached graph is dropped)."""
         changes.setdefault("version", self.version + 1)
-        return replace(self, _graph=None, **changes)
+        return replace(self, _graph=None, cache={}, **changes)
 
     # ----------------------------------------------------------------- (de)serialisation
     def to_dict(self) -> dict[str, Any]:
@@ -252,7 +256,10 @@ def _parse_world(data: Any, source: str) -> World:
     )
     if len(places) > 1 and world.graph().degree(robot) == 0:
         raise BadInput(f"{source}: robot place {robot!r} has no connection to any other place")
-    world.pddl_names()  # raises BadInput on names that clash after sanitising
+    try:
+        world.pddl_names()
+    except BadInput as exc:
+        raise BadInput(f"{source}: {exc}") from None
     return world
 
 

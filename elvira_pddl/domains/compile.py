@@ -1,0 +1,204 @@
+"""Compile one level of an AH-graph and a task into a ``PlanningProblem``, keeping the names both ways.
+
+A ``LevelState`` is the state of the robot and the boxes in terms of one level's nodes: boxes stand at the
+ancestor (at that level) of their place. ``compile_state`` turns a state, a goal in the level's node ids, a node
+subset and a box subset into a problem; ``compile_level`` does it from the world for a goal in world ids.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
+from elvira_pddl.errors import BadInput
+from elvira_pddl.hierarchy.ahgraph import Hierarchy
+from elvira_pddl.names import sanitise
+from elvira_pddl.world import World
+
+#: predicate -> positions (1-based) of its location arguments
+LOCATION_ARGS: dict[str, tuple[int, ...]] = {"box-at": (2,), "robot-at": (1,)}
+
+
+@dataclass
+class Compiled:
+    """A compiled problem, its level and the maps between PDDL names and world/hierarchy ids."""
+
+    problem: PlanningProblem
+    level: int
+    to_id: dict[str, str]
+    to_name: dict[str, str]
+
+    def plan_ids(self, plan: list[Action]) -> list[Action]:
+        """A plan in PDDL names -> the same plan in world/hierarchy ids."""
+        return [(step[0],) + tuple(self.to_id[x] for x in step[1:]) for step in plan]
+
+    def plan_names(self, plan: list[Action]) -> list[Action]:
+        """A plan in world/hierarchy ids -> PDDL names."""
+        return [(step[0],) + tuple(self.to_name[x] for x in step[1:]) for step in plan]
+
+
+@dataclass
+class LevelState:
+    """Robot and boxes in the node ids of one level (``floor``: box -> node; ``on``: box -> box below)."""
+
+    level: int
+    robot: str
+    floor: dict[str, str] = field(default_factory=dict)
+    on: dict[str, str] = field(default_factory=dict)
+    holding: str | None = None
+
+    @classmethod
+    def from_world(cls, world: World, hierarchy: Hierarchy, level: int) -> "LevelState":
+        floor = {b.id: hierarchy.ancestor(b.at, level) for b in world.boxes.values() if b.at is not None}
+        on = {b.id: b.on for b in world.boxes.values() if b.on is not None}
+        return cls(level, hierarchy.ancestor(world.robot, level), floor, on)
+
+    def box_node(self, box: str) -> str | None:
+        """The node a box's stack stands at (None while it is held)."""
+        while box in self.on:
+            box = self.on[box]
+        return self.floor.get(box)
+
+    def apply(self, plan: Iterable[Action]) -> "LevelState":
+        """The state after a plan in this level's ids (the plan is assumed valid)."""
+        s = LevelState(self.level, self.robot, dict(self.floor), dict(self.on), self.holding)
+        for step in plan:
+            name = step[0]
+            if name == "move":
+                s.robot = step[2]
+            elif name == "pick-up":
+                s.floor.pop(step[1], None)
+                s.holding = step[1]
+            elif name == "put-down":
+                s.floor[step[1]] = step[2]
+                s.holding = None
+            elif name == "stack":
+                s.on[step[1]] = step[2]
+                s.holding = None
+            elif name == "unstack":
+                s.on.pop(step[1], None)
+                s.holding = step[1]
+        return s
+
+
+def relevant_boxes(world: World, goal: Iterable[Atom]) -> set[str]:
+    """The boxes that can matter for ``goal``: every box it names, with the whole stack that holds each one."""
+    named = {x for atom in goal for x in atom[1:] if x in world.boxes}
+    result: set[str] = set()
+    for stack in world.stacks():
+        if named & set(stack):
+            result.update(stack)
+    return result
+
+
+def _location_names(nodes: list[str], taken: set[str], world_names: dict[str, str], level: int) -> dict[str, str]:
+    names: dict[str, str] = {}
+    used: set[str] = set()
+    for node in nodes:
+        name = world_names[node] if level == 0 else sanitise(node)
+        if name in taken or name in used:
+            suffix = 1
+            while f"{name}-l{level}-{suffix}" in taken or f"{name}-l{level}-{suffix}" in used:
+                suffix += 1
+            name = f"{name}-l{level}-{suffix}"
+        used.add(name)
+        names[node] = name
+    return names
+
+
+def goal_at_level(hierarchy: Hierarchy, goal: Iterable[Atom], level: int) -> tuple[Atom, ...]:
+    """A goal in world ids with its places replaced by their ancestors at ``level``."""
+    result = []
+    for atom in goal:
+        positions = LOCATION_ARGS.get(atom[0], ())
+        result.append(tuple(
+            hierarchy.ancestor(x, level) if i in positions else x for i, x in enumerate(atom) if i > 0
+        ))
+        result[-1] = (atom[0], *result[-1])
+    return tuple(dict.fromkeys(result))
+
+
+def compile_state(
+    world: World,
+    hierarchy: Hierarchy,
+    state: LevelState,
+    goal: Iterable[Atom],
+    nodes: Iterable[str] | None = None,
+    boxes: Iterable[str] | None = None,
+    use_costs: bool = True,
+    name: str | None = None,
+) -> Compiled:
+    """The problem of reaching ``goal`` (ids of ``state.level``) from ``state`` over ``nodes`` with ``boxes``."""
+    level = state.level
+    lv = hierarchy.levels[level]
+    node_list = sorted(lv.graph.nodes) if nodes is None else sorted(set(nodes))
+    node_set = set(node_list)
+    box_list = sorted(world.boxes) if boxes is None else sorted(set(boxes))
+    box_set = set(box_list)
+    world_names = world.pddl_names()
+    box_names = {b: world_names[b] for b in box_list}
+    loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
+    to_name = {**loc_names, **box_names}
+
+    def loc(node: str) -> str:
+        if node not in node_set:
+            raise BadInput(f"node {node!r} of level {level} is outside the problem")
+        return loc_names[node]
+
+    edges = tuple(
+        (loc_names[a], loc_names[b], int(round(data.get("length", 0.0) * 100)))
+        for a, b, data in lv.graph.subgraph(node_list).edges(data=True)
+    )
+    on_floor, on = [], []
+    for b in box_list:
+        if b in state.on:
+            if state.on[b] not in box_set:
+                raise BadInput(f"box {b!r} is on {state.on[b]!r}, which is left out of the problem")
+            on.append((box_names[b], box_names[state.on[b]]))
+        elif b in state.floor:
+            on_floor.append((box_names[b], loc(state.floor[b])))
+        elif b != state.holding:
+            raise BadInput(f"box {b!r} has no position")
+    goal_atoms = []
+    for atom in goal:
+        positions = LOCATION_ARGS.get(atom[0], ())
+        args = []
+        for i, x in enumerate(atom[1:], start=1):
+            if i in positions:
+                args.append(loc(x))
+            elif x in box_names:
+                args.append(box_names[x])
+            else:
+                raise BadInput(f"goal object {x!r} is not in the problem")
+        goal_atoms.append((atom[0], *args))
+    holding = box_names.get(state.holding) if state.holding is not None else None
+    problem = PlanningProblem(
+        name=sanitise(name or f"{world.name}-l{level}"),
+        locations=tuple(loc_names[n] for n in node_list),
+        edges=edges,
+        boxes=tuple(box_names[b] for b in box_list),
+        robot=loc(state.robot),
+        on_floor=tuple(on_floor),
+        on=tuple(on),
+        goal=tuple(dict.fromkeys(goal_atoms)),
+        holding=holding,
+        use_costs=use_costs,
+    )
+    return Compiled(problem, level, {v: k for k, v in to_name.items()}, to_name)
+
+
+def compile_level(
+    world: World,
+    hierarchy: Hierarchy,
+    level: int,
+    goal: Iterable[Atom],
+    nodes: Iterable[str] | None = None,
+    boxes: Iterable[str] | None = None,
+    use_costs: bool = True,
+    name: str | None = None,
+) -> Compiled:
+    """The task ``goal`` (world ids) at ``level`` from the world's state, over ``nodes`` with ``boxes``."""
+    state = LevelState.from_world(world, hierarchy, level)
+    return compile_state(world, hierarchy, state, goal_at_level(hierarchy, goal, level), nodes, boxes,
+                         use_costs, name)

@@ -1,0 +1,214 @@
+"""The AH-graph: level 0 is the place graph, every level maps each node to one parent above, one node on top.
+
+Edges of an abstract level exist where children of the two nodes are connected; the edge's length is the
+shortest ground distance between the two nodes' representative places. A node's representative is the ground
+place nearest to the centroid of its ground places (its seed's representative when built from seeds).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping
+
+import networkx as nx
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from elvira_pddl.errors import BadInput
+from elvira_pddl.world import World
+
+UNIVERSE = "universe"
+
+
+@dataclass
+class Level:
+    """One level: its graph (edge attribute ``length`` in metres) and each node's parent in the level above."""
+
+    index: int
+    graph: nx.Graph
+    parent: dict[str, str]
+    representative: dict[str, str]
+    children: dict[str, list[str]] = field(default_factory=dict)
+
+
+@dataclass
+class Hierarchy:
+    """A validated stack of levels over a world's place graph; build it with ``build_hierarchy``."""
+
+    name: str
+    levels: list[Level]
+    world_version: int = 0
+
+    @property
+    def depth(self) -> int:
+        """Number of levels, ground and universal included."""
+        return len(self.levels)
+
+    @property
+    def top(self) -> int:
+        return len(self.levels) - 1
+
+    def ancestor(self, node: str, level: int, from_level: int = 0) -> str:
+        """The node of ``level`` that contains ``node`` of ``from_level``."""
+        for k in range(from_level, level):
+            node = self.levels[k].parent[node]
+        return node
+
+    def ground_places(self, node: str, level: int) -> list[str]:
+        """All ground places under ``node`` of ``level``."""
+        frontier = [node]
+        for k in range(level, 0, -1):
+            frontier = [c for n in frontier for c in self.levels[k].children[n]]
+        return frontier
+
+    def parent_maps(self) -> list[dict[str, str]]:
+        """The parent map of each level but the top (the hierarchy file's content)."""
+        return [dict(level.parent) for level in self.levels[:-1]]
+
+    def to_dict(self) -> dict:
+        """The JSON hierarchy file form."""
+        return {"format": "elvira-hierarchy", "name": self.name, "levels": self.parent_maps()}
+
+    def summary(self) -> list[dict[str, int]]:
+        """Per level: nodes and edges."""
+        return [{"level": lv.index, "nodes": lv.graph.number_of_nodes(), "edges": lv.graph.number_of_edges()}
+                for lv in self.levels]
+
+
+def _ground_distances(world: World, sources: list[str]) -> dict[str, dict[str, float]]:
+    """Shortest ground distances from each source place to every place (scipy Dijkstra, metres)."""
+    ids = list(world.places)
+    index = {p: i for i, p in enumerate(ids)}
+    rows, cols, vals = [], [], []
+    for c in world.connections:
+        rows += [index[c.a], index[c.b]]
+        cols += [index[c.b], index[c.a]]
+        vals += [max(c.length, 1e-9)] * 2
+    matrix = csr_matrix((vals, (rows, cols)), shape=(len(ids), len(ids)))
+    unique = sorted(set(sources))
+    dist = dijkstra(matrix, directed=False, indices=[index[s] for s in unique])
+    dist = np.atleast_2d(dist)
+    return {s: {p: float(dist[i, index[p]]) for p in ids} for i, s in enumerate(unique)}
+
+
+def _centroid_place(world: World, places: list[str]) -> str:
+    xs = np.array([world.places[p].x for p in places])
+    ys = np.array([world.places[p].y for p in places])
+    d2 = (xs - xs.mean()) ** 2 + (ys - ys.mean()) ** 2
+    best = min(range(len(places)), key=lambda i: (round(float(d2[i]), 9), places[i]))
+    return places[best]
+
+
+def build_hierarchy(
+    world: World,
+    parent_maps: list[Mapping[str, str]],
+    name: str = "hierarchy",
+    representatives: list[Mapping[str, str]] | None = None,
+) -> Hierarchy:
+    """Build and validate an AH-graph from parent maps (level k node -> level k+1 node), ground first.
+
+    A universal level is added on top when the last map has more than one parent. ``representatives`` may give,
+    per abstract level (index 0 for level 1), a node's representative child; otherwise the child whose ground
+    representative is nearest to the node's ground centroid is used.
+    """
+    maps = [dict(m) for m in parent_maps]
+    if not maps or len(set(maps[-1].values())) > 1:
+        top_nodes = list(world.places) if not maps else sorted(set(maps[-1].values()))
+        maps.append({n: UNIVERSE for n in top_nodes})
+    graph = world.graph()
+    levels = [Level(0, graph, {}, {p: p for p in world.places})]
+    for k, pmap in enumerate(maps):
+        below = levels[k]
+        missing = [n for n in below.graph.nodes if n not in pmap]
+        if missing:
+            raise BadInput(f"hierarchy level {k}: node {missing[0]!r} has no parent")
+        extra = [n for n in pmap if n not in below.graph]
+        if extra:
+            raise BadInput(f"hierarchy level {k}: unknown node {extra[0]!r}")
+        below.parent = {n: str(pmap[n]) for n in below.graph.nodes}
+        children: dict[str, list[str]] = {}
+        for n in below.graph.nodes:
+            children.setdefault(below.parent[n], []).append(n)
+        reps = _representatives(world, below, children, representatives, k)
+        upper = nx.Graph()
+        upper.add_nodes_from(children)
+        for a, b in below.graph.edges:
+            pa, pb = below.parent[a], below.parent[b]
+            if pa != pb:
+                upper.add_edge(pa, pb)
+        levels.append(Level(k + 1, upper, {}, reps, children))
+    _set_abstract_lengths(world, levels)
+    hierarchy = Hierarchy(name, levels, world.version)
+    validate(hierarchy)
+    return hierarchy
+
+
+def _representatives(
+    world: World,
+    below: Level,
+    children: dict[str, list[str]],
+    given: list[Mapping[str, str]] | None,
+    k: int,
+) -> dict[str, str]:
+    reps: dict[str, str] = {}
+    chosen = given[k] if given is not None and k < len(given) else {}
+    for node, kids in children.items():
+        child = chosen.get(node)
+        if child is not None and child in kids:
+            reps[node] = below.representative[child]
+            continue
+        candidates = [below.representative[c] for c in kids]
+        centre = _centroid_place(world, candidates)
+        reps[node] = centre
+    return reps
+
+
+def _set_abstract_lengths(world: World, levels: list[Level]) -> None:
+    sources = sorted({r for lv in levels[1:] for r in lv.representative.values()})
+    if not sources:
+        return
+    dist = _ground_distances(world, sources)
+    for lv in levels[1:]:
+        for a, b in lv.graph.edges:
+            d = dist[lv.representative[a]][lv.representative[b]]
+            if not np.isfinite(d):
+                d = 0.0
+            lv.graph.edges[a, b]["length"] = d
+
+
+def validate(hierarchy: Hierarchy) -> None:
+    """Check the AH-graph invariants; raise ``BadInput`` naming the first violation."""
+    levels = hierarchy.levels
+    if len(levels) < 2:
+        raise BadInput("a hierarchy needs a ground level and a universal level")
+    if levels[-1].graph.number_of_nodes() != 1:
+        raise BadInput("the top level of a hierarchy must have exactly one node")
+    for k, lv in enumerate(levels[:-1]):
+        upper = levels[k + 1]
+        for n in lv.graph.nodes:
+            p = lv.parent.get(n)
+            if p is None or p not in upper.graph:
+                raise BadInput(f"hierarchy level {k}: node {n!r} has no parent in level {k + 1}")
+        for p in upper.graph.nodes:
+            if not upper.children.get(p):
+                raise BadInput(f"hierarchy level {k + 1}: node {p!r} has no children")
+
+
+def load_parent_maps(data: object, source: str) -> list[dict[str, str]]:
+    """Parent maps from a hierarchy file's JSON content (``{"levels": [{node: parent}, ...]}``)."""
+    if not isinstance(data, dict) or not isinstance(data.get("levels"), list):
+        raise BadInput(f"{source}: a hierarchy file is an object with a 'levels' list of parent maps")
+    maps = []
+    for k, entry in enumerate(data["levels"]):
+        if not isinstance(entry, dict) or not all(
+            isinstance(a, str) and isinstance(b, str) for a, b in entry.items()
+        ):
+            raise BadInput(f"{source}: levels[{k}] must map node ids to parent ids (strings)")
+        maps.append(dict(entry))
+    return maps
+
+
+def nodes_at(hierarchy: Hierarchy, level: int) -> Iterable[str]:
+    """The node ids of a level."""
+    return hierarchy.levels[level].graph.nodes

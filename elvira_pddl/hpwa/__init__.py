@@ -1,0 +1,1 @@
+"""Hierarchical planning through world abstraction (HPWA): plan high, refine level by level."""

@@ -1,0 +1,45 @@
+"""A cache of solved subproblems: identical subproblems are planned once per world version."""
+
+from __future__ import annotations
+
+from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.planner.base import PlanResult, PlanStatus
+
+
+class SubproblemCache:
+    """Maps (engine, problem content) to the planner's result; cleared when the world version changes."""
+
+    def __init__(self, max_entries: int = 100_000) -> None:
+        self._entries: dict[tuple, PlanResult] = {}
+        self.world_version: int | None = None
+        self.max_entries = max_entries
+        self.hits = 0
+        self.misses = 0
+
+    def _key(self, engine: str, problem: PlanningProblem) -> tuple:
+        return (engine, problem.key())
+
+    def check_version(self, world_version: int) -> None:
+        """Drop everything when the world has changed since the entries were stored."""
+        if self.world_version != world_version:
+            self._entries.clear()
+            self.world_version = world_version
+
+    def get(self, engine: str, problem: PlanningProblem) -> PlanResult | None:
+        result = self._entries.get(self._key(engine, problem))
+        if result is None:
+            self.misses += 1
+        else:
+            self.hits += 1
+        return result
+
+    def put(self, engine: str, problem: PlanningProblem, result: PlanResult) -> None:
+        """Store a definite answer (solved or unsolvable); timeouts and errors are not cached."""
+        if result.status not in (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE):
+            return
+        if len(self._entries) >= self.max_entries:
+            self._entries.clear()
+        self._entries[self._key(engine, problem)] = result
+
+    def __len__(self) -> int:
+        return len(self._entries)

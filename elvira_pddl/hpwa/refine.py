@@ -1,0 +1,225 @@
+"""HPWA: solve the task at the top of the AH-graph, then refine it level by level down to the places.
+
+At each level the problem holds only the children of the nodes that the plan one level up used. Two
+refinements: ``whole`` plans the whole task once per level over those children; ``window`` refines the plan
+above chunk by chunk (``chunks.py``), so every subproblem spans a few clusters however long the plan is. An
+unsolvable subproblem is widened: first by the neighbour clusters, then to the whole level, so HPWA never
+fails on a solvable task. Identical subproblems are solved once (``SubproblemCache``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from elvira_pddl.domains.compile import LevelState, compile_state, goal_at_level, relevant_boxes
+from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.hierarchy.ahgraph import Hierarchy
+from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.hpwa.chunks import chunk_goal, split_plan
+from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
+from elvira_pddl.planning import LevelRecord, TaskPlan, finish
+from elvira_pddl.world import World
+
+REFINEMENTS = ("window", "whole")
+
+
+class _Failed(Exception):
+    def __init__(self, result: PlanResult) -> None:
+        super().__init__(result.message)
+        self.result = result
+
+
+@dataclass
+class _Context:
+    world: World
+    hierarchy: Hierarchy
+    engine: Engine
+    boxes: set[str]
+    use_costs: bool
+    deadline: float | None
+    cache: SubproblemCache | None
+    records: dict[int, LevelRecord] = field(default_factory=dict)
+    planner_time: float = 0.0
+
+    def remaining(self) -> float | None:
+        if self.deadline is None:
+            return None
+        return max(0.01, self.deadline - time.perf_counter())
+
+    def record(self, level: int) -> LevelRecord:
+        if level not in self.records:
+            self.records[level] = LevelRecord(level, 0, 0, 0.0, 0, 0, "solved", calls=0)
+        return self.records[level]
+
+
+def _satisfied(state: LevelState, goal: Iterable[Atom]) -> bool:
+    for atom in goal:
+        kind = atom[0]
+        if kind == "robot-at" and state.robot != atom[1]:
+            return False
+        if kind == "box-at" and state.box_node(atom[1]) != atom[2]:
+            return False
+        if kind == "on" and state.on.get(atom[1]) != atom[2]:
+            return False
+        if kind == "on-floor" and atom[1] not in state.floor:
+            return False
+        if kind == "holding" and state.holding != atom[1]:
+            return False
+        if kind == "hand-empty" and state.holding is not None:
+            return False
+        if kind == "clear" and (atom[1] in state.on.values() or state.holding == atom[1]):
+            return False
+    return True
+
+
+def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[str], widened: int) -> list[Action]:
+    """One subproblem at ``state.level``: plan, using the cache; raise ``_Failed`` unless solved."""
+    record = ctx.record(state.level)
+    if _satisfied(state, goal):
+        return []
+    in_scope = {b for b in ctx.boxes if b == state.holding or state.box_node(b) in nodes}
+    compiled = compile_state(ctx.world, ctx.hierarchy, state, goal, nodes, in_scope, ctx.use_costs)
+    result = ctx.cache.get(ctx.engine.name, compiled.problem) if ctx.cache is not None else None
+    cached = result is not None
+    if result is None:
+        result = ctx.engine.solve(compiled.problem, ctx.remaining())
+        if ctx.cache is not None:
+            ctx.cache.put(ctx.engine.name, compiled.problem, result)
+    ctx.planner_time += result.planning_time_s
+    record.calls += 1
+    record.cached += int(cached)
+    record.widened += int(widened > 0)
+    record.nodes = max(record.nodes, len(nodes))
+    record.boxes = max(record.boxes, len(in_scope))
+    record.planning_time_s += 0.0 if cached else result.planning_time_s
+    record.expanded += 0 if cached else int(result.stats.get("expanded", 0))
+    record.subproblems.append({
+        "nodes": len(nodes), "boxes": len(in_scope), "time_s": round(result.planning_time_s, 6),
+        "expanded": int(result.stats.get("expanded", 0)), "cached": cached, "widened": widened,
+        "status": result.status.value,
+    })
+    if not result.solved:
+        raise _Failed(result)
+    return compiled.plan_ids(result.plan)
+
+
+def _children(hierarchy: Hierarchy, level: int, clusters: Iterable[str]) -> set[str]:
+    upper = hierarchy.levels[level + 1]
+    return {c for cl in clusters for c in upper.children[cl]}
+
+
+def _solve_widening(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], clusters: set[str]) -> list[Action]:
+    """Solve over the children of ``clusters``; on failure add neighbour clusters, then take the whole level."""
+    level = state.level
+    upper_graph = ctx.hierarchy.levels[level + 1].graph
+    attempts = [clusters, clusters | {n for c in clusters for n in upper_graph.neighbors(c)}, None]
+    last: _Failed | None = None
+    for widened, attempt in enumerate(attempts):
+        nodes = set(ctx.hierarchy.levels[level].graph.nodes) if attempt is None else _children(
+            ctx.hierarchy, level, attempt)
+        if widened and last is not None and len(nodes) <= last.result.stats.get("_nodes", -1):
+            continue
+        try:
+            return _solve(ctx, state, goal, nodes, widened)
+        except _Failed as exc:
+            if exc.result.status is PlanStatus.TIMEOUT:
+                raise
+            exc.result.stats["_nodes"] = len(nodes)
+            last = exc
+    assert last is not None
+    raise last
+
+
+def _used_clusters(state_above: LevelState, plan: list[Action], goal_above: tuple[Atom, ...],
+                   boxes: set[str]) -> set[str]:
+    used = {state_above.robot}
+    for step in plan:
+        used.update(x for x in step[1:] if x not in boxes)
+    for b in boxes:
+        node = state_above.box_node(b)
+        if node is not None:
+            used.add(node)
+    for atom in goal_above:
+        if atom[0] in ("robot-at", "box-at"):
+            used.add(atom[-1])
+    return used
+
+
+def _refine_level(
+    ctx: _Context,
+    level: int,
+    plan_above: list[Action],
+    goal: tuple[Atom, ...],
+    refinement: str,
+    window: int,
+) -> list[Action]:
+    """The plan at ``level`` that refines ``plan_above`` (a plan at ``level + 1``)."""
+    h, world = ctx.hierarchy, ctx.world
+    state_above = LevelState.from_world(world, h, level + 1)
+    state = LevelState.from_world(world, h, level)
+    goal_k = goal_at_level(h, goal, level)
+    goal_above = goal_at_level(h, goal, level + 1)
+    task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
+    if refinement == "whole" or not plan_above:
+        clusters = _used_clusters(state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)
+        return _solve_widening(ctx, state, goal_k, clusters)
+    plan: list[Action] = []
+    for chunk in split_plan(plan_above, state_above.robot, window):
+        sub_goal = chunk_goal(world, h, level, chunk, state_above, state, goal_k)
+        steps = _solve_widening(ctx, state, sub_goal, set(chunk.clusters))
+        plan.extend(steps)
+        state = state.apply(steps)
+        state_above = state_above.apply(chunk.steps)
+    if not _satisfied(state, goal_k):
+        clusters = {h.levels[level].parent[state.robot]} | {
+            h.levels[level].parent[a[-1]] for a in goal_k if a[0] in ("robot-at", "box-at")
+        } | {h.levels[level].parent[n] for b in task_boxes if (n := state.box_node(b)) is not None}
+        steps = _solve_widening(ctx, state, goal_k, clusters)
+        plan.extend(steps)
+    return plan
+
+
+def plan_hpwa(
+    world: World,
+    goal: tuple[Atom, ...],
+    hierarchy: Hierarchy,
+    engine: Engine,
+    timeout: float | None = None,
+    prune: bool = True,
+    use_costs: bool = True,
+    validate: bool = True,
+    refinement: str = "window",
+    window: int = 2,
+    cache: SubproblemCache | None = None,
+) -> TaskPlan:
+    """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids."""
+    start = time.perf_counter()
+    if cache is not None:
+        cache.check_version(world.version)
+    boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
+    ctx = _Context(world, hierarchy, engine, boxes, use_costs,
+                   None if timeout is None else start + timeout, cache)
+    plan: list[Action] = []
+    status, message = PlanStatus.SOLVED, ""
+    try:
+        for level in range(hierarchy.top - 1, -1, -1):
+            plan = _refine_level(ctx, level, plan, goal, refinement, window)
+            ctx.record(level).plan_length = len(plan)
+    except _Failed as exc:
+        status, message = exc.result.status, exc.result.message
+        plan = []
+    levels = [ctx.records[k] for k in sorted(ctx.records, reverse=True)]
+    for rec in levels:
+        for sub in rec.subproblems:
+            if sub["status"] != "solved":
+                rec.status = "widened"
+    stats = {
+        "expanded": float(sum(r.expanded for r in levels)),
+        "planner_time_s": ctx.planner_time,
+        "calls": float(sum(r.calls for r in levels)),
+        "cached": float(sum(r.cached for r in levels)),
+    }
+    result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, "hpwa")
+    return finish(world, goal, result, validate)

@@ -1,0 +1,55 @@
+"""Shared fixtures: small generated worlds and hand-made ones."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+
+from elvira_pddl.generator import generate_world
+from elvira_pddl.world import World
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED_MAPS = ROOT.parent / "shared" / "maps" / "ipa"
+
+
+def line_world_dict() -> dict:
+    """Four places in two rooms on a line, a stack b2 on b1 at p4, robot at p1."""
+    return {
+        "format": "elvira-world",
+        "name": "line",
+        "robot": "p1",
+        "places": [
+            {"id": "p1", "x": 0, "y": 0, "room": "ra", "kind": "room-centre"},
+            {"id": "p2", "x": 2, "y": 0, "room": "ra", "kind": "door"},
+            {"id": "p3", "x": 3, "y": 0, "room": "rb", "kind": "door"},
+            {"id": "p4", "x": 5, "y": 0, "room": "rb", "kind": "room-centre"},
+        ],
+        "connections": [
+            {"a": "p1", "b": "p2", "length": 2.0},
+            {"a": "p2", "b": "p3", "length": 1.0},
+            {"a": "p3", "b": "p4"},
+        ],
+        "boxes": [
+            {"id": "b1", "colour": "red", "at": "p4"},
+            {"id": "b2", "colour": "green", "on": "b1"},
+            {"id": "b3", "colour": "green", "at": "p1"},
+        ],
+    }
+
+
+@pytest.fixture
+def line_dict() -> dict:
+    return copy.deepcopy(line_world_dict())
+
+
+@pytest.fixture
+def line_world() -> World:
+    return World.from_dict(line_world_dict())
+
+
+@pytest.fixture(scope="session")
+def small_world() -> World:
+    """A generated 6-room office with 6 boxes."""
+    return generate_world(6, seed=11, n_boxes=6)
