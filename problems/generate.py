@@ -1,0 +1,39 @@
+"""Regenerate the shipped example worlds and task files (deterministic): ``python problems/generate.py``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from elvira_pddl.generator import generate_world
+from elvira_pddl.tasks import random_tasks, save_tasks
+from elvira_pddl.world import save_world
+
+HERE = Path(__file__).resolve().parent
+SEED = 2026
+#: name -> (rooms, places, boxes, tasks)
+WORLDS = {
+    "tiny": (3, 16, 3, 3),
+    "elvira-start": (20, 128, 5, 3),
+    "elvira-end": (53, 384, 40, 6),
+    "elvira-xl": (200, 1500, 100, 6),
+}
+
+
+def main() -> None:
+    for name, (rooms, places, boxes, n_tasks) in WORLDS.items():
+        world = generate_world(rooms, SEED, places, boxes, name=name)
+        save_world(world, HERE / f"{name}.json")
+        for attempt in range(100):
+            tasks = random_tasks(world, n_tasks, np.random.default_rng(SEED + attempt))
+            kinds = {t.name.split("-")[1] for t in tasks}
+            if n_tasks < 3 or kinds >= {"stack", "fetch", "goto"}:
+                break
+        save_tasks(HERE / f"{name}-tasks.json", tasks)
+        print(f"{name}: {len(world.places)} places, {len(world.rooms())} rooms, {len(world.boxes)} boxes, "
+              f"tasks: {', '.join(t.name for t in tasks)}")
+
+
+if __name__ == "__main__":
+    main()
