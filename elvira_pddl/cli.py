@@ -238,16 +238,19 @@ def world_graphml(world_file: str, out: str) -> None:
     click.echo(f"wrote {out}")
 
 
-def _register_optional() -> None:
-    """Attach the command groups that live with their subsystems."""
-    from elvira_pddl.anchoring.cli import anchor
+def _register() -> None:
+    """Attach the commands that live with their subsystems."""
+    from elvira_pddl.cli_optimize import history, optimize
 
+    main.add_command(optimize)
+    main.add_command(history)
+    try:
+        from elvira_pddl.anchoring.cli import anchor
+    except ImportError:
+        return
     main.add_command(anchor)
 
 
-try:
-    _register_optional()
-except ImportError:  # pragma: no cover - a subsystem under construction
-    pass
+_register()
 
 __all__ = ["main", "Unsolvable", "PlannerTimeout"]

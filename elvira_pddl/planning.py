@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from elvira_pddl.domains.compile import compile_level, relevant_boxes
 from elvira_pddl.domains.problem import Action, Atom
@@ -126,6 +126,12 @@ def plan_flat(
         expanded=int(result.stats.get("expanded", 0)),
         plan_length=len(result.plan),
         status=result.status.value,
+        subproblems=[{
+            "nodes": len(compiled.problem.locations), "boxes": len(compiled.problem.boxes),
+            "time_s": round(result.planning_time_s, 6), "expanded": int(result.stats.get("expanded", 0)),
+            "actions": compiled.problem.ground_action_count(), "cached": False, "widened": 0,
+            "status": result.status.value,
+        }],
     )
     task = TaskPlan(
         status=result.status,
@@ -159,3 +165,29 @@ def plan_task(
     assert hierarchy is not None, "HPWA needs a hierarchy"
     return plan_hpwa(world, goal, hierarchy, engine, timeout=timeout, prune=prune, use_costs=use_costs,
                      validate=validate, **options)
+
+
+def make_planner(engine: Engine, hierarchy_spec: str = "rooms", method: str = "hpwa",
+                 timeout: float | None = 120.0) -> Callable[[World, tuple[Atom, ...]], list[Action]]:
+    """A (world, goal) -> plan callable for simulators; raises ``Unsolvable``, ``PlannerTimeout`` or
+    ``PlannerFailure`` when no plan comes back. The hierarchy is rebuilt when the world changes shape."""
+    from elvira_pddl.errors import PlannerFailure, PlannerTimeout, Unsolvable
+    from elvira_pddl.hierarchy.builders import resolve_hierarchy
+
+    built: dict[int, Hierarchy] = {}
+
+    def planner(world: World, goal: tuple[Atom, ...]) -> list[Action]:
+        key = hash((tuple(world.places), tuple((c.a, c.b) for c in world.connections)))
+        if key not in built:
+            built.clear()
+            built[key] = resolve_hierarchy(world, hierarchy_spec)
+        result = plan_task(world, goal, engine, built[key], method, timeout=timeout, validate=False)
+        if result.status is PlanStatus.SOLVED:
+            return result.plan
+        if result.status is PlanStatus.UNSOLVABLE:
+            raise Unsolvable(result.message or "no plan")
+        if result.status is PlanStatus.TIMEOUT:
+            raise PlannerTimeout(result.message or "planner timeout")
+        raise PlannerFailure(result.message or "planner failure")
+
+    return planner

@@ -77,6 +77,11 @@ class PlanningProblem:
             object.__setattr__(self, "_key", k)
         return self._key  # type: ignore[return-value]
 
+    def ground_action_count(self) -> int:
+        """How many ground actions the task has (moves both ways, and manipulation at every location)."""
+        n_loc, n_box = len(self.locations), len(self.boxes)
+        return 2 * len(self.edges) + 2 * n_box * n_loc + 2 * n_box * max(0, n_box - 1) * n_loc
+
     def box_location(self) -> dict[str, str]:
         """Box -> the location of its stack (held boxes are left out)."""
         below = dict(self.on)

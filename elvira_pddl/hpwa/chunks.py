@@ -31,25 +31,42 @@ class Chunk:
 
 
 def split_plan(plan: list[Action], start: str, window: int) -> list[Chunk]:
-    """Chunks of at most ``window`` moves, each closed by the manipulations that follow its moves."""
+    """Chunks of at most ``window`` moves, each closed by the manipulations that follow its moves.
+
+    Manipulations that include a ``put-down`` get a chunk of their own (over their cluster only), so that the
+    box is put down in the cluster the abstract plan chose and not on the way there.
+    """
     chunks: list[Chunk] = []
     current: list[Action] = []
     clusters = [start]
-    moves = 0
     robot = start
-    for i, step in enumerate(plan):
-        if step[0] == "move":
-            if moves >= window or (current and current[-1][0] != "move"):
-                chunks.append(Chunk(current, clusters))
-                current, clusters, moves = [], [robot], 0
-            current.append(step)
-            robot = step[2]
+
+    def close() -> None:
+        nonlocal current, clusters
+        if current:
+            chunks.append(Chunk(current, clusters))
+        current, clusters = [], [robot]
+
+    i = 0
+    while i < len(plan):
+        if plan[i][0] == "move":
+            if len(current) >= window:
+                close()
+            current.append(plan[i])
+            robot = plan[i][2]
             clusters.append(robot)
-            moves += 1
-        else:
-            current.append(step)
-    if current:
-        chunks.append(Chunk(current, clusters))
+            i += 1
+            continue
+        j = i
+        while j < len(plan) and plan[j][0] != "move":
+            j += 1
+        manipulations = plan[i:j]
+        if any(step[0] == "put-down" for step in manipulations):
+            close()
+        current.extend(manipulations)
+        close()
+        i = j
+    close()
     return chunks
 
 

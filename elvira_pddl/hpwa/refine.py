@@ -42,6 +42,7 @@ class _Context:
     cache: SubproblemCache | None
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
+    cached_time: float = 0.0
 
     def remaining(self) -> float | None:
         if self.deadline is None:
@@ -88,6 +89,7 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
         if ctx.cache is not None:
             ctx.cache.put(ctx.engine.name, compiled.problem, result)
     ctx.planner_time += result.planning_time_s
+    ctx.cached_time += result.planning_time_s if cached else 0.0
     record.calls += 1
     record.cached += int(cached)
     record.widened += int(widened > 0)
@@ -97,7 +99,8 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     record.expanded += 0 if cached else int(result.stats.get("expanded", 0))
     record.subproblems.append({
         "nodes": len(nodes), "boxes": len(in_scope), "time_s": round(result.planning_time_s, 6),
-        "expanded": int(result.stats.get("expanded", 0)), "cached": cached, "widened": widened,
+        "expanded": int(result.stats.get("expanded", 0)), "actions": compiled.problem.ground_action_count(),
+        "cached": cached, "widened": widened,
         "status": result.status.value,
     })
     if not result.solved:
@@ -132,11 +135,12 @@ def _solve_widening(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], cl
     raise last
 
 
-def _used_clusters(state_above: LevelState, plan: list[Action], goal_above: tuple[Atom, ...],
+def _used_clusters(world: World, state_above: LevelState, plan: list[Action], goal_above: tuple[Atom, ...],
                    boxes: set[str]) -> set[str]:
+    """The nodes a plan one level up uses: the robot's, those it visits, the boxes' and the goal's."""
     used = {state_above.robot}
     for step in plan:
-        used.update(x for x in step[1:] if x not in boxes)
+        used.update(x for x in step[1:] if x not in world.boxes)
     for b in boxes:
         node = state_above.box_node(b)
         if node is not None:
@@ -163,7 +167,7 @@ def _refine_level(
     goal_above = goal_at_level(h, goal, level + 1)
     task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
     if refinement == "whole" or not plan_above:
-        clusters = _used_clusters(state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)
+        clusters = _used_clusters(world, state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)
         return _solve_widening(ctx, state, goal_k, clusters)
     plan: list[Action] = []
     for chunk in split_plan(plan_above, state_above.robot, window):
@@ -172,6 +176,9 @@ def _refine_level(
         plan.extend(steps)
         state = state.apply(steps)
         state_above = state_above.apply(chunk.steps)
+        if state.lift(h) != state_above:  # the refinement left the abstract plan: finish the task directly
+            ctx.record(level).widened += 1
+            break
     if not _satisfied(state, goal_k):
         clusters = {h.levels[level].parent[state.robot]} | {
             h.levels[level].parent[a[-1]] for a in goal_k if a[0] in ("robot-at", "box-at")
@@ -220,6 +227,7 @@ def plan_hpwa(
         "planner_time_s": ctx.planner_time,
         "calls": float(sum(r.calls for r in levels)),
         "cached": float(sum(r.cached for r in levels)),
+        "cached_time_s": ctx.cached_time,
     }
     result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, "hpwa")
     return finish(world, goal, result, validate)

@@ -1,0 +1,139 @@
+"""The ``optimize`` and ``history`` commands of the CLI (parse, call the library, print)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+import numpy as np
+
+from elvira_pddl.errors import UsageError
+
+
+def _read_history(path: str):
+    from elvira_pddl.history import read_history
+
+    result = read_history(path)
+    for line, reason in result.problems:
+        click.echo(f"elvira-pddl: warning: {path}:{line}: skipped: {reason}", err=True)
+    return result.records
+
+
+@click.command()
+@click.argument("world_file", metavar="WORLD", type=click.Path())
+@click.option("--history", "history_file", required=True, type=click.Path(), help="Task history (JSON Lines).")
+@click.option("--generations", type=click.IntRange(0), default=None, help="Stop after N generations (default 30"
+              " when no --time-budget).")
+@click.option("--time-budget", type=click.FloatRange(min=0), default=None, help="Stop after S seconds.")
+@click.option("--population", default=15, show_default=True, type=click.IntRange(2))
+@click.option("--selection", type=click.Choice(["roulette", "tournament"]), default="roulette", show_default=True)
+@click.option("--cost", type=click.Choice(["time", "planning", "effort"]), default="time", show_default=True,
+              help="time: measured planning + estimated execution; planning: planning only; effort: "
+                   "deterministic planning effort + execution.")
+@click.option("--refinement", type=click.Choice(["window", "whole"]), default="whole", show_default=True)
+@click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
+@click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Half-life in seconds of the recency decay of task frequencies.")
+@click.option("--no-seed-baselines", is_flag=True, help="Start from random individuals only.")
+@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--out", default="hierarchy.json", show_default=True, type=click.Path(),
+              help="Best hierarchy (loadable by plan --hierarchy).")
+@click.option("--checkpoint", type=click.Path(), default=None, help="Checkpoint file (default: OUT.ckpt.json).")
+@click.option("--resume", is_flag=True, help="Continue from the checkpoint.")
+@click.option("--plot", type=click.Path(), default=None, help="PNG of best and mean cost per generation.")
+@click.option("--json", "as_json", is_flag=True)
+def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
+             population: int, selection: str, cost: str, refinement: str, workers: int | None,
+             decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
+             resume: bool, plot: str | None, as_json: bool) -> None:
+    """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
+    from elvira_pddl.hierarchy.ga.loop import GAConfig
+    from elvira_pddl.optimize.fitness import FitnessConfig
+    from elvira_pddl.optimize.run import OptimizeSettings, plot_costs, run_optimize
+    from elvira_pddl.world import load_world
+
+    world = load_world(world_file)
+    records = _read_history(history_file)
+    if generations is None and time_budget is None:
+        generations = 30
+    out_path = Path(out)
+    ckpt = Path(checkpoint) if checkpoint else out_path.with_name(out_path.name + ".ckpt.json")
+    if resume and not ckpt.exists():
+        raise UsageError(f"--resume: no checkpoint at {ckpt}")
+    settings = OptimizeSettings(
+        generations=generations, time_budget_s=time_budget, seed=seed,
+        ga=GAConfig(population_size=population, selection=selection),
+        fitness=FitnessConfig(cost=cost, refinement=refinement), workers=workers,
+        decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
+        checkpoint=ckpt, resume=resume,
+    )
+    total = generations
+
+    def progress(record, baselines) -> None:
+        base = " ".join(f"{k}={v.cost:.4g}" for k, v in baselines.items())
+        of = f"/{total}" if total is not None else ""
+        click.echo(f"gen {record.generation + 1}{of}  best {record.best_cost:.5g} s "
+                   f"(p {record.best_planning_s:.4g} + h {record.best_execution_s:.5g})  mean {record.mean_cost:.5g}"
+                   f"  {record.seconds:.1f} s/gen  baselines: {base}", err=True)
+
+    result = run_optimize(world, records, settings, progress)
+    if plot:
+        plot_costs(result, Path(plot))
+    if as_json:
+        click.echo(json.dumps({**result.to_json(), "out": str(out_path), "checkpoint": str(ckpt)}))
+    else:
+        best = result.best_evaluation
+        click.echo(f"best cost {best.cost:.5g} s (planning {best.planning_s:.4g} s, execution {best.execution_s:.5g} s),"
+                   f" levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; wrote {out_path}")
+        for name, ev in result.baselines.items():
+            click.echo(f"  baseline {name:9} cost {ev.cost:.5g} s (planning {ev.planning_s:.4g}, "
+                       f"execution {ev.execution_s:.5g})")
+
+
+@click.group()
+def history() -> None:
+    """Task histories: generate them in the simulator."""
+
+
+@history.command("generate")
+@click.argument("world_file", metavar="WORLD", type=click.Path())
+@click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
+@click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
+@click.option("--runs", required=True, type=click.IntRange(1))
+@click.option("--seed", required=True, type=int)
+@click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
+@click.option("--truth", "truth_file", type=click.Path(), default=None,
+              help="Write (or, if it exists, read) the simulator's hidden true durations here.")
+@click.option("--out", required=True, type=click.Path(), help="History file (JSON Lines), appended to.")
+def history_generate(world_file: str, tasks_file: str | None, random_tasks: int | None, runs: int, seed: int,
+                     hierarchy: str, truth_file: str | None, out: str) -> None:
+    """Execute plans for tasks in the simulator and log them in the history format."""
+    from elvira_pddl.history import append_record
+    from elvira_pddl.planner.registry import get_engine
+    from elvira_pddl.planning import make_planner
+    from elvira_pddl.sim.history_gen import generate_history
+    from elvira_pddl.sim.truth import TrueDurations, load_truth, save_truth
+    from elvira_pddl.tasks import load_tasks
+    from elvira_pddl.tasks import random_tasks as draw_tasks
+    from elvira_pddl.world import load_world
+
+    if (tasks_file is None) == (random_tasks is None):
+        raise UsageError("give exactly one of --tasks FILE or --random-tasks N")
+    world = load_world(world_file)
+    rng = np.random.default_rng(seed)
+    tasks = load_tasks(tasks_file, world) if tasks_file else draw_tasks(world, random_tasks or 0, rng)
+    if truth_file and Path(truth_file).exists():
+        truth = load_truth(truth_file)
+    else:
+        truth = TrueDurations.random(world, rng)
+        if truth_file:
+            save_truth(truth, truth_file)
+    planner = make_planner(get_engine("fast"), hierarchy)
+    records = generate_history(world, tasks, runs, rng, planner, truth)
+    for record in records:
+        append_record(out, record)
+    outcomes = {k: sum(1 for r in records if r.outcome == k) for k in ("success", "failure", "aborted")}
+    click.echo(f"wrote {len(records)} records to {out} ({', '.join(f'{v} {k}' for k, v in outcomes.items())})")
+    sys.stdout.flush()

@@ -1,0 +1,41 @@
+"""Baseline hierarchies the optimizer is measured against: flat, rooms, and community detection."""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
+from elvira_pddl.hierarchy.builders import flat_hierarchy, rooms_hierarchy
+from elvira_pddl.world import World
+
+BASELINE_NAMES = ("flat", "rooms", "community")
+
+
+def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hierarchy:
+    """Louvain communities of the place graph, applied again to the graph of communities until it stops
+    shrinking or has at most ``min_nodes`` nodes (networkx ``louvain_communities``, deterministic by ``seed``)."""
+    maps: list[dict[str, str]] = []
+    graph = world.graph()
+    level = 1
+    while graph.number_of_nodes() > min_nodes:
+        communities = nx.community.louvain_communities(graph, seed=seed)
+        if len(communities) >= graph.number_of_nodes():
+            break
+        ordered = sorted((sorted(c) for c in communities), key=lambda c: c[0])
+        parent = {n: f"m{level}-{i}" for i, members in enumerate(ordered) for n in members}
+        maps.append(parent)
+        upper = nx.Graph()
+        upper.add_nodes_from(set(parent.values()))
+        upper.add_edges_from((parent[a], parent[b]) for a, b in graph.edges if parent[a] != parent[b])
+        graph = upper
+        level += 1
+    return build_hierarchy(world, maps, name="community")
+
+
+def baseline_hierarchies(world: World, seed: int = 0) -> dict[str, Hierarchy]:
+    """The three baselines by name."""
+    return {
+        "flat": flat_hierarchy(world),
+        "rooms": rooms_hierarchy(world),
+        "community": community_hierarchy(world, seed),
+    }

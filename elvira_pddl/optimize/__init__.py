@@ -1,0 +1,1 @@
+"""The hierarchy optimizer wired to the planner: fitness (eq. 11), parallel evaluation, the optimize run."""

@@ -1,0 +1,136 @@
+"""Fitness of a hierarchy, the paper's eq. 11: 1 / sum over tasks of freq(t) * (p(t) + h(t)).
+
+``p(t)`` is the HPWA planning time for the task on that hierarchy; ``h(t)`` the execution time of the plan it
+produces, estimated by the execution-cost model learned from the task history. Costs are in seconds, the p and
+h sums are always reported apart. Three cost kinds:
+
+- ``time``: measured planning time plus estimated execution time (the paper's choice; the default);
+- ``planning``: measured planning time only;
+- ``effort``: a deterministic stand-in for planning time (per planner call, ground action and expanded state,
+  scaled to seconds with constants measured for the fast engine) plus estimated execution time: for tests and
+  reproducible runs.
+
+Planning time counts cached subproblems at the time they took when they were solved, so the cache speeds the
+optimizer up without making any hierarchy look cheaper than it is.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from elvira_pddl.costmodel import ExecutionCostModel
+from elvira_pddl.domains.problem import Atom
+from elvira_pddl.hierarchy.ahgraph import Hierarchy
+from elvira_pddl.hierarchy.ga.records import Evaluation
+from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.planner.base import Engine
+from elvira_pddl.planning import TaskPlan, plan_task
+from elvira_pddl.world import World
+
+COST_KINDS = ("time", "planning", "effort")
+#: Effort model of one fast-engine call (seconds): process start, per ground action, per expanded state.
+EFFORT_CALL_S = 0.008
+EFFORT_ACTION_S = 2.0e-5
+EFFORT_STATE_S = 5.0e-5
+#: What a task that the hierarchy fails to plan costs on top of the time spent (seconds).
+FAILURE_PENALTY_S = 3600.0
+
+
+@dataclass(frozen=True)
+class WeightedTask:
+    """A task of the history: its goal, display name and frequency."""
+
+    name: str
+    goal: tuple[Atom, ...]
+    frequency: float
+
+
+@dataclass(frozen=True)
+class FitnessConfig:
+    """How hierarchies are scored: cost kind and the HPWA settings used to plan each task."""
+
+    cost: str = "time"
+    refinement: str = "whole"
+    window: int = 2
+    timeout_s: float = 60.0
+    engine: str = "fast"
+    search: str = "lama-first"
+
+    def __post_init__(self) -> None:
+        if self.cost not in COST_KINDS:
+            raise ValueError(f"cost must be one of {COST_KINDS}, not {self.cost!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def effort_seconds(plan: TaskPlan) -> float:
+    """The deterministic planning effort of a planned task, in seconds (see the module docstring)."""
+    total = 0.0
+    for record in plan.levels:
+        for sub in record.subproblems:
+            total += EFFORT_CALL_S + EFFORT_ACTION_S * sub.get("actions", 0) + EFFORT_STATE_S * sub.get("expanded", 0)
+    return total
+
+
+def planning_seconds(plan: TaskPlan) -> float:
+    """Measured planning time, cached subproblems counted at the time they took when first solved."""
+    return plan.planning_time_s + plan.stats.get("cached_time_s", 0.0)
+
+
+@dataclass
+class HierarchyEvaluator:
+    """Scores hierarchies of one world on a weighted task set; keeps a warm engine and a subproblem cache."""
+
+    world: World
+    tasks: list[WeightedTask]
+    cost_model: ExecutionCostModel
+    config: FitnessConfig = field(default_factory=FitnessConfig)
+    engine: Engine | None = None
+    cache: SubproblemCache = field(default_factory=SubproblemCache)
+
+    def __post_init__(self) -> None:
+        if self.engine is None:
+            from elvira_pddl.planner.registry import get_engine
+
+            self.engine = get_engine(self.config.engine, self.config.search)
+
+    def plan(self, hierarchy: Hierarchy, task: WeightedTask) -> TaskPlan:
+        """Plan one task with HPWA on ``hierarchy`` (validated by the in-process simulator)."""
+        assert self.engine is not None
+        return plan_task(
+            self.world, task.goal, self.engine, hierarchy, "hpwa", timeout=self.config.timeout_s,
+            validate=False, refinement=self.config.refinement, window=self.config.window, cache=self.cache,
+        )
+
+    def evaluate(self, hierarchy: Hierarchy) -> Evaluation:
+        """The eq. 11 denominator for ``hierarchy`` with its p and h parts and per-task details."""
+        planning = execution = 0.0
+        per_task = []
+        failures = 0
+        for task in self.tasks:
+            result = self.plan(hierarchy, task)
+            p = effort_seconds(result) if self.config.cost == "effort" else planning_seconds(result)
+            if result.solved:
+                h = self.cost_model.estimate(result.plan)
+            else:
+                failures += 1
+                h = FAILURE_PENALTY_S
+            planning += task.frequency * p
+            execution += task.frequency * h
+            per_task.append({
+                "task": task.name, "status": result.status.value, "p_s": round(p, 6), "h_s": round(h, 3),
+                "calls": int(result.stats.get("calls", 0)), "expanded": int(result.stats.get("expanded", 0)),
+                "plan_length": len(result.plan),
+            })
+        cost = planning if self.config.cost == "planning" else planning + execution
+        if self.config.cost == "planning" and failures:
+            cost += FAILURE_PENALTY_S * failures
+        if not math.isfinite(cost):
+            cost = math.inf
+        return Evaluation(cost, planning, execution, {
+            "tasks": per_task, "failures": failures, "levels": hierarchy.depth,
+            "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
+        })

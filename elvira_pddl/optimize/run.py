@@ -1,0 +1,191 @@
+"""The optimize run: tasks and cost model from the history, baselines, the GA, checkpoints, best hierarchy.
+
+The run is any-time: after every generation the best hierarchy so far is written (atomically) and a
+checkpoint holds the whole optimizer state, so a run stopped by a budget, Ctrl-C or a kill resumes exactly.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from elvira_pddl.costmodel import ExecutionCostModel
+from elvira_pddl.errors import BadInput
+from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
+from elvira_pddl.hierarchy.baselines import baseline_hierarchies
+from elvira_pddl.hierarchy.ga.decode import decode
+from elvira_pddl.hierarchy.ga.encoding import Individual
+from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
+from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
+from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
+from elvira_pddl.history import HistoryRecord, task_frequencies, task_names
+from elvira_pddl.optimize.fitness import FitnessConfig, WeightedTask
+from elvira_pddl.optimize.workers import EvaluatorPool
+from elvira_pddl.world import World
+
+CHECKPOINT_FORMAT = "elvira-optimize-checkpoint"
+
+
+def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | None = None) -> list[WeightedTask]:
+    """The distinct tasks of a history with their (normalised) frequencies, most frequent first."""
+    freqs = task_frequencies(records, decay_half_life_s)
+    names = task_names(records)
+    tasks = [WeightedTask(names[key], key, f) for key, f in freqs.items()]
+    return sorted(tasks, key=lambda t: (-t.frequency, t.name))
+
+
+@dataclass
+class OptimizeSettings:
+    """Everything a run needs besides the world and the history."""
+
+    generations: int | None = 30
+    time_budget_s: float | None = None
+    seed: int = 0
+    ga: GAConfig = field(default_factory=GAConfig)
+    fitness: FitnessConfig = field(default_factory=FitnessConfig)
+    workers: int | None = None
+    decay_half_life_s: float | None = None
+    seed_baselines: bool = True
+    out: Path | None = None
+    checkpoint: Path | None = None
+    resume: bool = False
+
+
+@dataclass
+class OptimizeResult:
+    """Best hierarchy and evaluation, the baselines' evaluations and the per-generation records."""
+
+    best: Hierarchy
+    best_evaluation: Evaluation
+    best_individual: Individual
+    baselines: dict[str, Evaluation]
+    records: list[GenerationRecord]
+    tasks: list[WeightedTask]
+    seconds: float
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "best_cost": self.best_evaluation.cost,
+            "best_planning_s": self.best_evaluation.planning_s,
+            "best_execution_s": self.best_evaluation.execution_s,
+            "best_levels": [lv.graph.number_of_nodes() for lv in self.best.levels],
+            "best_individual": self.best_individual.to_obj(),
+            "baselines": {k: {"cost": v.cost, "planning_s": v.planning_s, "execution_s": v.execution_s}
+                          for k, v in self.baselines.items()},
+            "generations": [r.to_obj() for r in self.records],
+            "tasks": [{"name": t.name, "frequency": t.frequency} for t in self.tasks],
+            "seconds": self.seconds,
+        }
+
+
+def hierarchy_of(world: World, individual: Individual, name: str = "optimized") -> Hierarchy:
+    """Decode an individual into an AH-graph over ``world``."""
+    return build_hierarchy(world, decode(individual, world.graph()), name=name)
+
+
+def _checkpoint_data(opt: GeneticOptimizer, baselines: dict[str, Evaluation], settings: OptimizeSettings,
+                     world: World) -> dict[str, Any]:
+    return {
+        "format": CHECKPOINT_FORMAT, "world": world.name, "world_version": world.version,
+        "fitness": settings.fitness.to_dict(), "ga": opt.to_state(),
+        "baselines": {k: v.to_obj() for k, v in baselines.items()},
+    }
+
+
+def _load_checkpoint(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise BadInput(f"{path}: cannot resume from this checkpoint ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
+        raise BadInput(f"{path}: not an optimize checkpoint")
+    return data
+
+
+def run_optimize(
+    world: World,
+    records: list[HistoryRecord],
+    settings: OptimizeSettings,
+    on_generation: Callable[[GenerationRecord, dict[str, Evaluation]], None] | None = None,
+) -> OptimizeResult:
+    """Optimize the hierarchy of ``world`` for the tasks of ``records``; see the module docstring."""
+    start = time.perf_counter()
+    tasks = tasks_from_history(records, settings.decay_half_life_s)
+    if not tasks:
+        raise BadInput("the history has no usable task record")
+    model = ExecutionCostModel.learn(records, world)
+    ground = world.graph()
+    with EvaluatorPool(world, tasks, model, settings.fitness, settings.workers) as pool:
+
+        def evaluate(batch: list[Individual]) -> list[Evaluation]:
+            return pool.evaluate([decode(ind, ground) for ind in batch])
+
+        resumed = settings.resume and settings.checkpoint is not None and settings.checkpoint.exists()
+        if resumed:
+            assert settings.checkpoint is not None
+            data = _load_checkpoint(settings.checkpoint)
+            if data.get("fitness") != settings.fitness.to_dict():
+                raise BadInput(f"{settings.checkpoint}: it was made with other fitness settings "
+                               f"({data.get('fitness')})")
+            opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate)
+            baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
+        else:
+            named = baseline_hierarchies(world, settings.seed)
+            evaluations = pool.evaluate([h.parent_maps() for h in named.values()])
+            baselines = dict(zip(named, evaluations))
+            initial = []
+            if settings.seed_baselines:
+                initial = [individual_from_parent_maps(ground, named[n].parent_maps()) for n in ("rooms", "community")]
+            opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial)
+
+        def after(record: GenerationRecord) -> bool:
+            if settings.checkpoint is not None:
+                write_json_atomic(settings.checkpoint, _checkpoint_data(opt, baselines, settings, world), indent=None)
+            if settings.out is not None and opt.best is not None:
+                write_json_atomic(settings.out, hierarchy_of(world, opt.best[0]).to_dict())
+            if on_generation is not None:
+                on_generation(record, baselines)
+            return False
+
+        remaining = settings.generations
+        if remaining is not None and resumed:
+            remaining = max(0, remaining - opt.generation)
+        opt.run(generations=remaining, time_budget_s=settings.time_budget_s, on_generation=after)
+    if opt.best is None:
+        raise BadInput("no generation finished: nothing to report")
+    best_ind, best_eval = opt.best
+    return OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
+                          time.perf_counter() - start)
+
+
+def plot_costs(result: OptimizeResult, path: Path) -> None:
+    """Best and mean cost per generation, with the baselines' costs as horizontal lines (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    gens = [r.generation for r in result.records]
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    ax.plot(gens, [r.best_cost for r in result.records], label="GA best", color="tab:blue", lw=2)
+    ax.plot(gens, [r.mean_cost for r in result.records], label="GA mean", color="tab:blue", ls="--", alpha=0.6)
+    colours = {"flat": "tab:red", "rooms": "tab:green", "community": "tab:orange"}
+    for name, ev in result.baselines.items():
+        ax.axhline(ev.cost, color=colours.get(name, "grey"), ls=":", label=f"{name} baseline")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("cost: sum of freq * (p + h)  [s]")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    ax.set_title("hierarchy optimization")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
