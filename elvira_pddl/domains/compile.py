@@ -54,6 +54,12 @@ class LevelState:
         on = {b.id: b.on for b in world.boxes.values() if b.on is not None}
         return cls(level, hierarchy.ancestor(world.robot, level), floor, on)
 
+    def lift(self, hierarchy: Hierarchy) -> "LevelState":
+        """The same state one level up (every node replaced by its parent)."""
+        parent = hierarchy.levels[self.level].parent
+        return LevelState(self.level + 1, parent[self.robot], {b: parent[n] for b, n in self.floor.items()},
+                          dict(self.on), self.holding)
+
     def box_node(self, box: str) -> str | None:
         """The node a box's stack stands at (None while it is held)."""
         while box in self.on:
