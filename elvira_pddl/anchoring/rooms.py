@@ -1,0 +1,196 @@
+"""Room segmentation of an occupancy grid: distance-transform level tree, cores, watershed-like growing.
+
+1. Obstacles smaller than ``furniture_area`` (chairs, bins, pillars) are ignored, so furniture does not fake
+   narrow passages.
+2. The distance transform ``d`` of free space (metres) is analysed on a ``analysis_cell`` grid: the tree of
+   its level sets ``{d >= L}`` from the door half-width up gives the room *cores* (``leveltree``).
+3. The cores are flooded back level by level (from the highest core level down, each growing geodesically
+   inside ``{d >= L}``), so that neighbouring rooms meet at the narrowest point between them, then grown
+   geodesically into all free space at the map's resolution.
+4. Clean-up: every room keeps its largest connected piece; free space out of reach of every core becomes a
+   room of its own when large enough; regions below ``min_fragment_area`` join the neighbour with which they
+   share the longest border.
+
+Only OpenCV and numpy array operations run per pixel; Python loops run over levels, components and rooms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from elvira_pddl.anchoring.gridmap import OccupancyGrid
+from elvira_pddl.anchoring.leveltree import CoreSelector, build_levels
+from elvira_pddl.anchoring.params import SegmentationParams
+from elvira_pddl.errors import BadInput
+
+_CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+_MAX_LABEL = 65535
+
+
+@dataclass
+class RoomSegmentation:
+    """Room labels of a grid: ``labels[r, c]`` is 0 on obstacles and pixels in no room, else the room 1..count."""
+
+    labels: np.ndarray
+    count: int
+    resolution: float
+
+    def areas(self) -> np.ndarray:
+        """Area of every room in m^2 (index 0: unlabelled pixels)."""
+        return np.bincount(self.labels.ravel(), minlength=self.count + 1) * self.resolution**2
+
+    def borders(self) -> dict[tuple[int, int], int]:
+        """(room a, room b) with a < b -> number of 4-neighbour pixel pairs on their common border."""
+        return {key: len(pairs) for key, pairs in border_pairs(self.labels).items()}
+
+
+def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None) -> RoomSegmentation:
+    """Segment the free space of ``grid`` into rooms."""
+    params = params or SegmentationParams()
+    free = np.ascontiguousarray(grid.free, dtype=bool)
+    if not free.any():
+        raise BadInput(f"{grid.source}: the map has no free space")
+    res = grid.resolution
+    space = free | small_obstacles(free, params.furniture_area / res**2)
+    dist = distance_metres(space, res)
+    step = max(1, round(params.analysis_cell / res))
+    coarse = np.ascontiguousarray(dist[::step, ::step])
+    cell = res * step
+    levels = build_levels(coarse, cell, params)
+    cores = CoreSelector(levels, cell, params).select()
+    if len(cores) > _MAX_LABEL:
+        raise BadInput(f"{grid.source}: {len(cores)} room cores, more than this segmentation can label")
+    seeds = np.zeros(coarse.shape, np.uint16)
+    by_level: dict[int, list[int]] = {}
+    for index, core in enumerate(cores):
+        by_level.setdefault(core.level, []).append(index)
+    for k in sorted(by_level, reverse=True):
+        if seeds.any():
+            grow(seeds, coarse >= levels[k].value)
+        for index in by_level[k]:
+            cores[index].paint(seeds, levels, index + 1)
+    labels = np.zeros(free.shape, np.uint16)
+    upsampled = np.repeat(np.repeat(seeds, step, axis=0), step, axis=1)[: free.shape[0], : free.shape[1]]
+    labels[space] = upsampled[space]
+    grow(labels, space)
+    labels[~free] = 0
+    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_room_area / res**2)
+    return RoomSegmentation(labels.astype(np.int32), int(labels.max()), res)
+
+
+def small_obstacles(free: np.ndarray, max_pixels: float) -> np.ndarray:
+    """Obstacle pixels of 8-connected obstacle blobs smaller than ``max_pixels`` not touching the border."""
+    _, blobs, stats, _ = cv2.connectedComponentsWithStats((~free).astype(np.uint8), connectivity=8)
+    x, y, w, h, area = (stats[:, i] for i in range(5))
+    inner = (x > 0) & (y > 0) & (x + w < free.shape[1]) & (y + h < free.shape[0])
+    small = (area < max_pixels) & inner
+    small[0] = False
+    return small[blobs]
+
+
+def distance_metres(space: np.ndarray, resolution: float) -> np.ndarray:
+    """Euclidean distance (m) of every pixel of ``space`` to the nearest non-space pixel or the map edge."""
+    padded = np.pad(space, 1).astype(np.uint8)
+    return cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1] * resolution
+
+
+def grow(labels: np.ndarray, mask: np.ndarray) -> None:
+    """Grow non-zero ``labels`` (uint16, in place) geodesically, 8-connected, into the zero pixels of ``mask``."""
+    open_ = mask & (labels == 0)
+    kernel = np.ones((3, 3), np.uint8)
+    while True:
+        spread = cv2.dilate(labels, kernel)
+        new = open_ & (spread > 0)
+        if not new.any():
+            return
+        np.copyto(labels, spread, where=new)
+        open_ &= ~new
+
+
+def border_pairs(labels: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
+    """(a, b) with 0 < a < b -> array of (row, col, row, col) of the 4-neighbour pixel pairs between them."""
+    rows, cols = labels.shape
+    found: list[np.ndarray] = []
+    for dr, dc in ((0, 1), (1, 0)):
+        a = labels[: rows - dr, : cols - dc]
+        b = labels[dr:, dc:]
+        r, c = np.nonzero((a != b) & (a > 0) & (b > 0))
+        found.append(np.stack([r, c, r + dr, c + dc], axis=1))
+    pairs = np.concatenate(found)
+    if not len(pairs):
+        return {}
+    la = labels[pairs[:, 0], pairs[:, 1]].astype(np.int64)
+    lb = labels[pairs[:, 2], pairs[:, 3]].astype(np.int64)
+    swap = la > lb
+    pairs[swap] = pairs[swap][:, [2, 3, 0, 1]]
+    key = np.minimum(la, lb) * (int(labels.max()) + 1) + np.maximum(la, lb)
+    order = np.argsort(key, kind="stable")
+    key, pairs = key[order], pairs[order]
+    uniq, start = np.unique(key, return_index=True)
+    stop = list(start[1:]) + [len(key)]
+    base = int(labels.max()) + 1
+    return {(int(k // base), int(k % base)): pairs[s:e] for k, s, e in zip(uniq, start, stop)}
+
+
+def tidy(labels: np.ndarray, free: np.ndarray, min_fragment: float, min_room: float) -> np.ndarray:
+    """Keep each room's largest piece, label large unreached free space, merge small regions; relabel 1..n."""
+    labels = labels.copy()
+    for room, window in enumerate(ndimage.find_objects(labels), start=1):
+        if window is None:
+            continue
+        mine = labels[window] == room
+        count, pieces, stats, _ = cv2.connectedComponentsWithStats(mine.astype(np.uint8), connectivity=8)
+        if count > 2:
+            keep = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+            labels[window][mine & (pieces != keep)] = 0
+    grow(labels, free)
+    count, pieces, stats, _ = cv2.connectedComponentsWithStats(
+        (free & (labels == 0)).astype(np.uint8), connectivity=8
+    )
+    next_label = int(labels.max()) + 1
+    for piece in range(1, count):
+        if stats[piece, cv2.CC_STAT_AREA] >= min_room and next_label <= _MAX_LABEL:
+            x, y, w, h = stats[piece, :4]
+            window = (slice(y, y + h), slice(x, x + w))
+            labels[window][pieces[window] == piece] = next_label
+            next_label += 1
+    labels = _merge_small(labels, min_fragment)
+    used = np.unique(labels)
+    lut = np.zeros(int(labels.max()) + 1, np.uint16)
+    lut[used[used > 0]] = np.arange(1, int((used > 0).sum()) + 1)
+    return lut[labels]
+
+
+def _merge_small(labels: np.ndarray, min_pixels: float) -> np.ndarray:
+    """Merge regions under ``min_pixels`` into the neighbour with the longest common border, smallest first."""
+    size = np.bincount(labels.ravel(), minlength=int(labels.max()) + 1).astype(np.int64)
+    border: dict[int, dict[int, int]] = {}
+    for (a, b), pairs in border_pairs(labels).items():
+        border.setdefault(a, {})[b] = len(pairs)
+        border.setdefault(b, {})[a] = len(pairs)
+    target = np.arange(len(size))
+    for room in np.argsort(size):
+        if room == 0 or size[room] == 0 or size[room] >= min_pixels:
+            continue
+        neighbours = border.pop(room, {})
+        if not neighbours:
+            continue
+        into = max(neighbours, key=lambda n: (neighbours[n], -n))
+        target[room] = into
+        size[into] += size[room]
+        size[room] = 0
+        for other, length in neighbours.items():
+            border[other].pop(room, None)
+            if other != into:
+                border[into][other] = border[into].get(other, 0) + length
+                border[other][into] = border[into][other]
+    for room in range(len(target)):
+        chain = room
+        while target[chain] != chain:
+            chain = target[chain]
+        target[room] = chain
+    return target.astype(np.uint16)[labels]
