@@ -58,7 +58,7 @@ class PlanningProblem:
     goal: tuple[Atom, ...]
     holding: str | None = None
     use_costs: bool = True
-    _key: tuple | None = field(default=None, repr=False, compare=False, hash=False)
+    _key: tuple | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     def key(self) -> tuple:
         """A hashable identity of the problem's content (for caches)."""

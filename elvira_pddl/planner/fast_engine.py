@@ -1,0 +1,80 @@
+"""The fast engine: the SAS+ task written directly from the problem, solved by the ``downward`` binary.
+
+No PDDL, no translator, no Python driver: one process start per call. Built-in searches get
+``max_time=timeout`` so Fast Downward stops by itself and reports its statistics; the process is killed
+``KILL_MARGIN_S`` later if it has not (and, for custom search strings, at ``timeout``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.errors import PlannerFailure, UsageError
+from elvira_pddl.planner import fdlog
+from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.downward import DownwardRun, run_downward
+from elvira_pddl.planner.sas import sas_text
+
+#: Fast Downward's ``lama-first`` alias (driver/aliases.py), with a slot for the time limit.
+LAMA_FIRST = (
+    "let(hlm, eval_modify_costs(landmark_sum(lm_factory=lm_reasonable_orders_hps(lm_rhw()),pref=false),"
+    "cost_type=one),let(hff, eval_modify_costs(ff(),cost_type=one),"
+    "lazy_greedy([hff,hlm],preferred=[hff,hlm],cost_type=one,reopen_closed=false{limit})))"
+)
+#: A* with LM-cut (what up-fast-downward's optimal engine runs), with a slot for the time limit.
+OPTIMAL = "astar(lmcut(){limit})"
+SEARCHES = {"lama-first": LAMA_FIRST, "optimal": OPTIMAL}
+#: How long after ``timeout`` a built-in search that did not stop by itself is killed.
+KILL_MARGIN_S = 0.25
+_STDERR_TAIL = 400
+
+
+def search_string(search: str, timeout: float | None) -> str:
+    """The ``--search`` argument for a built-in name (with ``max_time``) or a custom search string."""
+    if search in SEARCHES:
+        return SEARCHES[search].format(limit="" if timeout is None else f", max_time={max(timeout, 0.0):.3f}")
+    return search
+
+
+@dataclass
+class FastEngine:
+    """``Engine`` on Fast Downward's search binary; ``search`` is "lama-first", "optimal" or a search string."""
+
+    search: str = "lama-first"
+    name: str = "fast"
+
+    def __post_init__(self) -> None:
+        if self.search not in SEARCHES and "(" not in self.search:
+            raise UsageError(f"unknown search {self.search!r}: use {', '.join(SEARCHES)} or a search string")
+
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
+        """Plan for ``problem``; statuses from downward's exit code and log (see ``fdlog``)."""
+        start = time.perf_counter()
+        sas = sas_text(problem)
+        kill_after = None
+        if timeout is not None:
+            kill_after = max(timeout, 0.0) + (KILL_MARGIN_S if self.search in SEARCHES else 0.0)
+        try:
+            run = run_downward(sas, search_string(self.search, timeout), kill_after)
+        except (OSError, PlannerFailure) as exc:
+            return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start, message=str(exc))
+        result = _result(run)
+        result.planning_time_s = time.perf_counter() - start
+        return result
+
+
+def _result(run: DownwardRun) -> PlanResult:
+    log = fdlog.parse_search_log(run.stdout, run.exit_code)
+    stats = log.stats()
+    if run.killed or log.timed_out:
+        return PlanResult(PlanStatus.TIMEOUT, stats=stats, message="time limit reached")
+    if run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:
+        return PlanResult(PlanStatus.SOLVED, plan=run.plan, planner_cost=log.plan_cost, stats=stats)
+    if log.unsolvable:
+        return PlanResult(PlanStatus.UNSOLVABLE, stats=stats)
+    if run.exit_code == fdlog.EXIT_OUT_OF_MEMORY:
+        return PlanResult(PlanStatus.ERROR, stats=stats, message="Fast Downward ran out of memory")
+    tail = run.stderr.strip()[-_STDERR_TAIL:] or run.stdout.strip()[-_STDERR_TAIL:]
+    return PlanResult(PlanStatus.ERROR, stats=stats, message=f"downward exited with {run.exit_code}: {tail}")

@@ -1,0 +1,286 @@
+"""Fast Downward's SAS+ task (translator output, version 3) written directly from a ``PlanningProblem``.
+
+The boxnav domain is fixed, so the translator is skipped. The variables are the ones Fast Downward's own
+invariant synthesis finds for this domain:
+
+* ``robot``: one value per location (``robot-at``);
+* per box ``b``: ``loc(b)`` = ``box-at(b, l)`` for each location, or ``holding(b)``;
+  ``floor(b)`` = ``on-floor(b)`` or not; ``top(b)`` = ``clear(b)``, ``on(x, b)`` for each other box ``x``, or
+  none of those (``b`` is held);
+* ``hand`` = ``hand-empty`` or not;
+* when some goal atom can never hold (``on(b, b)``, two values of one variable), a last variable
+  ``impossible-goal`` that no operator changes, with its goal value unreachable.
+
+On states reachable from a consistent initial state this is the PDDL domain exactly (``box-at`` holds for every
+box of a stack, ``clear``/``on`` on a box exclude each other, a held box is in no stack). Operators are grounded
+only for locations in the robot's connected component and boxes it can reach; operator names are the PDDL
+actions (``move a b``), so ``sas_plan`` lines are the plan. Text that depends only on the map and box set, and
+the operators for a component, are cached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
+from elvira_pddl.errors import BadInput
+
+#: variable index of the robot; box ``i`` has ``loc`` at ``1 + 3 i``, ``floor`` at ``2 + 3 i``, ``top`` at ``3 + 3 i``
+ROBOT_VAR = 0
+#: values of ``floor(b)`` and ``hand``
+TRUE, FALSE = 0, 1
+#: value of ``top(b)`` meaning ``clear(b)``
+CLEAR = 0
+
+
+@dataclass(frozen=True, eq=False)
+class SasLayout:
+    """Variable numbering and pre-rendered text for one map and box set (shared by every task on them)."""
+
+    locations: tuple[str, ...]
+    boxes: tuple[str, ...]
+    loc_index: dict[str, int]
+    box_index: dict[str, int]
+    component: dict[str, int]
+    #: directed move -> cost (the edge's cost with action costs, else 1)
+    move_costs: dict[tuple[str, str], int]
+    manipulation_cost: int
+    header: str
+    variables: str
+    impossible_variable: str
+    mutexes: str
+
+    def loc_var(self, box: str) -> int:
+        return 1 + 3 * self.box_index[box]
+
+    def floor_var(self, box: str) -> int:
+        return 2 + 3 * self.box_index[box]
+
+    def top_var(self, box: str) -> int:
+        return 3 + 3 * self.box_index[box]
+
+    @property
+    def hand_var(self) -> int:
+        return 1 + 3 * len(self.boxes)
+
+    @property
+    def impossible_var(self) -> int:
+        return 2 + 3 * len(self.boxes)
+
+    @property
+    def held(self) -> int:
+        """The value of ``loc(b)`` meaning ``holding(b)``."""
+        return len(self.locations)
+
+    @property
+    def top_none(self) -> int:
+        """The value of ``top(b)`` meaning neither clear nor under a box."""
+        return len(self.boxes)
+
+    def on_value(self, box: str, under: str) -> int:
+        """The value of ``top(under)`` meaning ``on(box, under)`` (boxes other than ``under``, in order)."""
+        i, j = self.box_index[box], self.box_index[under]
+        return 1 + i - (i > j)
+
+
+def _variable(name: str, values: list[str]) -> str:
+    return f"begin_variable\n{name}\n-1\n{len(values)}\n" + "\n".join(values) + "\nend_variable\n"
+
+
+def _components(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...]) -> dict[str, int]:
+    """Location -> id of its connected component (union-find over the undirected edges)."""
+    parent = {loc: loc for loc in locations}
+
+    def find(x: str) -> str:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for a, b, _ in edges:
+        parent[find(a)] = find(b)
+    roots: dict[str, int] = {}
+    return {loc: roots.setdefault(find(loc), len(roots)) for loc in locations}
+
+
+def _mutex_text(layout: SasLayout) -> str:
+    """The invariants the variables do not capture, as mutex groups (they guide Fast Downward's heuristics)."""
+    boxes, held = layout.boxes, layout.held
+    groups: list[list[tuple[int, int]]] = []
+    for b in boxes:
+        # b is held, or clear, or under exactly one box
+        groups.append([(layout.loc_var(b), held)] + [(layout.top_var(b), v) for v in range(len(boxes))])
+        # b is held, on the floor, or on exactly one box
+        groups.append([(layout.loc_var(b), held), (layout.floor_var(b), TRUE)]
+                      + [(layout.top_var(u), layout.on_value(b, u)) for u in boxes if u != b])
+    groups.append([(layout.hand_var, TRUE)] + [(layout.loc_var(b), held) for b in boxes])
+    text = [f"{len(groups)}\n"]
+    for group in groups:
+        text.append(f"begin_mutex_group\n{len(group)}\n")
+        text.extend(f"{var} {val}\n" for var, val in group)
+        text.append("end_mutex_group\n")
+    return "".join(text)
+
+
+@lru_cache(maxsize=64)
+def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], boxes: tuple[str, ...],
+            use_costs: bool) -> SasLayout:
+    if len(set(locations)) != len(locations) or len(set(boxes)) != len(boxes):
+        raise BadInput("duplicate location or box names")
+    loc_index = {loc: i for i, loc in enumerate(locations)}
+    box_index = {b: i for i, b in enumerate(boxes)}
+    for a, b, _ in edges:
+        if a not in loc_index or b not in loc_index:
+            raise BadInput(f"edge ({a}, {b}) has an unknown location")
+    move_costs: dict[tuple[str, str], int] = {}
+    for a, b, cost in edges:
+        if a != b:
+            move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
+    variables = [_variable("robot", [f"Atom robot-at({loc})" for loc in locations])]
+    for b in boxes:
+        variables.append(_variable(f"loc-{b}", [f"Atom box-at({b}, {loc})" for loc in locations]
+                                   + [f"Atom holding({b})"]))
+        variables.append(_variable(f"floor-{b}", [f"Atom on-floor({b})", f"NegatedAtom on-floor({b})"]))
+        variables.append(_variable(f"top-{b}", [f"Atom clear({b})"]
+                                   + [f"Atom on({x}, {b})" for x in boxes if x != b] + ["<none of those>"]))
+    variables.append(_variable("hand", ["Atom hand-empty()", "NegatedAtom hand-empty()"]))
+    layout = SasLayout(
+        locations=locations,
+        boxes=boxes,
+        loc_index=loc_index,
+        box_index=box_index,
+        component=_components(locations, edges),
+        move_costs=move_costs,
+        manipulation_cost=MANIPULATION_COST if use_costs else 1,
+        header=f"begin_version\n3\nend_version\nbegin_metric\n{int(use_costs)}\nend_metric\n",
+        variables="".join(variables),
+        impossible_variable=_variable("impossible-goal", ["NegatedAtom impossible-goal()",
+                                                          "Atom impossible-goal()"]),
+        mutexes="",
+    )
+    return replace(layout, mutexes=_mutex_text(layout))
+
+
+def layout_for(problem: PlanningProblem) -> SasLayout:
+    """The (cached) layout of the problem's map and boxes."""
+    return _layout(problem.locations, problem.edges, problem.boxes, problem.use_costs)
+
+
+def _operator(name: str, prevail: list[tuple[int, int]], effects: list[tuple[int, int, int]], cost: int) -> str:
+    lines = [f"begin_operator\n{name}\n{len(prevail)}\n"]
+    lines.extend(f"{var} {val}\n" for var, val in prevail)
+    lines.append(f"{len(effects)}\n")
+    lines.extend(f"0 {var} {pre} {post}\n" for var, pre, post in effects)
+    lines.append(f"{cost}\nend_operator\n")
+    return "".join(lines)
+
+
+@lru_cache(maxsize=256)
+def _operators(layout: SasLayout, component: int, movable: tuple[str, ...]) -> tuple[int, str]:
+    """(count, text) of the operators usable from ``component`` on the ``movable`` boxes."""
+    ops: list[str] = []
+    li = layout.loc_index
+    for (a, b), cost in layout.move_costs.items():
+        if layout.component[a] == component:
+            ops.append(_operator(f"move {a} {b}", [], [(ROBOT_VAR, li[a], li[b])], cost))
+    places = [loc for loc in layout.locations if layout.component[loc] == component]
+    held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
+    for loc in places:
+        il = li[loc]
+        at = [(ROBOT_VAR, il)]
+        for b in movable:
+            lv, fv, tv = layout.loc_var(b), layout.floor_var(b), layout.top_var(b)
+            ops.append(_operator(f"pick-up {b} {loc}", at,
+                                 [(lv, il, held), (fv, TRUE, FALSE), (tv, CLEAR, none), (hand, TRUE, FALSE)], m))
+            ops.append(_operator(f"put-down {b} {loc}", at,
+                                 [(lv, held, il), (fv, -1, TRUE), (tv, -1, CLEAR), (hand, -1, TRUE)], m))
+            for u in movable:
+                if u == b:
+                    continue
+                on = layout.on_value(b, u)
+                tu = layout.top_var(u)
+                ops.append(_operator(f"stack {b} {u} {loc}", at + [(layout.loc_var(u), il)],
+                                     [(lv, held, il), (tu, CLEAR, on), (tv, -1, CLEAR), (hand, -1, TRUE)], m))
+                ops.append(_operator(f"unstack {b} {u} {loc}", at,
+                                     [(lv, il, held), (tu, on, CLEAR), (tv, CLEAR, none), (hand, TRUE, FALSE)], m))
+    return len(ops), "".join(ops)
+
+
+def _initial_state(problem: PlanningProblem, layout: SasLayout) -> tuple[list[int], dict[str, str]]:
+    """The initial values of the base variables and each box's location (``held`` boxes left out)."""
+    location = problem.box_location()
+    floor = dict(problem.on_floor)
+    on_top: dict[str, str] = {}
+    for box, under in problem.on:
+        if under in on_top or box in floor or box == under:
+            raise BadInput(f"inconsistent stacks at box {under}")
+        on_top[under] = box
+    values = [layout.loc_index[problem.robot]]
+    for b in layout.boxes:
+        if b == problem.holding:
+            if b in floor or b in on_top or b in location:
+                raise BadInput(f"held box {b} is also in a stack")
+            values += [layout.held, FALSE, layout.top_none]
+        elif b not in location:
+            raise BadInput(f"box {b} is neither in a stack nor held")
+        else:
+            top = layout.on_value(on_top[b], b) if b in on_top else CLEAR
+            values += [layout.loc_index[location[b]], TRUE if b in floor else FALSE, top]
+    values.append(TRUE if problem.holding is None else FALSE)
+    return values, location
+
+
+def _goal_fact(layout: SasLayout, atom: Atom) -> tuple[int, int] | None:
+    """The (variable, value) for a goal atom, or None if the atom can never hold."""
+    name, *args = atom
+    try:
+        if name == "robot-at":
+            return ROBOT_VAR, layout.loc_index[args[0]]
+        if name == "box-at":
+            return layout.loc_var(args[0]), layout.loc_index[args[1]]
+        if name == "holding":
+            return layout.loc_var(args[0]), layout.held
+        if name == "on-floor":
+            return layout.floor_var(args[0]), TRUE
+        if name == "clear":
+            return layout.top_var(args[0]), CLEAR
+        if name == "on":
+            b, under = args
+            return None if b == under else (layout.top_var(under), layout.on_value(b, under))
+        if name == "hand-empty" and not args:
+            return layout.hand_var, TRUE
+    except (KeyError, ValueError, IndexError):
+        raise BadInput(f"bad goal atom {atom!r}") from None
+    raise BadInput(f"bad goal atom {atom!r}")
+
+
+def sas_text(problem: PlanningProblem) -> str:
+    """The complete SAS+ task for ``problem`` (Fast Downward's ``output.sas`` format, version 3)."""
+    layout = layout_for(problem)
+    if problem.robot not in layout.loc_index:
+        raise BadInput(f"robot location {problem.robot} is not a location")
+    values, location = _initial_state(problem, layout)
+    goal: dict[int, int] = {}
+    impossible = False
+    for atom in problem.goal:
+        fact = _goal_fact(layout, atom)
+        if fact is None or goal.setdefault(fact[0], fact[1]) != fact[1]:
+            impossible = True
+    if impossible:
+        values.append(0)
+        goal[layout.impossible_var] = 1
+    component = layout.component[problem.robot]
+    movable = tuple(b for b in layout.boxes
+                    if b == problem.holding or layout.component[location[b]] == component)
+    n_ops, ops = _operators(layout, component, movable)
+    n_vars = 2 + 3 * len(layout.boxes) + impossible
+    return "".join((
+        layout.header,
+        f"{n_vars}\n", layout.variables, layout.impossible_variable if impossible else "",
+        layout.mutexes,
+        "begin_state\n", "\n".join(map(str, values)), "\nend_state\n",
+        f"begin_goal\n{len(goal)}\n", "".join(f"{var} {val}\n" for var, val in sorted(goal.items())),
+        "end_goal\n",
+        f"{n_ops}\n", ops, "0\n",
+    ))

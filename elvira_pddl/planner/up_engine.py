@@ -1,0 +1,104 @@
+"""The unified-planning engine: ``OneshotPlanner(name="fast-downward")`` on the boxnav UP model.
+
+The reference path (PDDL written by UP, Fast Downward's Python driver and translator, then search). Calls in one
+process run one at a time (see ``domains.up_env``); calls in separate processes are independent (UP plans in a
+fresh temporary directory each time).
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import time
+from dataclasses import dataclass
+
+from unified_planning.engines import PlanGenerationResultStatus as UpStatus
+from unified_planning.engines.results import LogLevel, PlanGenerationResult
+from unified_planning.shortcuts import OneshotPlanner
+
+from elvira_pddl.domains.boxnav import build_up_problem
+from elvira_pddl.domains.problem import Action, PlanningProblem
+from elvira_pddl.domains.semantics import plan_cost
+from elvira_pddl.domains.up_env import UP_LOCK, quiet_environment
+from elvira_pddl.errors import UsageError
+from elvira_pddl.planner import fdlog
+from elvira_pddl.planner.base import PlanResult, PlanStatus
+
+#: our search name -> UP engine name
+UP_PLANNERS = {"lama-first": "fast-downward", "optimal": "fast-downward-opt"}
+_STATUS = {
+    UpStatus.SOLVED_SATISFICING: PlanStatus.SOLVED,
+    UpStatus.SOLVED_OPTIMALLY: PlanStatus.SOLVED,
+    UpStatus.UNSOLVABLE_PROVEN: PlanStatus.UNSOLVABLE,
+    UpStatus.UNSOLVABLE_INCOMPLETELY: PlanStatus.UNSOLVABLE,
+    UpStatus.TIMEOUT: PlanStatus.TIMEOUT,
+}
+_TRANSLATE_DONE = re.compile(r"^Done! \[[0-9.]+s CPU, ([0-9.]+)s wall-clock\]", re.MULTILINE)
+_MESSAGE_TAIL = 400
+#: how long to wait for a timed-out planner, which UP only sends SIGTERM, to exit
+_REAP_WAIT_S = 2.0
+
+
+@dataclass
+class UpEngine:
+    """``Engine`` through unified-planning's one-shot Fast Downward planners ("lama-first" or "optimal")."""
+
+    search: str = "lama-first"
+    name: str = "up"
+
+    def __post_init__(self) -> None:
+        if self.search not in UP_PLANNERS:
+            raise UsageError(f"unknown search {self.search!r} for the up engine: use {', '.join(UP_PLANNERS)}")
+
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
+        """Plan for ``problem`` with UP; a fresh UP planner per call (UP keeps the running process on it)."""
+        start = time.perf_counter()
+        with UP_LOCK:
+            quiet_environment()
+            model = build_up_problem(problem)
+            with OneshotPlanner(name=UP_PLANNERS[self.search]) as planner:
+                # the model's bounded int fluent (distance) makes UP's kind check fail needlessly
+                planner.skip_checks = True
+                up_result = planner.solve(model.problem, timeout=timeout)
+            result = _result(problem, up_result)
+        if result.status is PlanStatus.TIMEOUT:
+            _reap_killed_planner()
+        result.planning_time_s = time.perf_counter() - start
+        return result
+
+
+def _result(problem: PlanningProblem, up_result: PlanGenerationResult) -> PlanResult:
+    out = "".join(m.message for m in up_result.log_messages or () if m.level is LogLevel.INFO)
+    err = "".join(m.message for m in up_result.log_messages or () if m.level is LogLevel.ERROR)
+    stats = fdlog.parse_search_log(out).stats()
+    if done := _TRANSLATE_DONE.search(out):
+        stats["translate_time_s"] = float(done.group(1))
+    status = _STATUS.get(up_result.status, PlanStatus.ERROR)
+    if status is PlanStatus.SOLVED:
+        plan = _plan(up_result)
+        # Computed from the plan: the optimal engine's "Plan cost" also counts an artificial goal action.
+        cost = plan_cost(problem, plan) if problem.use_costs else len(plan)
+        return PlanResult(status, plan=plan, planner_cost=cost, stats=stats)
+    message = ""
+    if status is PlanStatus.ERROR:
+        tail = err.strip()[-_MESSAGE_TAIL:] or out.strip()[-_MESSAGE_TAIL:]
+        message = f"unified-planning returned {up_result.status.name}: {tail}"
+    return PlanResult(status, stats=stats, message=message)
+
+
+def _plan(up_result: PlanGenerationResult) -> list[Action]:
+    return [(step.action.name, *(str(arg.object()) for arg in step.actual_parameters))
+            for step in up_result.plan.actions]
+
+
+def _reap_killed_planner() -> None:
+    """Reap the planner UP killed on timeout.
+
+    UP sends SIGTERM to the planner's process group and drops its ``Popen`` without waiting; CPython keeps such
+    objects in ``subprocess._active`` and reaps them only at the next ``Popen``. Reap now, so no zombie stays.
+    """
+    deadline = time.monotonic() + _REAP_WAIT_S
+    while subprocess._active and time.monotonic() < deadline:  # type: ignore[attr-defined]
+        subprocess._cleanup()  # type: ignore[attr-defined]
+        if subprocess._active:  # type: ignore[attr-defined]
+            time.sleep(0.01)

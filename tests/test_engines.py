@@ -1,0 +1,205 @@
+"""Both planner engines on small real boxnav problems: plans are checked by three independent validators."""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import pytest
+from independent import validate_pyperplan
+
+from elvira_pddl.domains.pddl import domain_pddl, problem_pddl
+from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.domains.semantics import plan_cost, simulate
+from elvira_pddl.domains.validate import validate_with_up
+from elvira_pddl.errors import UsageError
+from elvira_pddl.planner import PlanStatus
+from elvira_pddl.planner.fast_engine import FastEngine
+from elvira_pddl.planner.registry import ENGINE_NAMES, get_engine
+from elvira_pddl.planner.up_engine import UpEngine
+
+LOCATIONS = ("p1", "p2", "p3", "p4", "p5", "z")
+#: a line p1-p2-p3-p4-p5 with a costly shortcut p1-p5; z is unreachable
+EDGES = (("p1", "p2", 100), ("p2", "p3", 120), ("p3", "p4", 90), ("p4", "p5", 110), ("p1", "p5", 500))
+
+
+def _problem(name: str, boxes=(), on_floor=(), on=(), goal=(), robot: str = "p1", holding: str | None = None,
+             use_costs: bool = True) -> PlanningProblem:
+    return PlanningProblem(name, LOCATIONS, EDGES, tuple(boxes), robot, tuple(on_floor), tuple(on), tuple(goal),
+                           holding=holding, use_costs=use_costs)
+
+
+SOLVABLE = {
+    "navigation": _problem("navigation", goal=[("robot-at", "p4")]),
+    # g is under a and b at p3; it has to end on the floor at p5
+    "buried": _problem("buried", boxes=["g", "a", "b"], on_floor=[("g", "p3")], on=[("a", "g"), ("b", "a")],
+                       goal=[("box-at", "g", "p5"), ("on-floor", "g"), ("robot-at", "p1")]),
+    # three boxes on the floor in three places become the tower c (bottom), b, a at p2
+    "stack": _problem("stack", boxes=["a", "b", "c"], on_floor=[("a", "p1"), ("b", "p4"), ("c", "p5")],
+                      goal=[("on", "a", "b"), ("on", "b", "c"), ("box-at", "c", "p2")]),
+    # the robot starts with a in its hand and must put it on b; the tower's box-at holds for a as well
+    "holding": _problem("holding", boxes=["a", "b"], on_floor=[("b", "p3")], holding="a",
+                        goal=[("on", "a", "b"), ("box-at", "a", "p3"), ("hand-empty",)]),
+}
+UNSOLVABLE = {
+    "unreachable-place": _problem("unreachable", goal=[("robot-at", "z")]),
+    "box-to-unreachable": _problem("box-z", boxes=["a"], on_floor=[("a", "p2")], goal=[("box-at", "a", "z")]),
+    "box-on-itself": _problem("self", boxes=["a"], on_floor=[("a", "p2")], goal=[("on", "a", "a")]),
+    "two-places-at-once": _problem("twice", goal=[("robot-at", "p2"), ("robot-at", "p3")]),
+    "box-out-of-reach": _problem("reach", boxes=["a", "b"], on_floor=[("a", "p2"), ("b", "z")],
+                                 goal=[("on", "a", "b")]),
+}
+ENGINES = {"fast": FastEngine, "up": UpEngine}
+
+
+def _variant(problem: PlanningProblem, use_costs: bool) -> PlanningProblem:
+    return dataclasses.replace(problem, use_costs=use_costs)
+
+
+def hard_problem(boxes: int = 9, places: int = 8) -> PlanningProblem:
+    """Reverse a tower of ``boxes`` and carry it across a complete graph: far beyond A*/LM-cut in 0.5 s."""
+    locations = tuple(f"q{i}" for i in range(places))
+    edges = tuple((locations[i], locations[j], 100 + i + j) for i in range(places) for j in range(i + 1, places))
+    names = tuple(f"b{i}" for i in range(boxes))
+    on = tuple((names[i + 1], names[i]) for i in range(boxes - 1))
+    goal = tuple(("on", names[i], names[i + 1]) for i in range(boxes - 1)) + (("box-at", names[0], "q7"),)
+    return PlanningProblem("hard", locations, edges, names, "q0", ((names[0], "q0"),), on, goal)
+
+
+def _check_plan(problem: PlanningProblem, plan: list) -> None:
+    simulate(problem, plan)
+    validate_with_up(problem, plan)
+    if not problem.use_costs:  # pyperplan ignores action costs
+        validate_pyperplan(domain_pddl(False), problem_pddl(problem), plan)
+
+
+@pytest.mark.parametrize("use_costs", [False, True], ids=["unit", "costs"])
+@pytest.mark.parametrize("search", ["lama-first", "optimal"])
+@pytest.mark.parametrize("problem_name", list(SOLVABLE))
+@pytest.mark.parametrize("engine_name", list(ENGINES))
+def test_engines_solve_with_valid_plans(engine_name, problem_name, search, use_costs):
+    problem = _variant(SOLVABLE[problem_name], use_costs)
+    result = ENGINES[engine_name](search).solve(problem, timeout=60)
+    assert result.status is PlanStatus.SOLVED, result.message
+    _check_plan(problem, result.plan)
+    expected_cost = plan_cost(problem, result.plan) if use_costs else len(result.plan)
+    assert result.planner_cost == expected_cost
+    assert result.stats["expanded"] >= 0 and result.stats["search_time_s"] >= 0
+    assert result.planning_time_s > 0
+
+
+@pytest.mark.parametrize("use_costs", [False, True], ids=["unit", "costs"])
+@pytest.mark.parametrize("problem_name", list(SOLVABLE))
+def test_optimal_search_gives_the_same_cost_from_both_engines(problem_name, use_costs):
+    problem = _variant(SOLVABLE[problem_name], use_costs)
+    fast = FastEngine("optimal").solve(problem, timeout=60)
+    up = UpEngine("optimal").solve(problem, timeout=60)
+    assert fast.solved and up.solved
+    assert fast.planner_cost == up.planner_cost
+
+
+def test_optimal_costs_are_the_known_optima():
+    # buried: 2 unstacks, 2 put-downs, pick-up and put-down of g; walk p1-p3, p3-p5, back along the line
+    # (220 + 200 + 420) with costs, back by the shortcut (2 + 2 + 1 moves) without
+    assert FastEngine("optimal").solve(SOLVABLE["buried"]).planner_cost == 6 + 840
+    assert FastEngine("optimal").solve(_variant(SOLVABLE["buried"], False)).planner_cost == 6 + 5
+    # the shortcut p1-p5 (500) is dearer than the line (420) with costs, cheaper in steps without
+    assert FastEngine("optimal").solve(_problem("n", goal=[("robot-at", "p5")])).planner_cost == 420
+    assert FastEngine("optimal").solve(_problem("n", goal=[("robot-at", "p5")], use_costs=False)).planner_cost == 1
+
+
+@pytest.mark.parametrize("problem_name", list(UNSOLVABLE))
+@pytest.mark.parametrize("search", ["lama-first", "optimal"])
+@pytest.mark.parametrize("engine_name", list(ENGINES))
+def test_unsolvable_problems_are_reported(engine_name, search, problem_name):
+    result = ENGINES[engine_name](search).solve(UNSOLVABLE[problem_name], timeout=60)
+    assert result.status is PlanStatus.UNSOLVABLE, result.message
+    assert result.plan == []
+
+
+def _watch_children(stop: threading.Event, seen: dict) -> None:
+    import psutil
+
+    me = psutil.Process()
+    while not stop.is_set():
+        for child in me.children(recursive=True):
+            try:
+                seen[child.pid] = child
+            except psutil.Error:
+                pass
+        time.sleep(0.005)
+
+
+@pytest.mark.parametrize("engine_name", list(ENGINES))
+def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
+    psutil = pytest.importorskip("psutil")
+    seen: dict = {}
+    stop = threading.Event()
+    watcher = threading.Thread(target=_watch_children, args=(stop, seen))
+    watcher.start()
+    start = time.perf_counter()
+    try:
+        result = ENGINES[engine_name]("optimal").solve(hard_problem(), timeout=0.5)
+    finally:
+        elapsed = time.perf_counter() - start
+        stop.set()
+        watcher.join()
+    assert result.status is PlanStatus.TIMEOUT
+    assert elapsed < 10
+    assert seen, "the planner process was never seen"
+    for proc in seen.values():
+        try:
+            running = proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            running = False
+        assert not running, f"planner process {proc.pid} still running"
+    assert psutil.Process().children() == [], "a planner process was left unreaped"
+
+
+@pytest.mark.parametrize("engine_name", list(ENGINES))
+def test_concurrent_calls_from_threads(engine_name):
+    problems = [_variant(p, costs) for p in SOLVABLE.values() for costs in (False, True)]
+    engine = ENGINES[engine_name]("optimal")
+    expected = [FastEngine("optimal").solve(p).planner_cost for p in problems]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(lambda p: engine.solve(p, timeout=60), problems))
+    assert [r.status for r in results] == [PlanStatus.SOLVED] * len(problems)
+    assert [r.planner_cost for r in results] == expected
+    for problem, result in zip(problems, results):
+        simulate(problem, result.plan)
+
+
+def _solve_in_process(args: tuple[str, PlanningProblem]) -> tuple[PlanStatus, int | None]:
+    engine_name, problem = args
+    result = get_engine(engine_name, "optimal").solve(problem, timeout=60)
+    return result.status, result.planner_cost
+
+
+@pytest.mark.parametrize("engine_name", list(ENGINES))
+def test_parallel_calls_in_separate_processes(engine_name):
+    problems = list(SOLVABLE.values())
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        results = list(pool.map(_solve_in_process, [(engine_name, p) for p in problems]))
+    assert results == [(PlanStatus.SOLVED, FastEngine("optimal").solve(p).planner_cost) for p in problems]
+
+
+def test_registry_names_and_errors():
+    assert ENGINE_NAMES == ("fast", "up")
+    assert isinstance(get_engine("fast"), FastEngine)
+    assert isinstance(get_engine("up", "optimal"), UpEngine)
+    assert get_engine("fast", "astar(blind())").solve(SOLVABLE["stack"]).solved
+    with pytest.raises(UsageError, match="unknown engine 'ff'"):
+        get_engine("ff")
+    with pytest.raises(UsageError, match="unknown search"):
+        get_engine("fast", "lama")
+    with pytest.raises(UsageError, match="unknown search"):
+        get_engine("up", "astar(blind())")
+
+
+def test_custom_search_string_errors_are_reported_not_raised():
+    result = FastEngine("no_such_search()").solve(SOLVABLE["navigation"])
+    assert result.status is PlanStatus.ERROR
+    assert "downward exited with" in result.message and "no_such_search" in result.message
