@@ -7,6 +7,7 @@ internal error. Errors are one line on stderr.
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Any, Callable
@@ -17,6 +18,7 @@ from elvira_pddl.errors import BadInput, ElviraError, PlannerFailure, PlannerTim
 from elvira_pddl.world import World, load_world
 
 EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
+_PLAIN = re.compile(r"^[^\s()]+$")
 
 
 def _fail(message: str, code: int) -> None:
@@ -62,6 +64,19 @@ def _engine(name: str, search: str):
 
 class _Group(click.Group):
     """A click group that turns our errors into one line on stderr and the documented exit code."""
+
+    def main(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
+        """Run without click's multi-line usage messages: every error is one line."""
+        kwargs["standalone_mode"] = False
+        try:
+            return super().main(*args, **kwargs)
+        except click.exceptions.UsageError as exc:
+            hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+            _fail(f"{exc.format_message()}{hint}", UsageError.exit_code)
+        except click.exceptions.Abort:
+            _fail("aborted", 130)
+        except click.ClickException as exc:
+            _fail(exc.format_message(), exc.exit_code)
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -135,8 +150,9 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     if as_json:
         click.echo(json.dumps(result.to_json()))
     elif result.solved:
+        names = world.pddl_names()
         for step in result.plan:
-            click.echo("(" + " ".join(step) + ")")
+            click.echo("(" + " ".join(step[:1] + tuple(x if _PLAIN.match(x) else names[x] for x in step[1:])) + ")")
         click.echo(f"; cost {result.cost:.2f} m, {len(result.plan)} actions, "
                    f"planned in {result.planning_time_s:.3f} s", err=True)
     code = EXIT_CODES[result.status.value]

@@ -152,9 +152,7 @@ class World:
         """Write the place graph, with boxes as node attributes, as GraphML."""
         g = self.graph().copy()
         for node in g.nodes:
-            g.nodes[node]["boxes"] = " ".join(
-                b for b in sorted(self.boxes) if self.boxes[b].at == node
-            )
+            g.nodes[node]["boxes"] = " ".join(b for b in sorted(self.boxes) if self.box_place(b) == node)
         g.graph["robot"] = self.robot
         g.graph["name"] = self.name
         nx.write_graphml(g, str(path))

@@ -172,18 +172,30 @@ def test_concurrent_calls_from_threads(engine_name):
         simulate(problem, result.plan)
 
 
-def _solve_in_process(args: tuple[str, PlanningProblem]) -> tuple[PlanStatus, int | None]:
+def _tagged_problem(tag: str) -> PlanningProblem:
+    """A small stack task whose every name starts with ``tag`` (so a plan for another task cannot pass)."""
+    places = tuple(f"{tag}{i}" for i in range(5))
+    edges = tuple((places[i], places[i + 1], 10 + i) for i in range(4))
+    return PlanningProblem(tag, places, edges, (f"{tag}a", f"{tag}b"), places[0], ((f"{tag}a", places[2]),),
+                           ((f"{tag}b", f"{tag}a"),), (("on", f"{tag}a", f"{tag}b"), ("robot-at", places[4])))
+
+
+def _solve_in_process(args: tuple[str, PlanningProblem]) -> str:
     engine_name, problem = args
     result = get_engine(engine_name, "optimal").solve(problem, timeout=60)
-    return result.status, result.planner_cost
+    if not result.solved:
+        return f"{result.status.value}: {result.message}"
+    simulate(problem, result.plan)
+    return "ok"
 
 
 @pytest.mark.parametrize("engine_name", list(ENGINES))
 def test_parallel_calls_in_separate_processes(engine_name):
-    problems = list(SOLVABLE.values())
-    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+    """Processes planning at once from the same working directory do not see each other's files."""
+    problems = [_tagged_problem(tag) for tag in ("u", "v", "w") * 4]
+    with ProcessPoolExecutor(max_workers=3, mp_context=multiprocessing.get_context("spawn")) as pool:
         results = list(pool.map(_solve_in_process, [(engine_name, p) for p in problems]))
-    assert results == [(PlanStatus.SOLVED, FastEngine("optimal").solve(p).planner_cost) for p in problems]
+    assert results == ["ok"] * len(problems)
 
 
 def test_registry_names_and_errors():

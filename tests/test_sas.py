@@ -189,3 +189,9 @@ def test_search_log_verdicts():
     killed = fdlog.parse_search_log("[t=0.2s, 1 KB] f = 131, 1321 evaluated, 142 expanded\n", None)
     assert killed.stats() == {"expanded": 142}
     assert fdlog.parse_search_log("", fdlog.EXIT_OUT_OF_TIME).timed_out
+
+
+def test_cyclic_stacks_are_rejected():
+    problem = _problem("cycle", boxes=["a", "b"], on=[("a", "b"), ("b", "a")])
+    with pytest.raises(BadInput, match="neither in a stack nor held"):
+        sas_text(problem)

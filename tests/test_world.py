@@ -87,7 +87,7 @@ def test_round_trip_and_graphml(line_world, tmp_path):
     line_world.to_graphml(gml)
     g = nx.read_graphml(gml)
     assert set(g.nodes) == set(line_world.places)
-    assert g.nodes["p4"]["boxes"] == "b1"
+    assert g.nodes["p4"]["boxes"] == "b1 b2"
     assert float(g.edges["p1", "p2"]["length"]) == 2.0
 
 

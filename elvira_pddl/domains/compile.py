@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable
 
-from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
+from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.names import sanitise
@@ -22,12 +22,16 @@ LOCATION_ARGS: dict[str, tuple[int, ...]] = {"box-at": (2,), "robot-at": (1,)}
 
 @dataclass
 class Compiled:
-    """A compiled problem, its level and the maps between PDDL names and world/hierarchy ids."""
+    """A compiled problem, its level and the maps between PDDL names and world/hierarchy ids.
+
+    Location and box ids live in separate maps: at an abstract level a node may carry a box's id.
+    """
 
     problem: PlanningProblem
     level: int
     to_id: dict[str, str]
-    to_name: dict[str, str]
+    location_names: dict[str, str]
+    box_names: dict[str, str]
 
     def plan_ids(self, plan: list[Action]) -> list[Action]:
         """A plan in PDDL names -> the same plan in world/hierarchy ids."""
@@ -35,7 +39,18 @@ class Compiled:
 
     def plan_names(self, plan: list[Action]) -> list[Action]:
         """A plan in world/hierarchy ids -> PDDL names."""
-        return [(step[0],) + tuple(self.to_name[x] for x in step[1:]) for step in plan]
+        result = []
+        for step in plan:
+            kinds = ACTION_SIGNATURES[step[0]]
+            result.append((step[0],) + tuple(
+                (self.location_names if kind == "location" else self.box_names)[x] for x, kind in zip(step[1:], kinds)
+            ))
+        return result
+
+
+def step_locations(step: Action) -> list[str]:
+    """The location arguments of a plan step (by the action's signature)."""
+    return [x for x, kind in zip(step[1:], ACTION_SIGNATURES[step[0]]) if kind == "location"]
 
 
 @dataclass
@@ -145,7 +160,6 @@ def compile_state(
     world_names = world.pddl_names()
     box_names = {b: world_names[b] for b in box_list}
     loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
-    to_name = {**loc_names, **box_names}
 
     def loc(node: str) -> str:
         if node not in node_set:
@@ -191,7 +205,8 @@ def compile_state(
         holding=holding,
         use_costs=use_costs,
     )
-    return Compiled(problem, level, {v: k for k, v in to_name.items()}, to_name)
+    to_id = {v: k for k, v in loc_names.items()} | {v: k for k, v in box_names.items()}
+    return Compiled(problem, level, to_id, loc_names, box_names)
 
 
 def compile_level(

@@ -88,11 +88,15 @@ class PlanningProblem:
         floor = dict(self.on_floor)
         result = {}
         for box in self.boxes:
-            current = box
+            current, seen = box, {box}
             while current in below:
                 current = below[current]
-            if current in floor:
-                result[box] = floor[current]
+                if current in seen:  # a cycle of ``on`` (malformed): the box has no location
+                    break
+                seen.add(current)
+            else:
+                if current in floor:
+                    result[box] = floor[current]
         return result
 
     def clear_boxes(self) -> set[str]:

@@ -1,9 +1,17 @@
-"""A cache of solved subproblems: identical subproblems are planned once per world version."""
+"""A cache of solved subproblems: identical subproblems are planned once per world version.
+
+Entries are keyed by the engine's identity (its name and search configuration) and the problem's content.
+"""
 
 from __future__ import annotations
 
 from elvira_pddl.domains.problem import PlanningProblem
-from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
+
+
+def engine_key(engine: Engine) -> str:
+    """What distinguishes one engine's answers from another's: name and search configuration."""
+    return f"{engine.name}:{getattr(engine, 'search', '')}"
 
 
 class SubproblemCache:

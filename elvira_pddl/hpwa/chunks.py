@@ -101,24 +101,24 @@ def chunk_goal(
     ``goal`` is the task's goal in ids of ``level``; ``state_above``/``state`` are the states before the chunk.
     """
     after = state_above.apply(chunk.steps)
-    goal: list[Atom] = []
+    result: list[Atom] = []
     box_targets = {a[1]: a[2] for a in goal if a[0] == "box-at"}
     touched = list(dict.fromkeys(s[1] for s in chunk.steps if s[0] != "move"))
     for box in touched:
         if after.holding == box:
-            goal.append(("holding", box))
+            result.append(("holding", box))
         elif box in after.on:
-            goal.append(("on", box, after.on[box]))
+            result.append(("on", box, after.on[box]))
         else:
-            goal.append(("on-floor", box))
+            result.append(("on-floor", box))
             target = box_targets.get(box)
             if target is not None and hierarchy.ancestor(target, level + 1, level) == after.floor.get(box):
-                goal.append(("box-at", box, target))
+                result.append(("box-at", box, target))
     if chunk.moves_only and chunk.steps:
         last = chunk.clusters[-1]
         robot_goal = [a[1] for a in goal if a[0] == "robot-at"]
         if robot_goal and hierarchy.levels[level].parent[robot_goal[0]] == last:
-            goal.append(("robot-at", robot_goal[0]))
+            result.append(("robot-at", robot_goal[0]))
         else:
-            goal.append(("robot-at", entry_node(world, hierarchy, level, last, chunk.clusters[-2], state.robot)))
-    return tuple(goal)
+            result.append(("robot-at", entry_node(world, hierarchy, level, last, chunk.clusters[-2], state.robot)))
+    return tuple(result)

@@ -13,10 +13,10 @@ import time
 from dataclasses import dataclass, field
 from typing import Iterable
 
-from elvira_pddl.domains.compile import LevelState, compile_state, goal_at_level, relevant_boxes
+from elvira_pddl.domains.compile import LevelState, compile_state, goal_at_level, relevant_boxes, step_locations
 from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
-from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.hpwa.cache import SubproblemCache, engine_key
 from elvira_pddl.hpwa.chunks import chunk_goal, split_plan
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planning import LevelRecord, TaskPlan, finish
@@ -82,12 +82,12 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
         return []
     in_scope = {b for b in ctx.boxes if b == state.holding or state.box_node(b) in nodes}
     compiled = compile_state(ctx.world, ctx.hierarchy, state, goal, nodes, in_scope, ctx.use_costs)
-    result = ctx.cache.get(ctx.engine.name, compiled.problem) if ctx.cache is not None else None
+    result = ctx.cache.get(engine_key(ctx.engine), compiled.problem) if ctx.cache is not None else None
     cached = result is not None
     if result is None:
         result = ctx.engine.solve(compiled.problem, ctx.remaining())
         if ctx.cache is not None:
-            ctx.cache.put(ctx.engine.name, compiled.problem, result)
+            ctx.cache.put(engine_key(ctx.engine), compiled.problem, result)
     ctx.planner_time += result.planning_time_s
     ctx.cached_time += result.planning_time_s if cached else 0.0
     record.calls += 1
@@ -135,12 +135,12 @@ def _solve_widening(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], cl
     raise last
 
 
-def _used_clusters(world: World, state_above: LevelState, plan: list[Action], goal_above: tuple[Atom, ...],
+def _used_clusters(state_above: LevelState, plan: list[Action], goal_above: tuple[Atom, ...],
                    boxes: set[str]) -> set[str]:
     """The nodes a plan one level up uses: the robot's, those it visits, the boxes' and the goal's."""
     used = {state_above.robot}
     for step in plan:
-        used.update(x for x in step[1:] if x not in world.boxes)
+        used.update(step_locations(step))
     for b in boxes:
         node = state_above.box_node(b)
         if node is not None:
@@ -167,7 +167,7 @@ def _refine_level(
     goal_above = goal_at_level(h, goal, level + 1)
     task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
     if refinement == "whole" or not plan_above:
-        clusters = _used_clusters(world, state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)
+        clusters = _used_clusters(state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)
         return _solve_widening(ctx, state, goal_k, clusters)
     plan: list[Action] = []
     for chunk in split_plan(plan_above, state_above.robot, window):
@@ -219,9 +219,7 @@ def plan_hpwa(
         plan = []
     levels = [ctx.records[k] for k in sorted(ctx.records, reverse=True)]
     for rec in levels:
-        for sub in rec.subproblems:
-            if sub["status"] != "solved":
-                rec.status = "widened"
+        rec.status = "widened" if rec.widened else "solved"
     stats = {
         "expanded": float(sum(r.expanded for r in levels)),
         "planner_time_s": ctx.planner_time,

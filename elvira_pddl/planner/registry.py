@@ -7,7 +7,7 @@ from elvira_pddl.planner.base import Engine
 from elvira_pddl.planner.fast_engine import FastEngine
 from elvira_pddl.planner.up_engine import UpEngine
 
-_ENGINES: dict[str, type[FastEngine] | type[UpEngine]] = {"fast": FastEngine, "up": UpEngine}
+_ENGINES: dict[str, type[FastEngine | UpEngine]] = {"fast": FastEngine, "up": UpEngine}
 ENGINE_NAMES: tuple[str, ...] = tuple(_ENGINES)
 
 

@@ -1,8 +1,9 @@
-"""The unified-planning engine: ``OneshotPlanner(name="fast-downward")`` on the boxnav UP model.
+"""The unified-planning engine: UP's one-shot Fast Downward planners on the boxnav UP model.
 
-The reference path (PDDL written by UP, Fast Downward's Python driver and translator, then search). Calls in one
-process run one at a time (see ``domains.up_env``); calls in separate processes are independent (UP plans in a
-fresh temporary directory each time).
+The reference path: PDDL written by UP, Fast Downward's Python driver and translator, then search. The planners
+are up-fast-downward's ``fast-downward`` and ``fast-downward-opt`` with the translator's output kept in UP's
+per-call temporary directory (``up_fd``), so calls in separate processes are independent; calls from threads
+of one process run one at a time (see ``domains.up_env``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 
 from unified_planning.engines import PlanGenerationResultStatus as UpStatus
 from unified_planning.engines.results import LogLevel, PlanGenerationResult
+from unified_planning.exceptions import UPException
 from unified_planning.shortcuts import OneshotPlanner
 
 from elvira_pddl.domains.boxnav import build_up_problem
@@ -23,9 +25,10 @@ from elvira_pddl.domains.up_env import UP_LOCK, quiet_environment
 from elvira_pddl.errors import UsageError
 from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.up_fd import register_engines
 
-#: our search name -> UP engine name
-UP_PLANNERS = {"lama-first": "fast-downward", "optimal": "fast-downward-opt"}
+#: our search name -> UP engine name (see ``up_fd``)
+UP_PLANNERS = {"lama-first": "elvira-fast-downward", "optimal": "elvira-fast-downward-opt"}
 _STATUS = {
     UpStatus.SOLVED_SATISFICING: PlanStatus.SOLVED,
     UpStatus.SOLVED_OPTIMALLY: PlanStatus.SOLVED,
@@ -55,11 +58,16 @@ class UpEngine:
         start = time.perf_counter()
         with UP_LOCK:
             quiet_environment()
+            register_engines()
             model = build_up_problem(problem)
-            with OneshotPlanner(name=UP_PLANNERS[self.search]) as planner:
-                # the model's bounded int fluent (distance) makes UP's kind check fail needlessly
-                planner.skip_checks = True
-                up_result = planner.solve(model.problem, timeout=timeout)
+            try:
+                with OneshotPlanner(name=UP_PLANNERS[self.search]) as planner:
+                    # the model's bounded int fluent (distance) makes UP's kind check fail needlessly
+                    planner.skip_checks = True
+                    up_result = planner.solve(model.problem, timeout=timeout)
+            except UPException as exc:
+                return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start,
+                                  message=f"unified-planning failed: {exc}")
             result = _result(problem, up_result)
         if result.status is PlanStatus.TIMEOUT:
             _reap_killed_planner()
