@@ -9,8 +9,9 @@ from __future__ import annotations
 import json
 import re
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import click
 
@@ -269,4 +270,4 @@ def _register() -> None:
 
 _register()
 
-__all__ = ["main", "Unsolvable", "PlannerTimeout"]
+__all__ = ["PlannerTimeout", "Unsolvable", "main"]

@@ -8,8 +8,9 @@ ground problem (the in-process simulator always; unified-planning's validator wh
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from elvira_pddl.domains.compile import compile_level, relevant_boxes
 from elvira_pddl.domains.problem import Action, Atom

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import networkx as nx
 
@@ -113,7 +114,7 @@ class World:
             self.cache["pddl_names"] = build_name_map(list(self.places) + list(self.boxes), "place/box")
         return self.cache["pddl_names"]
 
-    def with_changes(self, **changes: Any) -> "World":
+    def with_changes(self, **changes: Any) -> World:
         """A copy with fields replaced and the version bumped (the cached graph is dropped)."""
         changes.setdefault("version", self.version + 1)
         return replace(self, _graph=None, cache={}, **changes)
@@ -144,7 +145,7 @@ class World:
         }
 
     @classmethod
-    def from_dict(cls, data: Any, source: str = "world") -> "World":
+    def from_dict(cls, data: Any, source: str = "world") -> World:
         """Build and validate a world from its JSON form; raise ``BadInput`` with a one-line reason."""
         return _parse_world(data, source)
 

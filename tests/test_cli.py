@@ -172,9 +172,6 @@ def test_tiny_timeout_exit_4(hard_world):
     assert json.loads(result.stdout)["status"] == "timeout"
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: --timeout only limits the downward process; writing the SAS+ task "
-                   "(sas_text: operators for every box pair and location) runs before it, unlimited, so "
-                   "--timeout 0.05 returns 'timeout' after ~1.5 s here (~4 s on 30 rooms / 40 boxes)")
 def test_timeout_is_respected(tmp_path):
     path = tmp_path / "big.json"
     save_world(generate_world(20, 7, None, 36), path)

@@ -20,6 +20,7 @@ from elvira_pddl.planner import PlanStatus
 from elvira_pddl.planner.fast_engine import FastEngine
 from elvira_pddl.planner.registry import ENGINE_NAMES, get_engine
 from elvira_pddl.planner.up_engine import UpEngine
+from elvira_pddl.planner.up_fd import PrivateSasFastDownward, PrivateSasFastDownwardOptimal
 
 LOCATIONS = ("p1", "p2", "p3", "p4", "p5", "z")
 #: a line p1-p2-p3-p4-p5 with a costly shortcut p1-p5; z is unreachable
@@ -196,6 +197,12 @@ def test_parallel_calls_in_separate_processes(engine_name):
     with ProcessPoolExecutor(max_workers=3, mp_context=multiprocessing.get_context("spawn")) as pool:
         results = list(pool.map(_solve_in_process, [(engine_name, p) for p in problems]))
     assert results == ["ok"] * len(problems)
+
+
+@pytest.mark.parametrize("planner", [PrivateSasFastDownward, PrivateSasFastDownwardOptimal])
+def test_up_planners_keep_the_translator_output_in_their_temporary_directory(planner):
+    cmd = planner()._get_cmd("/tmp/up1/domain.pddl", "/tmp/up1/problem.pddl", "/tmp/up1/plan.txt")
+    assert cmd[cmd.index("--sas-file") + 1] == "/tmp/up1/output.sas"
 
 
 def test_registry_names_and_errors():

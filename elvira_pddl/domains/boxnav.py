@@ -46,7 +46,7 @@ def build_up_problem(task: PlanningProblem) -> UpModel:
     clear = Fluent("clear", BoolType(), b=box)
     holding = Fluent("holding", BoolType(), b=box)
     hand_empty = Fluent("hand-empty", BoolType())
-    distance = Fluent("distance", IntType(0), src=location, dst=location)
+    distance = Fluent("distance", IntType(), src=location, dst=location)
 
     move = InstantaneousAction("move", src=location, dst=location)
     s, d = move.parameter("src"), move.parameter("dst")

@@ -7,8 +7,8 @@ subset and a box subset into a problem; ``compile_level`` does it from the world
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
@@ -64,12 +64,12 @@ class LevelState:
     holding: str | None = None
 
     @classmethod
-    def from_world(cls, world: World, hierarchy: Hierarchy, level: int) -> "LevelState":
+    def from_world(cls, world: World, hierarchy: Hierarchy, level: int) -> LevelState:
         floor = {b.id: hierarchy.ancestor(b.at, level) for b in world.boxes.values() if b.at is not None}
         on = {b.id: b.on for b in world.boxes.values() if b.on is not None}
         return cls(level, hierarchy.ancestor(world.robot, level), floor, on)
 
-    def lift(self, hierarchy: Hierarchy) -> "LevelState":
+    def lift(self, hierarchy: Hierarchy) -> LevelState:
         """The same state one level up (every node replaced by its parent)."""
         parent = hierarchy.levels[self.level].parent
         return LevelState(self.level + 1, parent[self.robot], {b: parent[n] for b, n in self.floor.items()},
@@ -81,7 +81,7 @@ class LevelState:
             box = self.on[box]
         return self.floor.get(box)
 
-    def apply(self, plan: Iterable[Action]) -> "LevelState":
+    def apply(self, plan: Iterable[Action]) -> LevelState:
         """The state after a plan in this level's ids (the plan is assumed valid)."""
         s = LevelState(self.level, self.robot, dict(self.floor), dict(self.on), self.holding)
         for step in plan:
@@ -167,7 +167,7 @@ def compile_state(
         return loc_names[node]
 
     edges = tuple(
-        (loc_names[a], loc_names[b], int(round(data.get("length", 0.0) * 100)))
+        (loc_names[a], loc_names[b], round(data.get("length", 0.0) * 100))
         for a, b, data in lv.graph.subgraph(node_list).edges(data=True)
     )
     on_floor, on = [], []

@@ -9,8 +9,8 @@ Goal atoms are tuples: ``("on", b, under)``, ``("box-at", b, loc)``, ``("robot-a
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Iterator
 
 Atom = tuple[str, ...]
 #: Ground action as (action name, argument names...), e.g. ``("move", "p1", "p2")``.

@@ -22,7 +22,7 @@ class State:
     atoms: set[Atom]
 
     @classmethod
-    def initial(cls, problem: PlanningProblem) -> "State":
+    def initial(cls, problem: PlanningProblem) -> State:
         return cls(set(problem.init_atoms()))
 
     def holds(self, atom: Atom) -> bool:

@@ -7,8 +7,8 @@ place nearest to the centroid of its ground places (its seed's representative wh
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping
 
 import networkx as nx
 import numpy as np

@@ -59,7 +59,7 @@ def group_nodes(graph: nx.Graph, positions: dict[str, tuple[float, float]], size
         for n, d in nx.single_source_dijkstra_path_length(graph, far, weight="length").items():
             if d < dist.get(n, math.inf):
                 dist[n] = d
-    owner_dist, paths = nx.multi_source_dijkstra(graph, set(seeds), weight="length")
+    _, paths = nx.multi_source_dijkstra(graph, set(seeds), weight="length")
     seed_name = {s: f"{prefix}{i}" for i, s in enumerate(seeds)}
     parent = {}
     for n in nodes:

@@ -10,10 +10,16 @@ fails on a solvable task. Identical subproblems are solved once (``SubproblemCac
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
-from elvira_pddl.domains.compile import LevelState, compile_state, goal_at_level, relevant_boxes, step_locations
+from elvira_pddl.domains.compile import (
+    LevelState,
+    compile_state,
+    goal_at_level,
+    relevant_boxes,
+    step_locations,
+)
 from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.hpwa.cache import SubproblemCache, engine_key

@@ -10,7 +10,7 @@ import multiprocessing
 import os
 import signal
 from concurrent.futures import ProcessPoolExecutor
-from typing import Any
+from typing import Any, Self
 
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.hierarchy.ahgraph import build_hierarchy
@@ -75,7 +75,7 @@ class EvaluatorPool:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
-    def __enter__(self) -> "EvaluatorPool":
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -15,7 +15,7 @@ from elvira_pddl.errors import PlannerFailure, UsageError
 from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
 from elvira_pddl.planner.downward import DownwardRun, run_downward
-from elvira_pddl.planner.sas import sas_text
+from elvira_pddl.planner.sas import DeadlineReached, sas_text
 
 #: Fast Downward's ``lama-first`` alias (driver/aliases.py), with a slot for the time limit.
 LAMA_FIRST = (
@@ -50,12 +50,20 @@ class FastEngine:
             raise UsageError(f"unknown search {self.search!r}: use {', '.join(SEARCHES)} or a search string")
 
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
-        """Plan for ``problem``; statuses from downward's exit code and log (see ``fdlog``)."""
+        """Plan for ``problem``; statuses from downward's exit code and log (see ``fdlog``).
+
+        A malformed problem (inconsistent stacks, unknown names) raises ``BadInput``: that is not a planner failure.
+        """
         start = time.perf_counter()
-        sas = sas_text(problem)
+        try:  # writing the task counts against the limit
+            sas = sas_text(problem, None if timeout is None else start + timeout)
+        except DeadlineReached:
+            return PlanResult(PlanStatus.TIMEOUT, planning_time_s=time.perf_counter() - start,
+                              message="time limit reached while writing the task")
         kill_after = None
         if timeout is not None:
-            kill_after = max(timeout, 0.0) + (KILL_MARGIN_S if self.search in SEARCHES else 0.0)
+            timeout = max(0.01, timeout - (time.perf_counter() - start))
+            kill_after = timeout + (KILL_MARGIN_S if self.search in SEARCHES else 0.0)
         try:
             run = run_downward(sas, search_string(self.search, timeout), kill_after)
         except (OSError, PlannerFailure) as exc:
@@ -68,10 +76,10 @@ class FastEngine:
 def _result(run: DownwardRun) -> PlanResult:
     log = fdlog.parse_search_log(run.stdout, run.exit_code)
     stats = log.stats()
+    if not run.killed and run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:
+        return PlanResult(PlanStatus.SOLVED, plan=run.plan, planner_cost=log.plan_cost, stats=stats)
     if run.killed or log.timed_out:
         return PlanResult(PlanStatus.TIMEOUT, stats=stats, message="time limit reached")
-    if run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:
-        return PlanResult(PlanStatus.SOLVED, plan=run.plan, planner_cost=log.plan_cost, stats=stats)
     if log.unsolvable:
         return PlanResult(PlanStatus.UNSOLVABLE, stats=stats)
     if run.exit_code == fdlog.EXIT_OUT_OF_MEMORY:

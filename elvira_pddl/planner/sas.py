@@ -20,6 +20,7 @@ the operators for a component, are cached.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
@@ -176,9 +177,33 @@ def _operator(name: str, prevail: list[tuple[int, int]], effects: list[tuple[int
     return "".join(lines)
 
 
-@lru_cache(maxsize=256)
-def _operators(layout: SasLayout, component: int, movable: tuple[str, ...]) -> tuple[int, str]:
-    """(count, text) of the operators usable from ``component`` on the ``movable`` boxes."""
+class DeadlineReached(Exception):
+    """Writing the task took longer than the caller's time limit."""
+
+
+_OPERATOR_CACHE: dict[tuple, tuple[int, str]] = {}
+_OPERATOR_CACHE_SIZE = 256
+
+
+def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...],
+                      deadline: float | None) -> tuple[int, str]:
+    """``_operators`` with a bounded cache (the deadline is not part of the key)."""
+    key = (layout, component, movable)
+    hit = _OPERATOR_CACHE.get(key)
+    if hit is None:
+        hit = _operators(layout, component, movable, deadline)
+        if len(_OPERATOR_CACHE) >= _OPERATOR_CACHE_SIZE:
+            _OPERATOR_CACHE.clear()
+        _OPERATOR_CACHE[key] = hit
+    return hit
+
+
+def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
+               deadline: float | None = None) -> tuple[int, str]:
+    """(count, text) of the operators usable from ``component`` on the ``movable`` boxes.
+
+    Raises ``DeadlineReached`` once ``time.perf_counter()`` passes ``deadline`` (checked per location).
+    """
     ops: list[str] = []
     li = layout.loc_index
     for (a, b), cost in layout.move_costs.items():
@@ -187,6 +212,8 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...]) -> t
     places = [loc for loc in layout.locations if layout.component[loc] == component]
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
     for loc in places:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise DeadlineReached
         il = li[loc]
         at = [(ROBOT_VAR, il)]
         for b in movable:
@@ -255,8 +282,11 @@ def _goal_fact(layout: SasLayout, atom: Atom) -> tuple[int, int] | None:
     raise BadInput(f"bad goal atom {atom!r}")
 
 
-def sas_text(problem: PlanningProblem) -> str:
-    """The complete SAS+ task for ``problem`` (Fast Downward's ``output.sas`` format, version 3)."""
+def sas_text(problem: PlanningProblem, deadline: float | None = None) -> str:
+    """The complete SAS+ task for ``problem`` (Fast Downward's ``output.sas`` format, version 3).
+
+    With a ``deadline`` (a ``time.perf_counter()`` value), raises ``DeadlineReached`` when it passes.
+    """
     layout = layout_for(problem)
     if problem.robot not in layout.loc_index:
         raise BadInput(f"robot location {problem.robot} is not a location")
@@ -273,7 +303,7 @@ def sas_text(problem: PlanningProblem) -> str:
     component = layout.component[problem.robot]
     movable = tuple(b for b in layout.boxes
                     if b == problem.holding or layout.component[location[b]] == component)
-    n_ops, ops = _operators(layout, component, movable)
+    n_ops, ops = _cached_operators(layout, component, movable, deadline)
     n_vars = 2 + 3 * len(layout.boxes) + impossible
     return "".join((
         layout.header,

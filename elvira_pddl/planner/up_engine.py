@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 import subprocess
 import time
+import warnings
 from dataclasses import dataclass
 
 from unified_planning.engines import PlanGenerationResultStatus as UpStatus
@@ -61,16 +62,18 @@ class UpEngine:
             register_engines()
             model = build_up_problem(problem)
             try:
-                with OneshotPlanner(name=UP_PLANNERS[self.search]) as planner:
+                # a timed-out planner's Popen, pipes and all, is dropped by UP unwaited: reaped here, unwarned
+                with warnings.catch_warnings(), OneshotPlanner(name=UP_PLANNERS[self.search]) as planner:
+                    warnings.simplefilter("ignore")
                     # the model's bounded int fluent (distance) makes UP's kind check fail needlessly
                     planner.skip_checks = True
                     up_result = planner.solve(model.problem, timeout=timeout)
+                    if up_result.status is UpStatus.TIMEOUT:
+                        _reap_killed_planner()
             except UPException as exc:
                 return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start,
                                   message=f"unified-planning failed: {exc}")
             result = _result(problem, up_result)
-        if result.status is PlanStatus.TIMEOUT:
-            _reap_killed_planner()
         result.planning_time_s = time.perf_counter() - start
         return result
 

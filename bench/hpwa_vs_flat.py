@@ -1,0 +1,105 @@
+"""HPWA against flat planning on the same world and tasks, side by side in one run.
+
+Per task: naive flat (no relevance pruning), flat with pruning, HPWA on the rooms hierarchy and on the deepest
+builder hierarchy (``groups``): planning time, expanded states, plan cost (metres) and the ratios; every plan is
+validated on the full flat problem with unified-planning's validator. Then the per-call time of each engine on a
+10-place problem. The last line is the ``RESULT`` line (see bench/RESULTS.md for recorded runs).
+
+    python bench/hpwa_vs_flat.py --world problems/elvira-end.json --tasks problems/elvira-end-tasks.json
+    python bench/hpwa_vs_flat.py --world W.json --random-tasks 6 --seed 7 --skip-naive
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import numpy as np
+
+from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy
+from elvira_pddl.planner.registry import get_engine
+from elvira_pddl.planner.timing import per_call_ms, ten_place_problem
+from elvira_pddl.planning import TaskPlan, plan_task
+from elvira_pddl.tasks import load_tasks, random_tasks
+from elvira_pddl.world import load_world
+
+
+def run(world, goal, engine, method, hierarchy=None, prune=True, timeout=600.0, refinement="whole") -> TaskPlan:
+    return plan_task(world, goal, engine, hierarchy, method, timeout=timeout, prune=prune, validate=True,
+                     refinement=refinement)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--world", required=True)
+    ap.add_argument("--tasks")
+    ap.add_argument("--random-tasks", type=int)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--skip-naive", action="store_true")
+    ap.add_argument("--naive-timeout", type=float, default=900.0)
+    ap.add_argument("--refinement", choices=["window", "whole"], default="whole")
+    ap.add_argument("--engine", choices=["fast", "up"], default="fast")
+    ap.add_argument("--calls", type=int, default=20, help="calls per engine for the per-call time")
+    args = ap.parse_args()
+    if (args.tasks is None) == (args.random_tasks is None):
+        ap.error("give exactly one of --tasks or --random-tasks")
+    world = load_world(args.world)
+    tasks = (load_tasks(args.tasks, world) if args.tasks
+             else random_tasks(world, args.random_tasks, np.random.default_rng(args.seed)))
+    engine = get_engine(args.engine)
+    hierarchies = {"rooms": rooms_hierarchy(world), "groups": groups_hierarchy(world)}
+    print(f"world {world.name}: {len(world.places)} places, {len(world.rooms())} rooms, {len(world.boxes)} boxes; "
+          f"{len(tasks)} tasks; engine {engine.name}; refinement {args.refinement}")
+    for name, h in hierarchies.items():
+        print(f"  hierarchy {name}: levels {[lv.graph.number_of_nodes() for lv in h.levels]}")
+    methods = (["naive"] if not args.skip_naive else []) + ["flat", "hpwa-rooms", "hpwa-groups"]
+    totals = {m: {"time": 0.0, "cost": 0.0, "expanded": 0, "failed": 0} for m in methods}
+    print(f"{'task':28} {'method':12} {'status':10} {'time_s':>9} {'expanded':>9} {'cost_m':>9} {'calls':>6} "
+          f"{'t/flat':>7} {'c/flat':>7}")
+    for task in tasks:
+        results: dict[str, TaskPlan] = {}
+        for m in methods:
+            if m == "naive":
+                r = run(world, task.goal, engine, "flat", prune=False, timeout=args.naive_timeout)
+            elif m == "flat":
+                r = run(world, task.goal, engine, "flat")
+            else:
+                r = run(world, task.goal, engine, "hpwa", hierarchies[m.split("-")[1]], refinement=args.refinement)
+            results[m] = r
+            t = totals[m]
+            t["time"] += r.planning_time_s
+            t["expanded"] += int(r.stats.get("expanded", 0))
+            t["cost"] += r.cost if r.cost is not None else math.nan
+            t["failed"] += int(not r.solved)
+        flat = results["flat"]
+        for m, r in results.items():
+            tr = r.planning_time_s / flat.planning_time_s if flat.planning_time_s else math.nan
+            cr = (r.cost / flat.cost) if (r.cost is not None and flat.cost) else math.nan
+            cost = f"{r.cost:9.2f}" if r.cost is not None else f"{'-':>9}"
+            print(f"{task.name[:28]:28} {m:12} {r.status.value:10} {r.planning_time_s:9.3f} "
+                  f"{int(r.stats.get('expanded', 0)):9d} {cost} {int(r.stats.get('calls', 1)):6d} {tr:7.3f} {cr:7.3f}")
+        sys.stdout.flush()
+    print("totals:")
+    for m, t in totals.items():
+        print(f"  {m:12} time {t['time']:9.3f} s  expanded {t['expanded']:9d}  cost {t['cost']:10.2f} m  "
+              f"failed {t['failed']}")
+    flat_t, hpwa_t = totals["flat"]["time"], totals["hpwa-rooms"]["time"]
+    hpwa_speedup = flat_t / hpwa_t
+    deep_speedup = flat_t / totals["hpwa-groups"]["time"]
+    naive_speedup = totals["naive"]["time"] / hpwa_t if "naive" in totals else math.nan
+    cost_ratio = totals["hpwa-rooms"]["cost"] / totals["flat"]["cost"]
+    deep_cost_ratio = totals["hpwa-groups"]["cost"] / totals["flat"]["cost"]
+    print(f"HPWA rooms: {hpwa_speedup:.2f}x faster than pruned flat, cost ratio {cost_ratio:.3f}; "
+          f"HPWA groups: {deep_speedup:.2f}x, cost ratio {deep_cost_ratio:.3f}")
+    problem = ten_place_problem()
+    fast_ms = per_call_ms(get_engine("fast"), problem, args.calls)
+    up_ms = per_call_ms(get_engine("up"), problem, args.calls)
+    print(f"per call on a 10-place problem (median of {args.calls}): up {up_ms:.1f} ms, fast {fast_ms:.1f} ms")
+    print(f"RESULT hpwa_speedup={hpwa_speedup:.3f} naive_speedup={naive_speedup:.3f} cost_ratio={cost_ratio:.4f} "
+          f"engine_overhead_ratio={up_ms / fast_ms:.2f} fast_call_ms={fast_ms:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
