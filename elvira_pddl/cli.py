@@ -126,7 +126,8 @@ def _with(options: list[Callable]) -> Callable:
 @click.option("--method", type=click.Choice(["hpwa", "flat"]), default="hpwa", show_default=True)
 @click.option("--engine", "engine_name", type=click.Choice(["fast", "up"]), default="fast", show_default=True,
               help="fast: SAS+ written directly for Fast Downward; up: unified-planning's one-shot planner.")
-@click.option("--search", default="lama-first", show_default=True, help="lama-first, optimal, or a search string.")
+@click.option("--search", default="wastar", show_default=True,
+              help="wastar (cost-aware, default), lama-first (ignores costs), optimal (A* LM-cut), or a search string.")
 @click.option("--refinement", type=click.Choice(["window", "whole"]), default="window", show_default=True)
 @click.option("--window", default=2, show_default=True, type=click.IntRange(1), help="Abstract moves per chunk.")
 @click.option("--no-prune", is_flag=True, help="Keep every box in the problems (no relevance pruning).")

@@ -112,11 +112,14 @@ def plan_flat(
     prune: bool = True,
     use_costs: bool = True,
     validate: bool = True,
+    prune_sites: bool = False,
 ) -> TaskPlan:
-    """Plan on the whole ground level in one planner call (with relevance pruning unless ``prune`` is off)."""
+    """Plan on the whole ground level in one planner call (with relevance pruning unless ``prune`` is off;
+    ``prune_sites`` also limits manipulation to where it can be needed, see ``manipulation_sites``)."""
     start = time.perf_counter()
     boxes = relevant_boxes(world, goal) if prune else None
-    compiled = compile_level(world, flat_hierarchy(world), 0, goal, boxes=boxes, use_costs=use_costs)
+    compiled = compile_level(world, flat_hierarchy(world), 0, goal, boxes=boxes, use_costs=use_costs,
+                             prune_sites=prune_sites)
     result = engine.solve(compiled.problem, timeout)
     elapsed = time.perf_counter() - start
     record = LevelRecord(
@@ -160,7 +163,7 @@ def plan_task(
 ) -> TaskPlan:
     """Plan ``goal`` with ``method`` (``flat`` or ``hpwa``) on ``engine``."""
     if method == "flat":
-        return plan_flat(world, goal, engine, timeout, prune, use_costs, validate)
+        return plan_flat(world, goal, engine, timeout, prune, use_costs, validate, options.get("prune_sites", False))
     from elvira_pddl.hpwa.refine import plan_hpwa
 
     assert hierarchy is not None, "HPWA needs a hierarchy"

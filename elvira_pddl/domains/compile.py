@@ -103,6 +103,17 @@ class LevelState:
         return s
 
 
+def manipulation_sites(state: LevelState, goal: Iterable[Atom], boxes: Iterable[str]) -> set[str]:
+    """Where manipulation can be needed: the boxes' nodes, the goal's box locations, the robot's node when it
+    holds a box. Limiting manipulation to these nodes keeps every solvable task solvable (a box put down on the
+    way can as well be put down where it was picked up), though it can rule out plans that stage a box midway."""
+    sites = {n for b in boxes if (n := state.box_node(b)) is not None}
+    sites |= {atom[2] for atom in goal if atom[0] == "box-at"}
+    if state.holding is not None:
+        sites.add(state.robot)
+    return sites
+
+
 def relevant_boxes(world: World, goal: Iterable[Atom]) -> set[str]:
     """The boxes that can matter for ``goal``: every box it names, with the whole stack that holds each one."""
     named = {x for atom in goal for x in atom[1:] if x in world.boxes}
@@ -149,8 +160,13 @@ def compile_state(
     boxes: Iterable[str] | None = None,
     use_costs: bool = True,
     name: str | None = None,
+    prune_sites: bool = False,
 ) -> Compiled:
-    """The problem of reaching ``goal`` (ids of ``state.level``) from ``state`` over ``nodes`` with ``boxes``."""
+    """The problem of reaching ``goal`` (ids of ``state.level``) from ``state`` over ``nodes`` with ``boxes``.
+
+    With ``prune_sites`` manipulation is limited to the nodes where the boxes stand, the goal's box locations and
+    the robot's node when it holds a box (``manipulation_sites``).
+    """
     level = state.level
     lv = hierarchy.levels[level]
     node_list = sorted(lv.graph.nodes) if nodes is None else sorted(set(nodes))
@@ -166,9 +182,11 @@ def compile_state(
             raise BadInput(f"node {node!r} of level {level} is outside the problem")
         return loc_names[node]
 
+    # edges in a deterministic order (a networkx subgraph view iterates a set: hash order)
+    adjacency = lv.graph.adj
     edges = tuple(
-        (loc_names[a], loc_names[b], round(data.get("length", 0.0) * 100))
-        for a, b, data in lv.graph.subgraph(node_list).edges(data=True)
+        (loc_names[a], loc_names[b], round(adjacency[a][b].get("length", 0.0) * 100))
+        for a in node_list for b in adjacency[a] if b in node_set and a < b
     )
     on_floor, on = [], []
     for b in box_list:
@@ -193,6 +211,7 @@ def compile_state(
                 raise BadInput(f"goal object {x!r} is not in the problem")
         goal_atoms.append((atom[0], *args))
     holding = box_names.get(state.holding) if state.holding is not None else None
+    sites = manipulation_sites(state, goal, box_list) & node_set if prune_sites else None
     problem = PlanningProblem(
         name=sanitise(name or f"{world.name}-l{level}"),
         locations=tuple(loc_names[n] for n in node_list),
@@ -204,6 +223,7 @@ def compile_state(
         goal=tuple(dict.fromkeys(goal_atoms)),
         holding=holding,
         use_costs=use_costs,
+        sites=None if sites is None else tuple(loc_names[n] for n in sorted(sites)),
     )
     to_id = {v: k for k, v in loc_names.items()} | {v: k for k, v in box_names.items()}
     return Compiled(problem, level, to_id, loc_names, box_names)
@@ -218,8 +238,9 @@ def compile_level(
     boxes: Iterable[str] | None = None,
     use_costs: bool = True,
     name: str | None = None,
+    prune_sites: bool = False,
 ) -> Compiled:
     """The task ``goal`` (world ids) at ``level`` from the world's state, over ``nodes`` with ``boxes``."""
     state = LevelState.from_world(world, hierarchy, level)
     return compile_state(world, hierarchy, state, goal_at_level(hierarchy, goal, level), nodes, boxes,
-                         use_costs, name)
+                         use_costs, name, prune_sites)

@@ -58,6 +58,9 @@ class PlanningProblem:
     goal: tuple[Atom, ...]
     holding: str | None = None
     use_costs: bool = True
+    #: Locations where manipulation may happen (None: everywhere). A hint engines may use to ground fewer
+    #: actions: a plan found without it is just as valid.
+    sites: tuple[str, ...] | None = None
     _key: tuple | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     def key(self) -> tuple:
@@ -73,13 +76,15 @@ class PlanningProblem:
                 tuple(sorted(self.goal)),
                 self.holding,
                 self.use_costs,
+                None if self.sites is None else tuple(sorted(self.sites)),
             )
             object.__setattr__(self, "_key", k)
         return self._key  # type: ignore[return-value]
 
     def ground_action_count(self) -> int:
         """How many ground actions the task has (moves both ways, and manipulation at every location)."""
-        n_loc, n_box = len(self.locations), len(self.boxes)
+        n_loc = len(self.locations) if self.sites is None else len(self.sites)
+        n_box = len(self.boxes)
         return 2 * len(self.edges) + 2 * n_box * n_loc + 2 * n_box * max(0, n_box - 1) * n_loc
 
     def box_location(self) -> dict[str, str]:

@@ -46,6 +46,7 @@ class _Context:
     use_costs: bool
     deadline: float | None
     cache: SubproblemCache | None
+    prune_sites: bool = True
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
     cached_time: float = 0.0
@@ -87,7 +88,8 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     if _satisfied(state, goal):
         return []
     in_scope = {b for b in ctx.boxes if b == state.holding or state.box_node(b) in nodes}
-    compiled = compile_state(ctx.world, ctx.hierarchy, state, goal, nodes, in_scope, ctx.use_costs)
+    compiled = compile_state(ctx.world, ctx.hierarchy, state, goal, nodes, in_scope, ctx.use_costs,
+                             prune_sites=ctx.prune_sites)
     result = ctx.cache.get(engine_key(ctx.engine), compiled.problem) if ctx.cache is not None else None
     cached = result is not None
     if result is None:
@@ -206,6 +208,7 @@ def plan_hpwa(
     refinement: str = "window",
     window: int = 2,
     cache: SubproblemCache | None = None,
+    prune_sites: bool = True,
 ) -> TaskPlan:
     """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids."""
     start = time.perf_counter()
@@ -213,7 +216,7 @@ def plan_hpwa(
         cache.check_version(world.version)
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
     ctx = _Context(world, hierarchy, engine, boxes, use_costs,
-                   None if timeout is None else start + timeout, cache)
+                   None if timeout is None else start + timeout, cache, prune_sites=prune_sites)
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
     try:

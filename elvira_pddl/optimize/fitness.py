@@ -56,7 +56,7 @@ class FitnessConfig:
     window: int = 2
     timeout_s: float = 60.0
     engine: str = "fast"
-    search: str = "lama-first"
+    search: str = "wastar"
 
     def __post_init__(self) -> None:
         if self.cost not in COST_KINDS:

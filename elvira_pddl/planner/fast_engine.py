@@ -23,9 +23,16 @@ LAMA_FIRST = (
     "cost_type=one),let(hff, eval_modify_costs(ff(),cost_type=one),"
     "lazy_greedy([hff,hlm],preferred=[hff,hlm],cost_type=one,reopen_closed=false{limit})))"
 )
+#: Lazy weighted A* (w = 3) on FF with preferred operators, on the real action costs (+1): the default, because it
+#: finds short routes (lama-first ignores costs) at about the same speed on our subproblems (bench/RESULTS.md).
+WASTAR = (
+    "let(hff,eval_modify_costs(ff(),cost_type=plusone),"
+    "lazy_wastar([hff],preferred=[hff],w=3,cost_type=plusone{limit}))"
+)
 #: A* with LM-cut (what up-fast-downward's optimal engine runs), with a slot for the time limit.
 OPTIMAL = "astar(lmcut(){limit})"
-SEARCHES = {"lama-first": LAMA_FIRST, "optimal": OPTIMAL}
+SEARCHES = {"wastar": WASTAR, "lama-first": LAMA_FIRST, "optimal": OPTIMAL}
+DEFAULT_SEARCH = "wastar"
 #: How long after ``timeout`` a built-in search that did not stop by itself is killed.
 KILL_MARGIN_S = 0.25
 _STDERR_TAIL = 400
@@ -40,9 +47,9 @@ def search_string(search: str, timeout: float | None) -> str:
 
 @dataclass
 class FastEngine:
-    """``Engine`` on Fast Downward's search binary; ``search`` is "lama-first", "optimal" or a search string."""
+    """``Engine`` on Fast Downward's search binary; ``search`` is "wastar", "lama-first", "optimal" or a search string."""
 
-    search: str = "lama-first"
+    search: str = "wastar"
     name: str = "fast"
 
     def __post_init__(self) -> None:

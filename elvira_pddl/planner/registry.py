@@ -11,7 +11,7 @@ _ENGINES: dict[str, type[FastEngine | UpEngine]] = {"fast": FastEngine, "up": Up
 ENGINE_NAMES: tuple[str, ...] = tuple(_ENGINES)
 
 
-def get_engine(name: str, search: str = "lama-first") -> Engine:
+def get_engine(name: str, search: str = "wastar") -> Engine:
     """The engine called ``name`` ("fast" or "up") running ``search``; ``UsageError`` for unknown names."""
     engine = _ENGINES.get(name)
     if engine is None:

@@ -186,12 +186,12 @@ _OPERATOR_CACHE_SIZE = 256
 
 
 def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...],
-                      deadline: float | None) -> tuple[int, str]:
+                      sites: tuple[str, ...] | None, deadline: float | None) -> tuple[int, str]:
     """``_operators`` with a bounded cache (the deadline is not part of the key)."""
-    key = (layout, component, movable)
+    key = (layout, component, movable, sites)
     hit = _OPERATOR_CACHE.get(key)
     if hit is None:
-        hit = _operators(layout, component, movable, deadline)
+        hit = _operators(layout, component, movable, sites, deadline)
         if len(_OPERATOR_CACHE) >= _OPERATOR_CACHE_SIZE:
             _OPERATOR_CACHE.clear()
         _OPERATOR_CACHE[key] = hit
@@ -199,8 +199,9 @@ def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...
 
 
 def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
-               deadline: float | None = None) -> tuple[int, str]:
-    """(count, text) of the operators usable from ``component`` on the ``movable`` boxes.
+               sites: tuple[str, ...] | None = None, deadline: float | None = None) -> tuple[int, str]:
+    """(count, text) of the operators usable from ``component`` on the ``movable`` boxes, with manipulation
+    only at ``sites`` when given.
 
     Raises ``DeadlineReached`` once ``time.perf_counter()`` passes ``deadline`` (checked per location).
     """
@@ -209,7 +210,9 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     for (a, b), cost in layout.move_costs.items():
         if layout.component[a] == component:
             ops.append(_operator(f"move {a} {b}", [], [(ROBOT_VAR, li[a], li[b])], cost))
-    places = [loc for loc in layout.locations if layout.component[loc] == component]
+    allowed = None if sites is None else set(sites)
+    places = [loc for loc in layout.locations
+              if layout.component[loc] == component and (allowed is None or loc in allowed)]
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
     for loc in places:
         if deadline is not None and time.perf_counter() > deadline:
@@ -303,7 +306,8 @@ def sas_text(problem: PlanningProblem, deadline: float | None = None) -> str:
     component = layout.component[problem.robot]
     movable = tuple(b for b in layout.boxes
                     if b == problem.holding or layout.component[location[b]] == component)
-    n_ops, ops = _cached_operators(layout, component, movable, deadline)
+    sites = None if problem.sites is None else tuple(sorted(problem.sites))
+    n_ops, ops = _cached_operators(layout, component, movable, sites, deadline)
     n_vars = 2 + 3 * len(layout.boxes) + impossible
     return "".join((
         layout.header,

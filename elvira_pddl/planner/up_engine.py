@@ -26,10 +26,15 @@ from elvira_pddl.domains.up_env import UP_LOCK, quiet_environment
 from elvira_pddl.errors import UsageError
 from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.fast_engine import WASTAR
 from elvira_pddl.planner.up_fd import register_engines
 
-#: our search name -> UP engine name (see ``up_fd``)
-UP_PLANNERS = {"lama-first": "elvira-fast-downward", "optimal": "elvira-fast-downward-opt"}
+#: our search name -> UP engine name (see ``up_fd``) and its parameters
+UP_PLANNERS: dict[str, tuple[str, dict[str, str]]] = {
+    "wastar": ("elvira-fast-downward", {"fast_downward_search_config": WASTAR.format(limit="")}),
+    "lama-first": ("elvira-fast-downward", {}),
+    "optimal": ("elvira-fast-downward-opt", {}),
+}
 _STATUS = {
     UpStatus.SOLVED_SATISFICING: PlanStatus.SOLVED,
     UpStatus.SOLVED_OPTIMALLY: PlanStatus.SOLVED,
@@ -45,9 +50,9 @@ _REAP_WAIT_S = 2.0
 
 @dataclass
 class UpEngine:
-    """``Engine`` through unified-planning's one-shot Fast Downward planners ("lama-first" or "optimal")."""
+    """``Engine`` through unified-planning's one-shot Fast Downward planners ("wastar", "lama-first" or "optimal")."""
 
-    search: str = "lama-first"
+    search: str = "wastar"
     name: str = "up"
 
     def __post_init__(self) -> None:
@@ -63,7 +68,8 @@ class UpEngine:
             model = build_up_problem(problem)
             try:
                 # a timed-out planner's Popen, pipes and all, is dropped by UP unwaited: reaped here, unwarned
-                with warnings.catch_warnings(), OneshotPlanner(name=UP_PLANNERS[self.search]) as planner:
+                engine_name, params = UP_PLANNERS[self.search]
+                with warnings.catch_warnings(), OneshotPlanner(name=engine_name, params=params) as planner:
                     warnings.simplefilter("ignore")
                     # the model's bounded int fluent (distance) makes UP's kind check fail needlessly
                     planner.skip_checks = True
