@@ -1,0 +1,72 @@
+"""The GA optimizer against the baseline hierarchies, in one run, in the units of eq. 11.
+
+Prints the cost (the eq. 11 denominator, with its planning p and execution h parts) of every baseline (flat,
+rooms, community), then the GA's best and mean after each generation with the seconds it took. The last line is
+the ``RESULT`` line (see bench/RESULTS.md for recorded runs).
+
+    python bench/optimize.py --world problems/elvira-end.json --history problems/elvira-end-history.jsonl \\
+        --generations 30 --seed 1 --cost planning
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+
+from elvira_pddl.hierarchy.ga.loop import GAConfig
+from elvira_pddl.history import read_history
+from elvira_pddl.optimize.fitness import COST_KINDS, FitnessConfig
+from elvira_pddl.optimize.run import OptimizeSettings, run_optimize
+from elvira_pddl.world import load_world
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--world", required=True)
+    ap.add_argument("--history", required=True)
+    ap.add_argument("--generations", type=int, default=30)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cost", choices=COST_KINDS, default="time")
+    ap.add_argument("--population", type=int, default=15)
+    ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--refinement", choices=["whole", "window"], default="whole")
+    ap.add_argument("--no-seed-baselines", action="store_true")
+    args = ap.parse_args()
+    world = load_world(args.world)
+    history = read_history(args.history)
+    for line, reason in history.problems:
+        print(f"warning: {args.history}:{line}: skipped: {reason}", file=sys.stderr)
+    settings = OptimizeSettings(
+        generations=args.generations, seed=args.seed, ga=GAConfig(population_size=args.population),
+        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement), workers=args.workers,
+        seed_baselines=not args.no_seed_baselines,
+    )
+    print(f"world {world.name}: {len(world.places)} places; {len(history.records)} history records; "
+          f"cost {args.cost}; population {args.population}; seed {args.seed}")
+    shown = False
+
+    def report(record, baselines) -> None:
+        nonlocal shown
+        if not shown:
+            for name, ev in baselines.items():
+                print(f"baseline {name:10} cost {ev.cost:12.6g}  p {ev.planning_s:10.5g}  h {ev.execution_s:10.5g}  "
+                      f"levels {ev.extra.get('sizes')}")
+            shown = True
+        print(f"generation {record.generation + 1:3d}  best {record.best_cost:12.6g}  p {record.best_planning_s:10.5g}"
+              f"  h {record.best_execution_s:10.5g}  mean {record.mean_cost:12.6g}  {record.seconds:7.2f} s  "
+              f"new evaluations {record.new_evaluations}", flush=True)
+
+    result = run_optimize(world, history.records, settings, report)
+    best = result.best_evaluation.cost
+    base = min(ev.cost for ev in result.baselines.values())
+    rooms = result.baselines["rooms"].cost
+    seconds = statistics.mean(r.seconds for r in result.records)
+    print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}")
+    print(f"RESULT seconds_per_generation={seconds:.3f} best_cost={best:.6g} best_baseline_cost={base:.6g} "
+          f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
