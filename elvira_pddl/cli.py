@@ -15,7 +15,7 @@ from typing import Any
 
 import click
 
-from elvira_pddl.errors import BadInput, ElviraError, PlannerFailure, PlannerTimeout, Unsolvable, UsageError
+from elvira_pddl.errors import BadInput, ElviraError, PlannerFailure, UsageError
 from elvira_pddl.world import World, load_world
 
 EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
@@ -63,8 +63,28 @@ def _engine(name: str, search: str):
     return get_engine(name, search)
 
 
+#: commands that live with their subsystems, imported only when used (anchoring pulls in scipy.ndimage)
+_LAZY_COMMANDS = {
+    "optimize": "elvira_pddl.cli_optimize:optimize",
+    "history": "elvira_pddl.cli_optimize:history",
+    "anchor": "elvira_pddl.anchoring.cli:anchor",
+    "simulate": "elvira_pddl.cli_simulate:simulate",
+}
+
+
 class _Group(click.Group):
     """A click group that turns our errors into one line on stderr and the documented exit code."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(super().list_commands(ctx)) | set(_LAZY_COMMANDS))
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name in _LAZY_COMMANDS and cmd_name not in self.commands:
+            import importlib
+
+            module, attr = _LAZY_COMMANDS[cmd_name].split(":")
+            self.add_command(getattr(importlib.import_module(module), attr), cmd_name)
+        return super().get_command(ctx, cmd_name)
 
     def main(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
         """Run without click's multi-line usage messages: every error is one line."""
@@ -256,19 +276,4 @@ def world_graphml(world_file: str, out: str) -> None:
     click.echo(f"wrote {out}")
 
 
-def _register() -> None:
-    """Attach the commands that live with their subsystems."""
-    from elvira_pddl.cli_optimize import history, optimize
-
-    main.add_command(optimize)
-    main.add_command(history)
-    try:
-        from elvira_pddl.anchoring.cli import anchor
-    except ImportError:
-        return
-    main.add_command(anchor)
-
-
-_register()
-
-__all__ = ["PlannerTimeout", "Unsolvable", "main"]
+__all__ = ["main"]
