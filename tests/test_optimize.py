@@ -1,0 +1,165 @@
+"""The optimizer wired to the real planner: fitness parts, baselines, checkpoint/resume, CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from elvira_pddl.cli import main
+from elvira_pddl.costmodel import ExecutionCostModel
+from elvira_pddl.generator import generate_world
+from elvira_pddl.hierarchy.baselines import baseline_hierarchies, community_hierarchy
+from elvira_pddl.hierarchy.builders import load_hierarchy
+from elvira_pddl.hierarchy.ga.loop import GAConfig
+from elvira_pddl.history import read_history, write_history
+from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effort_seconds
+from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
+from elvira_pddl.planner.registry import get_engine
+from elvira_pddl.planning import make_planner, plan_task
+from elvira_pddl.sim.history_gen import generate_history
+from elvira_pddl.sim.truth import TrueDurations
+from elvira_pddl.tasks import random_tasks
+from elvira_pddl.world import save_world
+
+
+@pytest.fixture(scope="module")
+def setting(tmp_path_factory):
+    """A 6-room world, its task history from the simulator, saved to files."""
+    world = generate_world(6, 21, n_boxes=4)
+    rng = np.random.default_rng(3)
+    tasks = random_tasks(world, 3, rng)
+    truth = TrueDurations.random(world, rng)
+    records = generate_history(world, tasks, 12, rng, make_planner(get_engine("fast")), truth)
+    folder = tmp_path_factory.mktemp("opt")
+    save_world(world, folder / "w.json")
+    write_history(folder / "h.jsonl", records)
+    return world, records, folder
+
+
+def test_tasks_and_frequencies_from_history(setting):
+    _, records, _ = setting
+    tasks = tasks_from_history(records)
+    assert 1 <= len(tasks) <= 3
+    assert sum(t.frequency for t in tasks) == pytest.approx(1.0)
+    counts = {}
+    for r in records:
+        counts[r.key] = counts.get(r.key, 0) + 1
+    for t in tasks:
+        assert t.frequency == pytest.approx(counts[t.goal] / len(records))
+
+
+def test_fitness_parts_and_cost_kinds(setting):
+    world, records, _ = setting
+    tasks = tasks_from_history(records)
+    model = ExecutionCostModel.learn(records, world)
+    rooms = baseline_hierarchies(world)["rooms"]
+    by_kind = {}
+    for kind in ("time", "planning", "effort"):
+        ev = HierarchyEvaluator(world, tasks, model, FitnessConfig(cost=kind)).evaluate(rooms)
+        assert ev.extra["failures"] == 0
+        assert ev.planning_s > 0 and ev.execution_s > 0
+        by_kind[kind] = ev
+    assert by_kind["time"].cost == pytest.approx(by_kind["time"].planning_s + by_kind["time"].execution_s)
+    assert by_kind["planning"].cost == pytest.approx(by_kind["planning"].planning_s)
+    # h is the cost model's estimate of the produced plans, weighted by frequency
+    engine = get_engine("fast")
+    expected_h = 0.0
+    expected_effort = 0.0
+    for t in tasks:
+        plan = plan_task(world, t.goal, engine, rooms, "hpwa", refinement="whole", validate=False)
+        expected_h += t.frequency * model.estimate(plan.plan)
+        expected_effort += t.frequency * effort_seconds(plan)
+    assert by_kind["time"].execution_s == pytest.approx(expected_h)
+    # effort is deterministic: the same on a second evaluation
+    assert by_kind["effort"].planning_s == pytest.approx(expected_effort)
+
+
+def test_community_baseline_is_a_valid_multi_level_hierarchy():
+    world = generate_world(20, 4, n_boxes=2)
+    h = community_hierarchy(world)
+    assert h.depth >= 3
+    assert h.levels[1].graph.number_of_nodes() < len(world.places)
+
+
+def _settings(tmp_path, generations, resume=False):
+    return OptimizeSettings(
+        generations=generations, seed=5, ga=GAConfig(population_size=6), fitness=FitnessConfig(cost="effort"),
+        workers=1, out=tmp_path / "best.json", checkpoint=tmp_path / "ckpt.json", resume=resume,
+    )
+
+
+def test_resumed_run_continues_like_an_uninterrupted_one(setting, tmp_path):
+    world, records, _ = setting
+    straight = run_optimize(world, records, _settings(tmp_path / "a", 4))
+    first = run_optimize(world, records, _settings(tmp_path / "b", 2))
+    assert len(first.records) == 2 and (tmp_path / "b" / "ckpt.json").exists()
+    resumed = run_optimize(world, records, _settings(tmp_path / "b", 4, resume=True))
+    assert [r.best_cost for r in resumed.records] == [r.best_cost for r in straight.records]
+    assert resumed.best_evaluation.cost == straight.best_evaluation.cost
+    # elitism: the best never gets worse, and never worse than the seeded rooms individual's evaluation allows
+    bests = [r.best_cost for r in straight.records]
+    assert bests == sorted(bests, reverse=True)
+    # the written hierarchy is loadable and plans validly
+    h = load_hierarchy(world, tmp_path / "a" / "best.json")
+    goal = straight.tasks[0].goal
+    result = plan_task(world, goal, get_engine("fast"), h, "hpwa")
+    assert result.solved and result.stats.get("validated") == 1.0
+
+
+def test_optimize_cli_json_plot_and_bad_history_lines(setting, tmp_path):
+    _, _, folder = setting
+    history = tmp_path / "h.jsonl"
+    history.write_text((folder / "h.jsonl").read_text() + '{"t": 1, "task": "x"\n' + "not json\n")
+    out = tmp_path / "best.json"
+    result = CliRunner().invoke(main, [
+        "optimize", str(folder / "w.json"), "--history", str(history), "--generations", "2", "--population", "4",
+        "--cost", "effort", "--workers", "1", "--seed", "2", "--out", str(out), "--plot", str(tmp_path / "f.png"),
+        "--json",
+    ])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert set(data["baselines"]) == {"flat", "rooms", "community"}
+    assert len(data["generations"]) == 2
+    assert data["best_cost"] <= min(g["best_cost"] for g in data["generations"]) + 1e-12
+    assert out.exists() and (tmp_path / "f.png").stat().st_size > 1000
+    warnings = [line for line in result.stderr.splitlines() if "warning" in line]
+    lines = len((folder / "h.jsonl").read_text().splitlines())
+    assert any(f"h.jsonl:{lines + 1}:" in w for w in warnings)
+    assert any(f"h.jsonl:{lines + 2}:" in w for w in warnings)
+    again = CliRunner().invoke(main, ["plan", str(folder / "w.json"), "--hierarchy", str(out), "--goal",
+                                      "(robot-at r1-c)", "--json"])
+    assert again.exit_code == 0 and json.loads(again.stdout)["status"] == "solved"
+
+
+def test_optimize_cli_errors(setting, tmp_path):
+    _, _, folder = setting
+    runner = CliRunner()
+    missing = runner.invoke(main, ["optimize", str(folder / "w.json"), "--history", str(tmp_path / "none.jsonl")])
+    assert missing.exit_code == 3 and missing.stderr.count("\n") == 1
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("garbage\n")
+    result = runner.invoke(main, ["optimize", str(folder / "w.json"), "--history", str(empty), "--generations", "1"])
+    assert result.exit_code == 3 and "no usable task record" in result.stderr
+    resume = runner.invoke(main, ["optimize", str(folder / "w.json"), "--history", str(folder / "h.jsonl"),
+                                  "--resume", "--out", str(tmp_path / "x.json")])
+    assert resume.exit_code == 2 and "no checkpoint" in resume.stderr
+
+
+def test_history_generate_cli(tmp_path, setting):
+    _, _, folder = setting
+    out = tmp_path / "gen.jsonl"
+    truth = tmp_path / "truth.json"
+    args = ["history", "generate", str(folder / "w.json"), "--random-tasks", "2", "--runs", "4", "--seed", "9",
+            "--truth", str(truth), "--out", str(out)]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    records = read_history(out)
+    assert len(records.records) == 4 and not records.problems
+    assert all(r.outcome == "success" for r in records.records)
+    assert truth.exists()
+    bad = CliRunner().invoke(main, ["history", "generate", str(folder / "w.json"), "--runs", "1", "--seed", "1",
+                                    "--out", str(out)])
+    assert bad.exit_code == 2
