@@ -122,6 +122,16 @@ class ExecutionCostModel:
         """The estimated execution time in seconds of a plan of world ids."""
         return sum(self.action_seconds(tuple(step)) for step in plan)
 
+    def learned_world(self) -> World:
+        """The world with every connection's length replaced by its *effective* length: the estimated time to
+        drive it times the nominal speed (``edge_seconds / seconds_per_metre``). Planning on it (same ids, same
+        topology) minimises the estimated driving time instead of the distance; a slow corridor looks long."""
+        from elvira_pddl.world import Connection
+
+        connections = [Connection(c.a, c.b, self.edge_seconds(c.a, c.b) / self.seconds_per_metre)
+                       for c in self.world.connections]
+        return self.world.with_changes(connections=connections, version=self.world.version)
+
     # ----------------------------------------------------------------- JSON
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (the world is not included: give it again to ``from_dict``)."""

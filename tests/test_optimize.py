@@ -55,26 +55,55 @@ def test_fitness_parts_and_cost_kinds(setting):
     world, records, _ = setting
     tasks = tasks_from_history(records)
     model = ExecutionCostModel.learn(records, world)
-    rooms = baseline_hierarchies(world)["rooms"]
+    maps = baseline_hierarchies(world)["rooms"].parent_maps()
     by_kind = {}
     for kind in ("time", "planning", "effort"):
-        ev = HierarchyEvaluator(world, tasks, model, FitnessConfig(cost=kind)).evaluate(rooms)
+        evaluator = HierarchyEvaluator(world, tasks, model, FitnessConfig(cost=kind))
+        ev = evaluator.evaluate(evaluator.hierarchy(maps))
         assert ev.extra["failures"] == 0
         assert ev.planning_s > 0 and ev.execution_s > 0
         by_kind[kind] = ev
     assert by_kind["time"].cost == pytest.approx(by_kind["time"].planning_s + by_kind["time"].execution_s)
     assert by_kind["planning"].cost == pytest.approx(by_kind["planning"].planning_s)
-    # h is the cost model's estimate of the produced plans, weighted by frequency
+    # h is the cost model's estimate of the produced plans, weighted by frequency; the planner minimises the
+    # estimated driving time (it plans on the learned world: same ids, effective lengths)
     engine = get_engine("fast")
+    learned = model.learned_world()
+    assert [c.a for c in learned.connections] == [c.a for c in world.connections]
+    rooms = evaluator.hierarchy(maps)
     expected_h = 0.0
     expected_effort = 0.0
     for t in tasks:
-        plan = plan_task(world, t.goal, engine, rooms, "hpwa", refinement="whole", validate=False)
+        plan = plan_task(learned, t.goal, engine, rooms, "hpwa", refinement="whole", validate=False)
         expected_h += t.frequency * model.estimate(plan.plan)
         expected_effort += t.frequency * effort_seconds(plan)
     assert by_kind["time"].execution_s == pytest.approx(expected_h)
     # effort is deterministic: the same on a second evaluation
     assert by_kind["effort"].planning_s == pytest.approx(expected_effort)
+
+
+def test_planning_on_learned_costs_avoids_a_slow_corridor():
+    """A loop of two routes; the short one has been driven very slowly: learned costs take the long one."""
+    from elvira_pddl.history import ActionRecord, HistoryRecord
+    from elvira_pddl.world import World
+
+    places = [{"id": p, "x": x, "y": y, "room": "r", "kind": "place"} for p, x, y in
+              (("a", 0, 0), ("b", 10, 0), ("c", 5, 3), ("d", 5, -1))]
+    world = World.from_dict({"format": "elvira-world", "robot": "a", "places": places, "connections": [
+        {"a": "a", "b": "d", "length": 5.5}, {"a": "d", "b": "b", "length": 5.5},
+        {"a": "a", "b": "c", "length": 6.0}, {"a": "c", "b": "b", "length": 6.0}]})
+    slow = [HistoryRecord(float(i), "go", (("robot-at", "b"),), (
+        ActionRecord(("move", "a", "d"), 30.0), ActionRecord(("move", "d", "b"), 30.0)), "success")
+        for i in range(3)] + [HistoryRecord(9.0 + i, "go", (("robot-at", "b"),), (
+            ActionRecord(("move", "a", "c"), 12.0), ActionRecord(("move", "c", "b"), 12.0)), "success")
+        for i in range(4)]
+    model = ExecutionCostModel.learn(slow, world)
+    goal = (("robot-at", "b"),)
+    by_distance = plan_task(world, goal, get_engine("fast", "optimal"), method="flat")
+    by_time = plan_task(model.learned_world(), goal, get_engine("fast", "optimal"), method="flat")
+    assert [s[2] for s in by_distance.plan] == ["d", "b"]
+    assert [s[2] for s in by_time.plan] == ["c", "b"]
+    assert model.estimate(by_time.plan) < model.estimate(by_distance.plan)
 
 
 def test_community_baseline_is_a_valid_multi_level_hierarchy():

@@ -10,6 +10,10 @@ h sums are always reported apart. Three cost kinds:
   scaled to seconds with constants measured for the fast engine) plus estimated execution time: for tests and
   reproducible runs.
 
+With ``plan_costs="learned"`` (the default) the planner minimises the estimated driving time: it plans on the
+cost model's ``learned_world`` (same places and connections, effective lengths), so a corridor the robot has
+found slow looks long; ``"distance"`` plans on the metres of the world file.
+
 Planning time counts cached subproblems at the time they took when they were solved, so the cache speeds the
 optimizer up without making any hierarchy look cheaper than it is.
 """
@@ -22,7 +26,7 @@ from typing import Any
 
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.domains.problem import Atom
-from elvira_pddl.hierarchy.ahgraph import Hierarchy
+from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.planner.base import Engine
@@ -30,6 +34,7 @@ from elvira_pddl.planning import TaskPlan, plan_task
 from elvira_pddl.world import World
 
 COST_KINDS = ("time", "planning", "effort")
+PLAN_COSTS = ("learned", "distance")
 #: Effort model of one fast-engine call (seconds): process start, per ground action, per expanded state.
 EFFORT_CALL_S = 0.008
 EFFORT_ACTION_S = 2.0e-5
@@ -57,10 +62,13 @@ class FitnessConfig:
     timeout_s: float = 60.0
     engine: str = "fast"
     search: str = "wastar"
+    plan_costs: str = "learned"
 
     def __post_init__(self) -> None:
         if self.cost not in COST_KINDS:
             raise ValueError(f"cost must be one of {COST_KINDS}, not {self.cost!r}")
+        if self.plan_costs not in PLAN_COSTS:
+            raise ValueError(f"plan_costs must be one of {PLAN_COSTS}, not {self.plan_costs!r}")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -90,23 +98,29 @@ class HierarchyEvaluator:
     config: FitnessConfig = field(default_factory=FitnessConfig)
     engine: Engine | None = None
     cache: SubproblemCache = field(default_factory=SubproblemCache)
+    plan_world: World = field(init=False)
 
     def __post_init__(self) -> None:
         if self.engine is None:
             from elvira_pddl.planner.registry import get_engine
 
             self.engine = get_engine(self.config.engine, self.config.search)
+        self.plan_world = self.cost_model.learned_world() if self.config.plan_costs == "learned" else self.world
+
+    def hierarchy(self, parent_maps: list[dict[str, str]], name: str = "candidate") -> Hierarchy:
+        """The AH-graph of parent maps over the world the planner plans on."""
+        return build_hierarchy(self.plan_world, parent_maps, name=name)
 
     def plan(self, hierarchy: Hierarchy, task: WeightedTask) -> TaskPlan:
         """Plan one task with HPWA on ``hierarchy`` (validated by the in-process simulator)."""
         assert self.engine is not None
         return plan_task(
-            self.world, task.goal, self.engine, hierarchy, "hpwa", timeout=self.config.timeout_s,
+            self.plan_world, task.goal, self.engine, hierarchy, "hpwa", timeout=self.config.timeout_s,
             validate=False, refinement=self.config.refinement, window=self.config.window, cache=self.cache,
         )
 
     def evaluate(self, hierarchy: Hierarchy) -> Evaluation:
-        """The eq. 11 denominator for ``hierarchy`` with its p and h parts and per-task details."""
+        """The eq. 11 denominator for ``hierarchy`` (built with ``self.hierarchy``) with its p and h parts."""
         planning = execution = 0.0
         per_task = []
         failures = 0

@@ -13,7 +13,6 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Self
 
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.hierarchy.ahgraph import build_hierarchy
 from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, WeightedTask
 from elvira_pddl.world import World
@@ -38,7 +37,7 @@ def _init_worker(world_data: dict[str, Any], tasks: list[WeightedTask], model_da
 
 def _evaluate_in_worker(maps: ParentMaps) -> Evaluation:
     assert _EVALUATOR is not None
-    return _EVALUATOR.evaluate(build_hierarchy(_EVALUATOR.world, maps, name="candidate"))
+    return _EVALUATOR.evaluate(_EVALUATOR.hierarchy(maps))
 
 
 class EvaluatorPool:
@@ -66,7 +65,7 @@ class EvaluatorPool:
         """One evaluation per hierarchy, in order."""
         self._ensure()
         if self._local is not None:
-            return [self._local.evaluate(build_hierarchy(self._local.world, maps, name="candidate")) for maps in batch]
+            return [self._local.evaluate(self._local.hierarchy(maps)) for maps in batch]
         assert self._pool is not None
         return list(self._pool.map(_evaluate_in_worker, batch))
 
