@@ -31,6 +31,7 @@ def main() -> int:
     ap.add_argument("--population", type=int, default=15)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--refinement", choices=["whole", "window"], default="whole")
+    ap.add_argument("--plan-costs", choices=["learned", "distance"], default="learned")
     ap.add_argument("--no-seed-baselines", action="store_true")
     args = ap.parse_args()
     world = load_world(args.world)
@@ -39,7 +40,7 @@ def main() -> int:
         print(f"warning: {args.history}:{line}: skipped: {reason}", file=sys.stderr)
     settings = OptimizeSettings(
         generations=args.generations, seed=args.seed, ga=GAConfig(population_size=args.population),
-        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement), workers=args.workers,
+        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs), workers=args.workers,
         seed_baselines=not args.no_seed_baselines,
     )
     print(f"world {world.name}: {len(world.places)} places; {len(history.records)} history records; "

@@ -33,6 +33,8 @@ def _read_history(path: str):
               help="time: measured planning + estimated execution; planning: planning only; effort: "
                    "deterministic planning effort + execution.")
 @click.option("--refinement", type=click.Choice(["window", "whole"]), default="whole", show_default=True)
+@click.option("--plan-costs", type=click.Choice(["learned", "distance"]), default="learned", show_default=True,
+              help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
 @click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
@@ -45,7 +47,7 @@ def _read_history(path: str):
 @click.option("--plot", type=click.Path(), default=None, help="PNG of best and mean cost per generation.")
 @click.option("--json", "as_json", is_flag=True)
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
-             population: int, selection: str, cost: str, refinement: str, workers: int | None,
+             population: int, selection: str, cost: str, refinement: str, plan_costs: str, workers: int | None,
              decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
              resume: bool, plot: str | None, as_json: bool) -> None:
     """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
@@ -65,7 +67,7 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection),
-        fitness=FitnessConfig(cost=cost, refinement=refinement), workers=workers,
+        fitness=FitnessConfig(cost=cost, refinement=refinement, plan_costs=plan_costs), workers=workers,
         decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,
     )
