@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action
+from elvira_pddl.edges import EdgeKey, edge_key, read_edge_list
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.history import HistoryRecord
@@ -31,12 +32,6 @@ FORMAT = "elvira-costmodel"
 DEFAULT_SECONDS_PER_METRE = 2.0
 DEFAULT_MANIPULATION_S = 10.0
 DEFAULT_PSEUDO_COUNT = 3.0
-EdgeKey = tuple[str, str]
-
-
-def edge_key(a: str, b: str) -> EdgeKey:
-    """The undirected key of the edge between two places."""
-    return (a, b) if a <= b else (b, a)
 
 
 @dataclass(frozen=True)
@@ -151,15 +146,7 @@ class ExecutionCostModel:
         """Rebuild a model saved with ``to_dict`` on ``world``; ``BadInput`` with a one-line reason if malformed."""
         if not isinstance(data, dict) or data.get("format") != FORMAT:
             raise BadInput(f"{source}: not a cost model (expected \"format\": \"{FORMAT}\")")
-        edges: dict[EdgeKey, Mean] = {}
-        entries = data.get("edges", [])
-        if not isinstance(entries, list):
-            raise BadInput(f"{source}: 'edges' must be a list")
-        for i, entry in enumerate(entries):
-            a, b = (entry.get("a"), entry.get("b")) if isinstance(entry, dict) else (None, None)
-            if not (isinstance(a, str) and isinstance(b, str)):
-                raise BadInput(f"{source}: edges[{i}] needs string 'a' and 'b'")
-            edges[edge_key(a, b)] = _mean(entry, f"{source}: edges[{i}]")
+        edges = read_edge_list(data, "edges", source, lambda entry, where: _mean(entry, f"{source}: {where}"))
         kinds = data.get("manipulation", {})
         if not isinstance(kinds, dict):
             raise BadInput(f"{source}: 'manipulation' must be an object")

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from elvira_pddl.edges import EdgeKey, edge_key, read_edge_list
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.world import World
@@ -23,12 +24,6 @@ FORMAT = "elvira-truth"
 MANIPULATIONS = ("pick-up", "put-down", "stack", "unstack")
 DEFAULT_SPEED_MPS = 0.5
 DEFAULT_MANIPULATION_S = 10.0
-EdgeKey = tuple[str, str]
-
-
-def edge_key(a: str, b: str) -> EdgeKey:
-    """The undirected key of the edge between two places."""
-    return (a, b) if a <= b else (b, a)
 
 
 def _default_manipulation() -> dict[str, float]:
@@ -96,15 +91,8 @@ class TrueDurations:
             if kind not in MANIPULATIONS:
                 raise BadInput(f"{source}: unknown manipulation {kind!r} (known: {', '.join(MANIPULATIONS)})")
             manipulation[kind] = _positive(seconds, f"manipulation_s.{kind}", source)
-        factors: dict[EdgeKey, float] = {}
-        entries = data.get("edge_factors", [])
-        if not isinstance(entries, list):
-            raise BadInput(f"{source}: 'edge_factors' must be a list")
-        for i, entry in enumerate(entries):
-            a, b = (entry.get("a"), entry.get("b")) if isinstance(entry, dict) else (None, None)
-            if not (isinstance(a, str) and isinstance(b, str)):
-                raise BadInput(f"{source}: edge_factors[{i}] needs string 'a' and 'b'")
-            factors[edge_key(a, b)] = _positive(entry.get("factor"), f"edge_factors[{i}].factor", source)
+        factors = read_edge_list(data, "edge_factors", source,
+                                 lambda entry, where: _positive(entry.get("factor"), f"{where}.factor", source))
         return cls(speed, factors, manipulation, float(noise))
 
 
