@@ -1,10 +1,18 @@
 """Room-segmentation benchmark (protocol of the IPA benchmark, see docs/anchoring.md).
 
 Usage: python bench/segmentation.py MAPS_DIR [--furnished] [--resolution 0.05]
+                                     [--resolution-scale K [--downsample nearest|min]]
 
 Scores every ``NAME.png`` that has a ``NAME_gt_segmentation.png`` beside it (with ``--furnished``, the map
 ``NAME_furnitures.png`` against the same ground truth). Prints one line per map, then
 ``RESULT maps=<n> precision=<mean %> recall=<mean %> seconds_per_map=<mean>``.
+
+``--resolution-scale K`` checks robustness to the map's resolution: the free mask and the ground-truth image
+are both downsampled by the integer factor K (the map then has K times the resolution in metres per pixel).
+``--downsample nearest`` (the default) takes every K-th pixel (``cv2.INTER_NEAREST``); ``min`` makes a coarse
+cell free (a ground-truth cell part of a room) only when all its K x K pixels are, as a mapper marking a cell
+occupied on any hit would, and keeps walls and the ground truth's one-pixel door lines that ``nearest`` can
+drop. The protocol's 100-pixel minimum region size is kept in pixels.
 """
 
 from __future__ import annotations
@@ -14,10 +22,18 @@ import sys
 import time
 from pathlib import Path
 
-from elvira_pddl.anchoring.gridmap import load_map_image
+import cv2
+import numpy as np
+
+from elvira_pddl.anchoring.gridmap import OccupancyGrid, load_map_image
 from elvira_pddl.anchoring.rooms import segment_rooms
-from elvira_pddl.anchoring.scoring import read_ground_truth, score_segmentation
-from elvira_pddl.errors import ElviraError
+from elvira_pddl.anchoring.scoring import (
+    GT_FREE_GREY,
+    ground_truth_rooms,
+    read_ground_truth,
+    score_segmentation,
+)
+from elvira_pddl.errors import BadInput, ElviraError
 
 GT_SUFFIX = "_gt_segmentation.png"
 FURNISHED_SUFFIX = "_furnitures"
@@ -34,13 +50,43 @@ def benchmark_pairs(folder: Path, furnished: bool) -> list[tuple[str, Path, Path
     return pairs
 
 
+def downsample(mask: np.ndarray, factor: int, how: str) -> np.ndarray:
+    """A boolean mask reduced by ``factor`` (see the module doc for ``how``: ``nearest`` or ``min``)."""
+    if factor == 1:
+        return mask
+    rows, cols = mask.shape[0] // factor, mask.shape[1] // factor
+    if how == "nearest":
+        return cv2.resize(mask.astype(np.uint8), (cols, rows), interpolation=cv2.INTER_NEAREST) > 0
+    blocks = mask[: rows * factor, : cols * factor].reshape(rows, factor, cols, factor)
+    return blocks.all(axis=(1, 3))
+
+
+def load_pair(image: Path, gt: Path, resolution: float, factor: int, how: str) -> tuple[OccupancyGrid, np.ndarray]:
+    """The map's grid and the ground-truth room labels, both downsampled by ``factor``."""
+    grid = load_map_image(image, resolution)
+    if factor == 1:
+        return grid, read_ground_truth(gt)
+    grey = cv2.imread(str(gt), cv2.IMREAD_GRAYSCALE)
+    if grey is None:
+        raise BadInput(f"{gt}: cannot read the ground-truth image")
+    rooms = downsample(grey > GT_FREE_GREY, factor, how)
+    coarse = OccupancyGrid(downsample(grid.free, factor, how), grid.resolution * factor, grid.origin, grid.source)
+    return coarse, ground_truth_rooms(rooms.astype(np.uint8) * 255)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; exit 0, or 2 when the folder holds no benchmark map, 3 on unreadable files."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("maps_dir", type=Path)
     parser.add_argument("--furnished", action="store_true", help="score NAME_furnitures.png maps")
     parser.add_argument("--resolution", type=float, default=0.05, help="metres per pixel (default 0.05)")
+    parser.add_argument("--resolution-scale", type=int, default=1, metavar="K",
+                        help="downsample map and ground truth by the integer factor K (default 1)")
+    parser.add_argument("--downsample", choices=("nearest", "min"), default="nearest",
+                        help="how --resolution-scale reduces the masks (default nearest)")
     args = parser.parse_args(argv)
+    if args.resolution_scale < 1:
+        parser.error("--resolution-scale must be at least 1")
     pairs = benchmark_pairs(args.maps_dir, args.furnished)
     if not pairs:
         print(f"error: no NAME.png with NAME{GT_SUFFIX} in {args.maps_dir}", file=sys.stderr)
@@ -48,11 +94,11 @@ def main(argv: list[str] | None = None) -> int:
     precision, recall, seconds = [], [], []
     try:
         for name, image, gt in pairs:
-            grid = load_map_image(image, args.resolution)
+            grid, truth = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
             start = time.perf_counter()
             rooms = segment_rooms(grid)
             seconds.append(time.perf_counter() - start)
-            score = score_segmentation(rooms.labels, read_ground_truth(gt))
+            score = score_segmentation(rooms.labels, truth)
             precision.append(100 * score.precision)
             recall.append(100 * score.recall)
             print(

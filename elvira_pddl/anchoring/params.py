@@ -29,8 +29,30 @@ class SegmentationParams:
     furniture_area: float = 0.5
     #: Grid cell (m) of the level analysis; the growing back into free space runs at the map's resolution.
     analysis_cell: float = 0.1
+    #: Widest opening (m) in a horizontal or vertical wall that is closed as a doorway before the level
+    #: analysis: double doors (two 0.9-1.0 m leaves plus the frame), the open front of a cubicle or an office
+    #: bay. Wider openings are left to the level tree. 0 disables the closing.
+    doorway_max: float = 2.2
+    #: Thickest wall (m): an opening is only a doorway where the free run across it is at most this long
+    #: (inner walls are 0.1-0.3 m, load-bearing ones up to 0.4 m); a corridor's width is much longer.
+    wall_thickness: float = 0.4
+    #: Distance (m) beyond an opening at which the extent of the free space is compared with the opening's
+    #: length. A doorway is set in a wall that continues beside it, so there the space reaches about this far
+    #: past each end of the opening; across a corridor it keeps the corridor's width. 0 disables doorway
+    #: closing and the merging of corridor cuts.
+    jamb_offset: float = 1.0
+    #: The space on a side of an opening *widens* when its extent at ``jamb_offset`` exceeds the opening's
+    #: length by at least this (m): well under the ~0.85 m one jamb in a 0.3 m wall adds at a 1 m offset, well
+    #: over the few centimetres a corridor cut sees.
+    jamb_extent: float = 0.4
+    #: Narrowest passage (m) a robot or person uses: narrower gaps in walls are holes and always closed, and
+    #: shorter common borders never make two segments one.
+    min_passage: float = 0.5
 
     def __post_init__(self) -> None:
         for name in ("door_halfwidth", "level_step", "narrowing", "min_room_area", "analysis_cell"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"segmentation parameter {name} must be positive")
+        for name in ("doorway_max", "wall_thickness", "jamb_offset", "jamb_extent", "min_passage"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"segmentation parameter {name} must not be negative")

@@ -1,17 +1,21 @@
-"""Room segmentation of an occupancy grid: distance-transform level tree, cores, watershed-like growing.
+"""Room segmentation of an occupancy grid: doorways, distance-transform level tree, cores, growing, clean-up.
 
 1. Obstacles smaller than ``furniture_area`` (chairs, bins, pillars) are ignored, so furniture does not fake
    narrow passages.
-2. The distance transform ``d`` of free space (metres) is analysed on a ``analysis_cell`` grid: the tree of
-   its level sets ``{d >= L}`` from the door half-width up gives the room *cores* (``leveltree``).
-3. The cores are flooded back level by level (from the highest core level down, each growing geodesically
-   inside ``{d >= L}``), so that neighbouring rooms meet at the narrowest point between them, then grown
-   geodesically into all free space at the map's resolution.
-4. Clean-up: every room keeps its largest connected piece; free space out of reach of every core becomes a
-   room of its own when large enough; regions below ``min_fragment_area`` join the neighbour with which they
-   share the longest border.
+2. Doorways in horizontal and vertical walls up to ``doorway_max`` wide are closed (``doorways``): openings at
+   most a wall thick beyond which the space widens on both sides.
+3. The distance transform ``d`` of the remaining free space (metres) is analysed on a ``analysis_cell`` grid:
+   the tree of its level sets ``{d >= L}`` from the door half-width up gives the room *cores* (``leveltree``).
+4. The cores are flooded back level by level (from the highest core level down to the door half-width, each
+   growing geodesically inside ``{d >= L}``), so that neighbouring rooms meet at the narrowest point between
+   them, then grown geodesically into all free space at the map's resolution (up to the closed doorways first).
+5. Clean-up: every room keeps its largest connected piece (the rest is grown over where a door-wide disc
+   passes first); free space out of reach of every core becomes a room of its own when large enough; regions
+   below ``min_fragment_area`` join the neighbour with which they share the longest border.
+6. Rooms whose common border is no doorway on either side (a cut across a corridor) are merged (``doorways``).
 
-Only OpenCV and numpy array operations run per pixel; Python loops run over levels, components and rooms.
+Only OpenCV and numpy array operations run per pixel; Python loops run over levels, components, doorway
+candidates, borders and rooms.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
+from elvira_pddl.anchoring.doorways import doorway_lines, merge_continuations
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.leveltree import CoreSelector, build_levels
 from elvira_pddl.anchoring.params import SegmentationParams
@@ -56,7 +61,8 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
         raise BadInput(f"{grid.source}: the map has no free space")
     res = grid.resolution
     space = free | small_obstacles(free, params.furniture_area / res**2)
-    dist = distance_metres(space, res)
+    open_space = space & ~doorway_lines(space, res, params)
+    dist = distance_metres(open_space, res)
     step = max(1, round(params.analysis_cell / res))
     coarse = np.ascontiguousarray(dist[::step, ::step])
     cell = res * step
@@ -73,12 +79,19 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
             grow(seeds, coarse >= levels[k].value)
         for index in by_level[k]:
             cores[index].paint(seeds, levels, index + 1)
+    if levels and seeds.any():
+        # down to the lowest level, so that every core floods the space a door-wide disc reaches from it
+        # before any room grows through a door
+        grow(seeds, coarse >= levels[0].value)
     labels = np.zeros(free.shape, np.uint16)
     upsampled = np.repeat(np.repeat(seeds, step, axis=0), step, axis=1)[: free.shape[0], : free.shape[1]]
-    labels[space] = upsampled[space]
-    grow(labels, space)
+    labels[open_space] = upsampled[open_space]
+    grow(labels, open_space)  # rooms meet at the closed doorways ...
+    grow(labels, space)  # ... which then join one of them
     labels[~free] = 0
-    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_room_area / res**2)
+    wide = dist >= params.door_halfwidth
+    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_room_area / res**2, wide)
+    labels = relabel(merge_continuations(labels, border_pairs(labels), res, params))
     return RoomSegmentation(labels.astype(np.int32), int(labels.max()), res)
 
 
@@ -136,8 +149,14 @@ def border_pairs(labels: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
     return {(int(k // base), int(k % base)): pairs[s:e] for k, s, e in zip(uniq, start, stop)}
 
 
-def tidy(labels: np.ndarray, free: np.ndarray, min_fragment: float, min_room: float) -> np.ndarray:
-    """Keep each room's largest piece, label large unreached free space, merge small regions; relabel 1..n."""
+def tidy(
+    labels: np.ndarray, free: np.ndarray, min_fragment: float, min_room: float, wide: np.ndarray | None = None
+) -> np.ndarray:
+    """Keep each room's largest piece, label large unreached free space, merge small regions; relabel 1..n.
+
+    The pieces given up are grown over by the neighbouring rooms first inside ``wide`` (where a door-wide disc
+    passes, when given), so that a room does not take a piece of corridor through its door.
+    """
     labels = labels.copy()
     for room, window in enumerate(ndimage.find_objects(labels), start=1):
         if window is None:
@@ -147,6 +166,8 @@ def tidy(labels: np.ndarray, free: np.ndarray, min_fragment: float, min_room: fl
         if count > 2:
             keep = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
             labels[window][mine & (pieces != keep)] = 0
+    if wide is not None:
+        grow(labels, free & wide)
     grow(labels, free)
     count, pieces, stats, _ = cv2.connectedComponentsWithStats(
         (free & (labels == 0)).astype(np.uint8), connectivity=8
@@ -158,10 +179,15 @@ def tidy(labels: np.ndarray, free: np.ndarray, min_fragment: float, min_room: fl
             window = (slice(y, y + h), slice(x, x + w))
             labels[window][pieces[window] == piece] = next_label
             next_label += 1
-    labels = _merge_small(labels, min_fragment)
-    used = np.unique(labels)
+    return relabel(_merge_small(labels, min_fragment))
+
+
+def relabel(labels: np.ndarray) -> np.ndarray:
+    """The same regions numbered 1..n in the order of their old numbers (0 stays 0)."""
+    used = np.flatnonzero(np.bincount(labels.ravel()))
+    used = used[used > 0]
     lut = np.zeros(int(labels.max()) + 1, np.uint16)
-    lut[used[used > 0]] = np.arange(1, int((used > 0).sum()) + 1)
+    lut[used] = np.arange(1, len(used) + 1)
     return lut[labels]
 
 

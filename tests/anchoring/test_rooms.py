@@ -92,3 +92,17 @@ def test_parameters_are_physical(office) -> None:
     wide = SegmentationParams(door_halfwidth=1.0, narrowing=0.99)
     rooms = segment_rooms(office.grid, wide)
     assert rooms.count < 5
+
+
+def test_doorway_parameters_must_not_be_negative() -> None:
+    for name in ("doorway_max", "wall_thickness", "jamb_offset", "jamb_extent", "min_passage"):
+        with pytest.raises(ValueError, match=name):
+            SegmentationParams(**{name: -0.1})
+    SegmentationParams(doorway_max=0.0, jamb_offset=0.0)  # 0 switches the doorway rules off
+
+
+def test_office_is_the_same_with_the_doorway_rules_off(office) -> None:
+    # the drawn office has only 0.9 m doors, which the level tree finds on its own
+    off = SegmentationParams(doorway_max=0.0, jamb_offset=0.0)
+    assert (segment_rooms(office.grid).labels > 0).sum() == (segment_rooms(office.grid, off).labels > 0).sum()
+    assert segment_rooms(office.grid).count == segment_rooms(office.grid, off).count == 5

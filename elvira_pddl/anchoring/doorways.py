@@ -1,0 +1,194 @@
+"""Doorways in wall lines and corridor cuts: the local geometry of an opening between two spaces.
+
+A *doorway* is an opening in a wall: a short stretch of free space between two wall pieces, at most a wall
+thick, beyond which the space on **both** sides extends past the opening's ends (the wall continues beside the
+opening on both sides: door jambs). A cut straight across a corridor is no doorway: on both sides the walls run
+on along the corridor and the free space keeps the width of the cut.
+
+The test is the *extent* of the free space at ``jamb_offset`` metres from the opening (the set of free pixels at
+that distance, on one side): a cut across a corridor sees the corridor's width, about the opening's length; a
+doorway sees the opening plus about the offset past each jamb. The space on a side *widens* when that extent
+exceeds the opening's length by ``jamb_extent``.
+
+- ``doorway_lines`` closes doorways in horizontal and vertical walls that are wider than the level tree can
+  see (up to ``doorway_max``: double doors, the open front of a cubicle or an office bay): candidates are the
+  runs of free pixels of one row (column) between two obstacle pixels at most ``doorway_max`` apart that are at
+  most ``wall_thickness`` thick across; a candidate is kept when the space widens on both sides of it, with
+  the doorways found before it closed (shortest first) and, in a second round, with all other doorways
+  closed. Gaps narrower than ``min_passage`` are holes in a wall and always closed.
+- ``merge_continuations`` merges two segments along a border (at least ``min_passage`` long) across which the
+  space widens on neither side: the segmentation cut a corridor (or an open space) where no doorway is,
+  typically because the corridor's width changes elsewhere and the level tree made two cores in it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from elvira_pddl.anchoring.params import SegmentationParams
+
+_RING = np.ones((3, 3), np.uint8)
+
+
+def extent_px(mask: np.ndarray) -> float:
+    """Largest distance (pixels) between two pixel centres of ``mask``, plus one pixel; 0 for an empty mask."""
+    rows, cols = np.nonzero(mask)
+    if len(rows) == 0:
+        return 0.0
+    if len(rows) == 1:
+        return 1.0
+    hull = cv2.convexHull(np.stack([cols, rows], axis=1).astype(np.float32)).reshape(-1, 2)
+    diff = hull[:, None, :] - hull[None, :, :]
+    return float(np.sqrt((diff**2).sum(axis=-1)).max()) + 1.0
+
+
+def side_extent(seed: np.ndarray, side: np.ndarray, offset_px: float) -> float:
+    """Extent (pixels) of the pixels of ``side`` at ``offset_px`` from ``seed`` that ``side`` connects to it.
+
+    Only pixels of ``side`` within ``offset_px`` of the seed and reachable from it through such pixels count, so
+    that space behind a thin wall (or another part of the same region) is not seen through the wall.
+    """
+    dist = cv2.distanceTransform((~seed).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    near = side & (dist <= offset_px)
+    grown = (near | (cv2.dilate(seed.astype(np.uint8), _RING) > 0)).astype(np.uint8)
+    _, parts = cv2.connectedComponents(grown, connectivity=8)
+    touching = np.unique(parts[seed])
+    reach = near & np.isin(parts, touching[touching > 0])
+    return extent_px(reach & (dist > offset_px - 1.5))
+
+
+def _row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
+    """Free pixels lying between two obstacle pixels of their row at most ``max_gap`` free pixels apart."""
+    height, width = obstacle.shape
+    cols = np.broadcast_to(np.arange(width), (height, width))
+    left = np.maximum.accumulate(np.where(obstacle, cols, -1), axis=1)
+    right = np.minimum.accumulate(np.where(obstacle, cols, width)[:, ::-1], axis=1)[:, ::-1]
+    return ~obstacle & (left >= 0) & (right < width) & (right - left - 1 <= max_gap)
+
+
+def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams) -> np.ndarray:
+    """Pixels of ``space`` that close the doorways of horizontal and vertical walls (see the module doc).
+
+    Candidates are tested from the shortest up, each with the doorways already found closed: a corridor that
+    ends where rooms open off it through side doors no longer widens once those doors are closed, so its
+    mouth is no doorway.
+    """
+    lines = np.zeros(space.shape, bool)
+    if params.doorway_max <= 0 or params.jamb_offset <= 0:
+        return lines
+    max_gap = round(params.doorway_max / resolution)
+    thick = max(1, round(params.wall_thickness / resolution))
+    offset = params.jamb_offset / resolution
+    widen = params.jamb_extent / resolution
+    shortest = params.min_passage / resolution
+    pad = math.ceil(offset) + 2
+    candidates = []
+    for transpose in (False, True):
+        free = space.T if transpose else space
+        gaps = _row_gaps(~free, max_gap)
+        # a wall is thin across: drop the gaps that belong to runs thicker than a wall (a corridor's width)
+        across = np.ones((thick + 1, 1), np.uint8)
+        thin = gaps & ~(cv2.morphologyEx(gaps.astype(np.uint8), cv2.MORPH_OPEN, across) > 0)
+        count, pieces, stats, _ = cv2.connectedComponentsWithStats(thin.astype(np.uint8), connectivity=8)
+        if transpose:
+            pieces, stats = pieces.T, stats[:, [1, 0, 3, 2, 4]]
+        for piece in range(1, count):
+            x, y, w, h = (int(v) for v in stats[piece, :4])
+            along = h if transpose else w
+            window = (slice(y, y + h), slice(x, x + w))
+            mask = pieces[window] == piece
+            if along < shortest:
+                lines[window] |= mask
+            else:
+                candidates.append((along, transpose, x, y, w, h, mask))
+    height, width = space.shape
+    candidates.sort(key=lambda c: c[:4])
+    tests = []
+    for _, transpose, x, y, w, h, mask in candidates:
+        r0, r1, c0, c1 = max(0, y - pad), min(height, y + h + pad), max(0, x - pad), min(width, x + w + pad)
+        seed = np.zeros((r1 - r0, c1 - c0), bool)
+        seed[y - r0 : y - r0 + h, x - c0 : x - c0 + w] = mask
+        if transpose:
+            cols = np.arange(c0, c1)[None, :]
+            halves = (cols < x, cols >= x + w)
+        else:
+            rows = np.arange(r0, r1)[:, None]
+            halves = (rows < y, rows >= y + h)
+        tests.append(((slice(r0, r1), slice(c0, c1)), seed, halves, extent_px(seed) + widen))
+    holes = lines.copy()
+
+    def is_doorway(test: tuple, closed: np.ndarray) -> bool:
+        window, seed, halves, needed = test
+        open_ = space[window] & ~closed[window] & ~seed
+        return all(side_extent(seed, open_ & half, offset) >= needed for half in halves)
+
+    accepted = []
+    for test in tests:
+        if is_doorway(test, lines):
+            lines[test[0]] |= test[1]
+            accepted.append(test)
+    for _ in range(2):  # each doorway again, with all the others closed
+        lines = holes.copy()
+        for test in accepted:
+            lines[test[0]] |= test[1]
+        kept = []
+        for test in accepted:
+            window, seed = test[0], test[1]
+            before = lines[window].copy()
+            lines[window] &= ~seed  # this one open, all others closed
+            if is_doorway(test, lines):
+                kept.append(test)
+            lines[window] = before
+        if len(kept) == len(accepted):
+            break
+        accepted = kept
+    lines = holes
+    for test in accepted:
+        lines[test[0]] |= test[1]
+    return lines
+
+
+def merge_continuations(
+    labels: np.ndarray, borders: dict[tuple[int, int], np.ndarray], resolution: float, params: SegmentationParams
+) -> np.ndarray:
+    """Merge segments (``labels`` > 0) along borders across which the space widens on neither side.
+
+    ``borders`` maps (a, b) to the (row, col, row, col) pixel pairs of their common border (``border_pairs``).
+    """
+    if params.jamb_offset <= 0:
+        return labels
+    offset = params.jamb_offset / resolution
+    widen = params.jamb_extent / resolution
+    shortest = params.min_passage / resolution
+    pad = math.ceil(offset) + 2
+    parent = np.arange(int(labels.max()) + 1)
+
+    def root(node: int) -> int:
+        while parent[node] != node:
+            parent[node] = parent[parent[node]]
+            node = int(parent[node])
+        return node
+
+    height, width = labels.shape
+    for (a, b), pairs in borders.items():
+        points = np.concatenate([pairs[:, :2], pairs[:, 2:]])
+        r0, c0 = max(0, int(points[:, 0].min()) - pad), max(0, int(points[:, 1].min()) - pad)
+        r1, c1 = min(height, int(points[:, 0].max()) + pad + 1), min(width, int(points[:, 1].max()) + pad + 1)
+        window = labels[r0:r1, c0:c1]
+        border = np.zeros(window.shape, np.uint8)
+        border[points[:, 0] - r0, points[:, 1] - c0] = 1
+        count, stretches = cv2.connectedComponents(cv2.dilate(border, _RING), connectivity=8)
+        for k in range(1, count):
+            seed = (border > 0) & (stretches == k)
+            length = extent_px(seed)
+            if length < shortest or root(a) == root(b):
+                continue
+            if all(side_extent(seed, window == side, offset) < length + widen for side in (a, b)):
+                parent[root(a)] = root(b)
+    if (parent == np.arange(len(parent))).all():
+        return labels
+    lut = np.array([root(node) for node in range(len(parent))])
+    return lut[labels].astype(labels.dtype)
