@@ -142,7 +142,7 @@ def run_optimize(
             baselines = dict(zip(named, evaluations))
             initial = []
             if settings.seed_baselines:
-                initial = [individual_from_parent_maps(ground, named[n].parent_maps()) for n in ("rooms", "community")]
+                initial = [individual_from_parent_maps(ground, named[n].parent_maps()) for n in ("flat", "rooms", "community")]
             opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial)
 
         def after(record: GenerationRecord) -> bool:
