@@ -3,7 +3,8 @@
 An event is one change of the symbolic model: a place or a connection added or removed, a box appearing,
 moving or disappearing. ``apply_event`` checks it against the world and returns the changed world with its
 ``version`` bumped by one; an inapplicable event raises ``EventError`` and changes nothing. The event log is
-JSON Lines, one ``LoggedEvent`` a line (``{"t": 60.0, "version": 12, "source": "anchoring", "event": {...}}``).
+JSON Lines, one ``LoggedEvent`` a line:
+``{"t": 60.0, "version": 12, "source": "anchoring", "event": {"type": "remove-place", "id": "r3-p2"}}``.
 
 >>> from elvira_pddl.world import World
 >>> w = World.from_dict({"places": [{"id": "a", "x": 0, "y": 0, "room": "r"}], "connections": [], "robot": "a"})
@@ -106,19 +107,19 @@ GROUND_EVENTS = (AddPlace, RemovePlace, AddConnection, RemoveConnection)
 
 
 def event_to_dict(event: Event) -> dict[str, Any]:
-    """The JSON form: ``{"kind": "add-place", "id": ..., ...}`` (None fields left out)."""
-    return {"kind": event.name, **{k: v for k, v in asdict(event).items() if v is not None}}
+    """The JSON form: ``{"type": "add-place", "id": ..., ...}`` (None fields left out)."""
+    return {"type": event.name, **{k: v for k, v in asdict(event).items() if v is not None}}
 
 
 def event_from_dict(data: Any) -> Event:
-    """Inverse of ``event_to_dict``; ``BadInput`` on an unknown kind or fields."""
-    if not isinstance(data, dict) or data.get("kind") not in EVENT_TYPES:
+    """Inverse of ``event_to_dict``; ``BadInput`` on an unknown type or fields."""
+    if not isinstance(data, dict) or data.get("type") not in EVENT_TYPES:
         raise BadInput(f"not a world event: {data!r}")
-    fields = {k: v for k, v in data.items() if k != "kind"}
+    fields = {k: v for k, v in data.items() if k != "type"}
     try:
-        return EVENT_TYPES[data["kind"]](**fields)
+        return EVENT_TYPES[data["type"]](**fields)
     except TypeError as exc:
-        raise BadInput(f"bad {data['kind']} event {data!r}: {exc}") from None
+        raise BadInput(f"bad {data['type']} event {data!r}: {exc}") from None
 
 
 def is_ground_event(event: Event) -> bool:

@@ -1,0 +1,72 @@
+"""The life-long scenario over several seeds: cost-per-place drop, places growth, repaired vs restarted GA.
+
+Each seed is a full ``simulate`` run (its own folder under ``--out``, resumable: rerunning the same command
+continues unfinished seeds). Per seed the RESULT metrics are printed; the last line averages them over the seeds
+(``repaired_vs_restart_steps`` is the mean of the per-seed ratios, ``pooled_ratio`` the ratio of the mean
+recovery counts over every world change of every seed; ``wall_s`` the total). See docs/lifelong.md.
+
+    python bench/lifelong.py --seeds 0 1 2 3 4 --hours 2 --out /tmp/lifelong-bench
+    python bench/lifelong.py --seeds 0 --out /tmp/lifelong-full        # the 8-hour run
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import sys
+from pathlib import Path
+
+from elvira_pddl.lifelong.report import recovery_steps
+from elvira_pddl.lifelong.scenario import build_scenario, scenario_config
+from elvira_pddl.lifelong.simulation import RunOptions, Simulation, checkpoint_config, read_checkpoint
+
+
+def run_seed(seed: int, args: argparse.Namespace) -> dict:
+    out = Path(args.out) / f"seed-{seed}"
+    data = read_checkpoint(out)
+    config = scenario_config(args.scenario, seed=seed, hours=args.hours, cost=args.cost)
+    if data is not None and checkpoint_config(data) != config:
+        raise SystemExit(f"{out} holds another run ({checkpoint_config(data)}); use another --out")
+    simulation = Simulation(build_scenario(config), out, RunOptions(workers=args.workers))
+    if data is not None:
+        simulation.load(data)
+    summary = simulation.run()
+    assert summary is not None
+    summary["recovery"] = (recovery_steps(simulation.rows, "cost_per_place"),
+                           recovery_steps(simulation.rows, "restart_cost_per_place"))
+    return summary
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenario", default="elvira")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    ap.add_argument("--hours", type=float, default=None, help="simulated hours per seed (default: the scenario's)")
+    ap.add_argument("--cost", choices=["time", "planning", "effort"], default=None)
+    ap.add_argument("--workers", type=int, default=(os.cpu_count() or 2) + 1)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args()
+    summaries = []
+    for seed in args.seeds:
+        s = run_seed(seed, args)
+        summaries.append(s)
+        print(f"seed {seed}: {s['result']}  (world changes {s['world_changes']}, recovery steps repaired "
+              f"{s['repaired_recovery_mean']:.2f} vs restarted {s['restart_recovery_mean']:.2f}; rooms hierarchy "
+              f"drop {s['rooms_cost_per_place_drop']:.3f}, restarted GA drop {s['restart_cost_per_place_drop']:.3f})",
+              flush=True)
+    repaired = [n for s in summaries for n in s["recovery"][0]]
+    restarted = [n for s in summaries for n in s["recovery"][1]]
+    pooled = statistics.fmean(repaired) / statistics.fmean(restarted) if restarted else math.nan
+    ratios = [s["repaired_vs_restart_steps"] for s in summaries if math.isfinite(s["repaired_vs_restart_steps"])]
+    print(f"RESULT seeds={len(summaries)} "
+          f"cost_per_place_drop={statistics.fmean(s['cost_per_place_drop'] for s in summaries):.4f} "
+          f"places_growth={statistics.fmean(s['places_growth'] for s in summaries):.4f} "
+          f"repaired_vs_restart_steps={statistics.fmean(ratios) if ratios else math.nan:.4f} "
+          f"pooled_ratio={pooled:.4f} wall_s={sum(s['wall_s'] for s in summaries):.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
