@@ -74,9 +74,11 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
             click.echo(f"resuming {out} at simulated {_clock(data['scheduler']['now'])}", err=True)
     options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, speedup=speedup,
                          progress=None if quiet else _progress)
-    simulation = Simulation(build_scenario(config), out, options)
-    if data is not None:
-        simulation.load(data)
+    scenario = build_scenario(config)
+    if data is None:
+        simulation = Simulation.fresh(scenario, out, options)
+    else:
+        simulation = Simulation.resumed(scenario, out, options, data)
     summary = simulation.run()
     assert summary is not None
     click.echo(f"{summary['steps']} optimizer steps, {summary['world_changes']} world changes; "

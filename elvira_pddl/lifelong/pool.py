@@ -12,8 +12,10 @@ and the cost model when the planner plans on learned driving times); the plans d
 frequencies, so when only those change a known hierarchy is re-scored from its plans, in a worker, without
 planning. Scores are reused as they are within one context. Planning times travel with the plans, so a
 re-scored hierarchy keeps the planning time it was measured with. Hierarchies are built over the evaluator's
-planning world (``HierarchyEvaluator.hierarchy``), so the abstract lengths are those the planner plans on. The workers are forked when the pool is made (``fork`` starts them all at the first job, which the
-constructor submits), before the caller starts any thread.
+planning world (``HierarchyEvaluator.hierarchy``), so the abstract lengths are those the planner plans on.
+
+The workers are forked when the pool is made (``fork`` starts them all at the first job, which the constructor
+submits), before the caller starts any thread; a worker whose parent was killed exits by itself.
 """
 
 from __future__ import annotations

@@ -93,7 +93,7 @@ def _task_from(data: dict[str, Any]) -> Task:
 
 
 class Simulation:
-    """One scenario run writing its outputs into ``out``."""
+    """One scenario run writing its outputs into ``out``; make it with ``fresh`` or ``resumed``."""
 
     def __init__(self, scenario: Scenario, out: Path, options: RunOptions) -> None:
         self.scenario, self.out, self.options = scenario, out, options
@@ -123,6 +123,21 @@ class Simulation:
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
         self.plan_cache = ContentCache()
         out.mkdir(parents=True, exist_ok=True)
+
+    @classmethod
+    def fresh(cls, scenario: Scenario, out: Path, options: RunOptions) -> Simulation:
+        """A new run (history and event log left by an earlier run in ``out`` are emptied)."""
+        simulation = cls(scenario, out, options)
+        for key in ("history", "events"):
+            simulation.path(key).write_text("", encoding="utf-8")
+        return simulation
+
+    @classmethod
+    def resumed(cls, scenario: Scenario, out: Path, options: RunOptions, data: dict[str, Any]) -> Simulation:
+        """The run of checkpoint ``data`` (see ``load``)."""
+        simulation = cls(scenario, out, options)
+        simulation.load(data)
+        return simulation
 
     def path(self, key: str) -> Path:
         return self.out / FILES[key]
