@@ -7,6 +7,7 @@ import itertools
 import networkx as nx
 import numpy as np
 import pytest
+from worlds import two_rooms as _two_rooms
 
 from elvira_pddl.costmodel import (
     DEFAULT_MANIPULATION_S,
@@ -29,21 +30,7 @@ DETOUR = [("move", "a2", "h1"), ("move", "h1", "b1")]
 
 def two_rooms() -> World:
     """Rooms A and B joined by a 10 m corridor a2-b1 and a 14 m detour a2-h1-b1 through the hall."""
-    return World.from_dict({
-        "name": "two-rooms",
-        "robot": "a1",
-        "places": [
-            {"id": "a1", "x": 0, "y": 0, "room": "A"}, {"id": "a2", "x": 4, "y": 0, "room": "A"},
-            {"id": "h1", "x": 9, "y": 5, "room": "H"},
-            {"id": "b1", "x": 14, "y": 0, "room": "B"}, {"id": "b2", "x": 18, "y": 0, "room": "B"},
-        ],
-        "connections": [
-            {"a": "a1", "b": "a2", "length": 4}, {"a": "a2", "b": "b1", "length": 10},
-            {"a": "a2", "b": "h1", "length": 7}, {"a": "h1", "b": "b1", "length": 7},
-            {"a": "b1", "b": "b2", "length": 4},
-        ],
-        "boxes": [{"id": "x1", "colour": "red", "at": "a1"}],
-    })
+    return _two_rooms([{"id": "x1", "colour": "red", "at": "a1"}])
 
 
 def record(*steps: tuple[Action, float], t: float = 0.0, outcome: str = "success") -> HistoryRecord:

@@ -7,6 +7,7 @@ import itertools
 import networkx as nx
 import numpy as np
 import pytest
+from worlds import two_rooms as _two_rooms
 
 from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.edges import edge_key
@@ -22,24 +23,10 @@ def two_rooms() -> World:
 
     Boxes: x2 on x1 at a1, y1 at b2; the robot at a1.
     """
-    return World.from_dict({
-        "name": "two-rooms",
-        "robot": "a1",
-        "places": [
-            {"id": "a1", "x": 0, "y": 0, "room": "A"}, {"id": "a2", "x": 4, "y": 0, "room": "A"},
-            {"id": "h1", "x": 9, "y": 5, "room": "H"},
-            {"id": "b1", "x": 14, "y": 0, "room": "B"}, {"id": "b2", "x": 18, "y": 0, "room": "B"},
-        ],
-        "connections": [
-            {"a": "a1", "b": "a2", "length": 4}, {"a": "a2", "b": "b1", "length": 10},
-            {"a": "a2", "b": "h1", "length": 7}, {"a": "h1", "b": "b1", "length": 7},
-            {"a": "b1", "b": "b2", "length": 4},
-        ],
-        "boxes": [
+    return _two_rooms([
             {"id": "x1", "colour": "red", "at": "a1"}, {"id": "x2", "colour": "red", "on": "x1"},
             {"id": "y1", "colour": "green", "at": "b2"},
-        ],
-    })
+        ])
 
 
 UNIT = TrueDurations(base_speed_mps=0.5, manipulation_s={"pick-up": 8, "put-down": 9, "stack": 11, "unstack": 12})
