@@ -17,7 +17,9 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli_simulate import simulate
 from elvira_pddl.errors import UsageError
+from elvira_pddl.hierarchy.builders import load_hierarchy
 from elvira_pddl.lifelong.report import COLUMNS, recovery_steps, result_line, summarize
+from elvira_pddl.world import load_world
 
 #: 12 simulated minutes of the small building (seed 2 has a manipulation task from the start and two world
 #: changes), a population of 4 and the deterministic effort cost, so a resumed run must match exactly.
@@ -50,6 +52,9 @@ def test_the_run_writes_the_csv_plots_and_the_result_line(uninterrupted: tuple[P
     assert versions == sorted(versions) and versions[-1] > versions[0]
     for name in ("fig10-cost.png", "fig11-cost-per-place.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    world = load_world(out / "world.json")
+    assert len(world.places) == int(rows[-1]["places"])
+    assert load_hierarchy(world, out / "hierarchy.json").levels[0].graph.number_of_nodes() == len(world.places)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["result"] == output.strip().splitlines()[-1]
     history = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]

@@ -130,9 +130,15 @@ def _run(job: Job) -> tuple[Evaluation, Plans]:
 class EvaluationPool:
     """Scores individuals (and the rooms hierarchy) of the current context on ``workers`` processes."""
 
-    def __init__(self, config: FitnessConfig, workers: int = 2) -> None:
+    def __init__(self, config: FitnessConfig, workers: int = 2, directory: Path | None = None) -> None:
+        """Context files go to ``directory`` (emptied first; default: a new temporary folder)."""
         self.config = config
-        self._dir = Path(tempfile.mkdtemp(prefix="elvira-contexts-"))
+        if directory is None:
+            self._dir = Path(tempfile.mkdtemp(prefix="elvira-contexts-"))
+        else:
+            shutil.rmtree(directory, ignore_errors=True)
+            directory.mkdir(parents=True)
+            self._dir = directory
         self._executor = ProcessPoolExecutor(max(1, workers), mp_context=multiprocessing.get_context("fork"),
                                              initializer=_init, initargs=(config, os.getpid()))
         self._executor.submit(_ready).result()

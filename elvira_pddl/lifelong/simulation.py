@@ -59,12 +59,12 @@ from elvira_pddl.optimize.fitness import FitnessConfig, WeightedTask
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.planning import plan_task
 from elvira_pddl.tasks import Task
-from elvira_pddl.world import World
+from elvira_pddl.world import World, save_world
 
 CHECKPOINT_FORMAT = "elvira-lifelong-checkpoint"
 FILES = {"checkpoint": "checkpoint.json", "csv": "steps.csv", "history": "history.jsonl", "events": "events.jsonl",
          "fig10": "fig10-cost.png", "fig11": "fig11-cost-per-place.png", "summary": "summary.json",
-         "hierarchy": "hierarchy.json"}
+         "hierarchy": "hierarchy.json", "world": "world.json"}
 PRIORITY = {"anchoring": 0, "tasks": 1, "optimizer": 2, "robot": 3}
 PLAN_TIMEOUT_S = 60.0
 
@@ -118,7 +118,7 @@ class Simulation:
                              ("optimizer", cfg.optimizer_period_s)):
             self.scheduler.every(name, period, priority=PRIORITY[name])
         self.fitness = FitnessConfig(cost=cfg.cost)
-        self.evaluator = EvaluationPool(self.fitness, options.workers)
+        self.evaluator = EvaluationPool(self.fitness, options.workers, out / ".contexts")
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
         self.plan_cache = ContentCache()
@@ -269,6 +269,7 @@ class Simulation:
             raise BadInput("the run ended before the first optimizer step: nothing to report")
         plot_cost(self.rows, self.first_command, self.path("fig10"))
         plot_cost_per_place(self.rows, self.path("fig11"))
+        save_world(self.scene, self.path("world"))
         if self.optimizers.best_individual() is not None:
             write_json_atomic(self.path("hierarchy"), self._robot_hierarchy(self.scene).to_dict())
         summary = summarize(self.rows, self._wall())
