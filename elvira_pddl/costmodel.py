@@ -13,7 +13,6 @@ whatever the record's outcome (a record only lists actions that were completed).
 
 from __future__ import annotations
 
-import json
 import math
 import statistics
 from collections.abc import Iterable
@@ -24,7 +23,7 @@ from typing import Any
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action
 from elvira_pddl.edges import EdgeKey, edge_key, read_edge_list
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.history import HistoryRecord
 from elvira_pddl.world import World
 
@@ -194,10 +193,5 @@ def save_cost_model(model: ExecutionCostModel, path: str | Path) -> None:
 def load_cost_model(path: str | Path, world: World) -> ExecutionCostModel:
     """Read a saved model for ``world``; ``BadInput`` when unreadable or malformed."""
     source = str(path)
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except (UnicodeDecodeError, json.JSONDecodeError):
-        raise BadInput(f"{source}: not a JSON text file") from None
+    data = read_json(path)
     return ExecutionCostModel.from_dict(data, world, source)

@@ -37,3 +37,16 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
 def write_json_atomic(path: str | os.PathLike[str], data: Any, indent: int | None = 1) -> None:
     """Serialise ``data`` as JSON and write it atomically."""
     write_text_atomic(path, json.dumps(data, indent=indent) + "\n")
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Parse a JSON file; ``BadInput`` with a one-line reason when it is unreadable or not JSON."""
+    from elvira_pddl.errors import BadInput
+
+    source = str(path)
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        raise BadInput(f"{source}: not a JSON text file") from None

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from elvira_pddl.domains.compile import compile_level, relevant_boxes
@@ -79,14 +79,21 @@ def plan_distance(world: World, plan: Iterable[Action]) -> float:
 
 
 def check_ground_plan(world: World, goal: Iterable[Atom], plan: list[Action], with_up: bool) -> None:
-    """Check a world-id plan on the full ground problem (all places, all boxes); ``InvalidPlan`` if it fails."""
-    full = compile_level(world, flat_hierarchy(world), 0, goal)
-    names = full.plan_names(plan)
-    simulate(full.problem, names)
+    """Check a world-id plan on the full ground problem (all places, all boxes); ``InvalidPlan`` if it fails.
+
+    The goal-less ground problem is compiled once per world object; ground ids map to the world's PDDL names.
+    """
+    if "ground_problem" not in world.cache:
+        world.cache["ground_problem"] = compile_level(world, flat_hierarchy(world), 0, ())
+    full = world.cache["ground_problem"]
+    names = world.pddl_names()
+    problem = replace(full.problem, goal=tuple((a[0], *(names[x] for x in a[1:])) for a in goal))
+    steps = full.plan_names(plan)
+    simulate(problem, steps)
     if with_up:
         from elvira_pddl.domains.validate import validate_with_up
 
-        validate_with_up(full.problem, names)
+        validate_with_up(problem, steps)
 
 
 def finish(world: World, goal: tuple[Atom, ...], result: TaskPlan, validate: bool) -> TaskPlan:

@@ -7,7 +7,6 @@ generator, every duration is multiplied by ``max(0.1, 1 + noise * N(0, 1))``.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +16,7 @@ import numpy as np
 
 from elvira_pddl.edges import EdgeKey, edge_key, read_edge_list
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.world import World
 
 FORMAT = "elvira-truth"
@@ -114,10 +113,5 @@ def save_truth(truth: TrueDurations, path: str | Path) -> None:
 def load_truth(path: str | Path) -> TrueDurations:
     """Read a truth file; ``BadInput`` when unreadable or malformed."""
     source = str(path)
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except (UnicodeDecodeError, json.JSONDecodeError):
-        raise BadInput(f"{source}: not a JSON text file") from None
+    data = read_json(path)
     return TrueDurations.from_dict(data, source)
