@@ -43,7 +43,11 @@ class LevelRecord:
 
 @dataclass
 class TaskPlan:
-    """The outcome of planning one task: status, ground plan in world ids, distance, time, per-level records."""
+    """The outcome of planning one task: status, ground plan in world ids, distance, time, per-level records.
+
+    ``planning_time_s`` is wall time; ``cpu_time_s`` the CPU time of the same work (this thread plus the
+    planner processes), or None when an engine could not measure it.
+    """
 
     status: PlanStatus
     plan: list[Action] = field(default_factory=list)
@@ -53,6 +57,7 @@ class TaskPlan:
     levels: list[LevelRecord] = field(default_factory=list)
     message: str = ""
     method: str = "flat"
+    cpu_time_s: float | None = None
 
     @property
     def solved(self) -> bool:
@@ -65,6 +70,7 @@ class TaskPlan:
             "plan": [list(step) for step in self.plan],
             "cost": None if self.cost is None else round(self.cost, 4),
             "planning_time_s": round(self.planning_time_s, 6),
+            "cpu_time_s": None if self.cpu_time_s is None else round(self.cpu_time_s, 6),
             "stats": self.stats,
             "method": self.method,
             "levels": [r.to_dict() for r in self.levels],
@@ -123,12 +129,13 @@ def plan_flat(
 ) -> TaskPlan:
     """Plan on the whole ground level in one planner call (with relevance pruning unless ``prune`` is off;
     ``prune_sites`` also limits manipulation to where it can be needed, see ``manipulation_sites``)."""
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.thread_time()
     boxes = relevant_boxes(world, goal) if prune else None
     compiled = compile_level(world, flat_hierarchy(world), 0, goal, boxes=boxes, use_costs=use_costs,
                              prune_sites=prune_sites)
     result = engine.solve(compiled.problem, timeout)
     elapsed = time.perf_counter() - start
+    process_cpu = result.stats.get("process_cpu_s")
     record = LevelRecord(
         level=0,
         nodes=len(compiled.problem.locations),
@@ -152,6 +159,7 @@ def plan_flat(
         levels=[record],
         message=result.message,
         method="flat",
+        cpu_time_s=None if process_cpu is None else time.thread_time() - cpu_start + process_cpu,
     )
     return finish(world, goal, task, validate)
 

@@ -222,3 +222,17 @@ def test_custom_search_string_errors_are_reported_not_raised():
     result = FastEngine("no_such_search()").solve(SOLVABLE["navigation"])
     assert result.status is PlanStatus.ERROR
     assert "downward exited with" in result.message and "no_such_search" in result.message
+
+
+def test_fast_engine_measures_the_cpu_time_of_the_planner_process():
+    # the planner searches for about a second before its limit: that is CPU time of its own process
+    result = FastEngine("optimal").solve(hard_problem(), timeout=1.0)
+    assert result.status is PlanStatus.TIMEOUT
+    process = result.stats["process_cpu_s"]
+    assert 0.5 <= process <= result.planning_time_s + 0.05
+    assert result.cpu_time_s is not None and result.cpu_time_s >= process
+    solved = FastEngine().solve(SOLVABLE["buried"], timeout=60)
+    assert solved.solved and 0 < solved.stats["process_cpu_s"] <= solved.cpu_s
+    # the UP engine runs its planner out of our sight: its CPU figure falls back to the wall time
+    up = UpEngine().solve(SOLVABLE["navigation"], timeout=60)
+    assert up.cpu_time_s is None and up.cpu_s == up.planning_time_s

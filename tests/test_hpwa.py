@@ -18,6 +18,7 @@ from elvira_pddl.cli import main
 from elvira_pddl.generator import generate_world
 from elvira_pddl.hierarchy.builders import groups_hierarchy, resolve_hierarchy, rooms_hierarchy
 from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.optimize.fitness import planning_seconds
 from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.planning import plan_task
@@ -274,6 +275,11 @@ def test_cache_hits_on_the_second_run_and_same_plan(tmp_path):
     assert sum(r.cached for r in second.levels) == calls
     assert second.stats["expanded"] == 0
     check_valid(data, goal, second, tmp_path)
+    # planning time counts the cached subproblems at the CPU time they took when first solved
+    assert first.cpu_time_s is not None and second.cpu_time_s is not None
+    assert second.stats["cached_cpu_s"] > 0 and first.stats["cached_cpu_s"] == 0
+    assert second.cpu_time_s < first.cpu_time_s
+    assert planning_seconds(second) >= second.stats["cached_cpu_s"] > 0.5 * (first.cpu_time_s - second.cpu_time_s)
 
 
 def test_cache_is_cleared_when_the_world_version_changes():

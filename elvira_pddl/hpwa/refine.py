@@ -50,6 +50,8 @@ class _Context:
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
     cached_time: float = 0.0
+    process_cpu: float | None = 0.0  # None once a call could not measure its planner process
+    cached_cpu: float = 0.0
 
     def remaining(self) -> float | None:
         if self.deadline is None:
@@ -97,7 +99,12 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
         if ctx.cache is not None:
             ctx.cache.put(engine_key(ctx.engine), compiled.problem, result)
     ctx.planner_time += result.planning_time_s
-    ctx.cached_time += result.planning_time_s if cached else 0.0
+    if cached:
+        ctx.cached_time += result.planning_time_s
+        ctx.cached_cpu += result.cpu_s
+    elif ctx.process_cpu is not None:
+        process = result.stats.get("process_cpu_s")
+        ctx.process_cpu = None if process is None else ctx.process_cpu + process
     record.calls += 1
     record.cached += int(cached)
     record.widened += int(widened > 0)
@@ -211,7 +218,7 @@ def plan_hpwa(
     prune_sites: bool = True,
 ) -> TaskPlan:
     """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids."""
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.thread_time()
     if cache is not None:
         cache.check_version(world.version)
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
@@ -235,6 +242,8 @@ def plan_hpwa(
         "calls": float(sum(r.calls for r in levels)),
         "cached": float(sum(r.cached for r in levels)),
         "cached_time_s": ctx.cached_time,
+        "cached_cpu_s": ctx.cached_cpu,
     }
-    result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, "hpwa")
+    cpu = None if ctx.process_cpu is None else time.thread_time() - cpu_start + ctx.process_cpu
+    result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, "hpwa", cpu)
     return finish(world, goal, result, validate)

@@ -1,6 +1,8 @@
 """Fitness of a hierarchy, the paper's eq. 11: 1 / sum over tasks of freq(t) * (p(t) + h(t)).
 
-``p(t)`` is the HPWA planning time for the task on that hierarchy; ``h(t)`` the execution time of the plan it
+``p(t)`` is the HPWA planning time for the task on that hierarchy (CPU time: ours plus the planner process's,
+so that a loaded machine does not make one hierarchy look slower than another scored at a quieter moment);
+``h(t)`` the execution time of the plan it
 produces, estimated by the execution-cost model learned from the task history. Costs are in seconds, the p and
 h sums are always reported apart. Three cost kinds:
 
@@ -84,7 +86,10 @@ def effort_seconds(plan: TaskPlan) -> float:
 
 
 def planning_seconds(plan: TaskPlan) -> float:
-    """Measured planning time, cached subproblems counted at the time they took when first solved."""
+    """Measured planning time: the CPU time of planning (this process and the planner's), cached subproblems
+    counted at the time they took when first solved; wall time when the engine could not measure CPU time."""
+    if plan.cpu_time_s is not None:
+        return plan.cpu_time_s + plan.stats.get("cached_cpu_s", 0.0)
     return plan.planning_time_s + plan.stats.get("cached_time_s", 0.0)
 
 

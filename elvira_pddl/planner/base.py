@@ -24,10 +24,15 @@ class PlanStatus(str, enum.Enum):
 
 @dataclass
 class PlanResult:
-    """What an engine returns: status, plan (PDDL names), planner's own cost, wall time and statistics.
+    """What an engine returns: status, plan (PDDL names), planner's own cost, wall and CPU time, statistics.
+
+    ``cpu_time_s`` is the CPU time the call used, in this thread and in the planner's process (the engine's
+    best measure; the wall time when it has none): it is what the optimizer scores, since unlike wall time it
+    hardly changes with the load of the machine.
 
     ``stats`` holds at least ``expanded`` (states) and ``search_time_s`` when the planner reported them, and
-    may hold ``translate_time_s``, ``generated``, ``evaluated`` and more.
+    may hold ``translate_time_s``, ``generated``, ``evaluated``, ``process_cpu_s`` (the planner process's
+    share of ``cpu_time_s``) and more.
     """
 
     status: PlanStatus
@@ -36,6 +41,12 @@ class PlanResult:
     planning_time_s: float = 0.0
     stats: dict[str, float] = field(default_factory=dict)
     message: str = ""
+    cpu_time_s: float | None = None
+
+    @property
+    def cpu_s(self) -> float:
+        """``cpu_time_s``, or the wall time when the engine did not measure CPU time."""
+        return self.planning_time_s if self.cpu_time_s is None else self.cpu_time_s
 
     @property
     def solved(self) -> bool:

@@ -1,16 +1,19 @@
 """Run Fast Downward's ``downward`` search binary on a SAS+ task, safely under a time limit.
 
 Every call runs in a fresh temporary directory (so concurrent calls never share a ``sas_plan``), in its own
-process group, and is killed with SIGKILL and reaped if it outlives its wall-clock limit.
+process group, and is killed with SIGKILL and reaped if it outlives its wall-clock limit. The process's own CPU time
+(user + system, from ``wait4``) is reported with its result.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import os
+import select
 import signal
 import subprocess
 import tempfile
+import time
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -23,13 +26,14 @@ PLAN_FILE = "sas_plan"
 
 @dataclass
 class DownwardRun:
-    """The outcome of one ``downward`` process: exit code (None if we killed it), output and plan."""
+    """The outcome of one ``downward`` process: exit code (None if we killed it), output, plan, CPU seconds."""
 
     exit_code: int | None
     stdout: str
     stderr: str
     plan: list[Action] | None
     killed: bool
+    cpu_s: float | None = None
 
 
 @cache
@@ -53,23 +57,61 @@ def run_downward(sas: str, search: str, kill_after: float | None) -> DownwardRun
     """Run ``downward --search <search>`` with ``sas`` on stdin; kill it after ``kill_after`` seconds."""
     with tempfile.TemporaryDirectory(prefix="elvira-fd-") as workdir:
         cmd = [downward_binary(), "--search", search, "--internal-plan-file", PLAN_FILE]
-        proc = subprocess.Popen(cmd, cwd=workdir, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True, process_group=0)
-        killed = False
+        out_path, err_path = Path(workdir) / "stdout", Path(workdir) / "stderr"
+        with open(out_path, "w") as out, open(err_path, "w") as err:
+            proc = subprocess.Popen(cmd, cwd=workdir, stdin=subprocess.PIPE, stdout=out, stderr=err, text=True,
+                                    process_group=0)
+        start = time.perf_counter()
         try:
-            try:
-                stdout, stderr = proc.communicate(sas, timeout=kill_after)
-            except subprocess.TimeoutExpired:
-                killed = True
-                _kill_group(proc)
-                stdout, stderr = proc.communicate()
+            _feed(proc, sas)
+            killed, cpu_s = _wait(proc, None if kill_after is None else start + kill_after)
         finally:
             if proc.returncode is None:
                 _kill_group(proc)
                 proc.wait()
         plan_path = Path(workdir) / PLAN_FILE
         plan = parse_plan(plan_path.read_text()) if plan_path.exists() else None
-    return DownwardRun(None if killed else proc.returncode, stdout, stderr, plan, killed)
+        stdout, stderr = out_path.read_text(), err_path.read_text()
+    return DownwardRun(None if killed else proc.returncode, stdout, stderr, plan, killed, cpu_s)
+
+
+def _feed(proc: subprocess.Popen, text: str) -> None:
+    """Write the task to the planner's stdin and close it (a planner that died early is not an error here)."""
+    assert proc.stdin is not None
+    try:
+        proc.stdin.write(text)
+        proc.stdin.close()
+    except BrokenPipeError:
+        pass
+
+
+def _wait(proc: subprocess.Popen, deadline: float | None) -> tuple[bool, float | None]:
+    """Wait for ``proc`` until ``deadline`` (then kill its group); (killed, CPU seconds of the process).
+
+    The process is reaped with ``wait4`` so that its own user + system time is known: unlike wall time, it
+    hardly depends on what else the machine runs. Without ``pidfd_open`` (not Linux) the CPU time is None.
+    """
+    if not hasattr(os, "pidfd_open"):
+        try:
+            proc.wait(None if deadline is None else max(0.0, deadline - time.perf_counter()))
+            return False, None
+        except subprocess.TimeoutExpired:
+            _kill_group(proc)
+            proc.wait()
+            return True, None
+    killed = False
+    fd = os.pidfd_open(proc.pid)
+    try:
+        ready, _, _ = select.select([fd], [], [], None if deadline is None else
+                                    max(0.0, deadline - time.perf_counter()))
+        if not ready:
+            killed = True
+            _kill_group(proc)
+    finally:
+        os.close(fd)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return killed, usage.ru_utime + usage.ru_stime
 
 
 def _kill_group(proc: subprocess.Popen) -> None:

@@ -61,7 +61,7 @@ class FastEngine:
 
         A malformed problem (inconsistent stacks, unknown names) raises ``BadInput``: that is not a planner failure.
         """
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.thread_time()
         try:  # writing the task counts against the limit
             sas = sas_text(problem, None if timeout is None else start + timeout)
         except DeadlineReached:
@@ -77,6 +77,9 @@ class FastEngine:
             return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start, message=str(exc))
         result = _result(run)
         result.planning_time_s = time.perf_counter() - start
+        if run.cpu_s is not None:
+            result.stats["process_cpu_s"] = run.cpu_s
+            result.cpu_time_s = time.thread_time() - cpu_start + run.cpu_s
         return result
 
 
