@@ -1,8 +1,12 @@
 """The GA optimizer against the baseline hierarchies, in one run, in the units of eq. 11.
 
 Prints the cost (the eq. 11 denominator, with its planning p and execution h parts) of every baseline (flat,
-rooms, community), then the GA's best and mean after each generation with the seconds it took. The last line is
-the ``RESULT`` line (see bench/RESULTS.md for recorded runs).
+rooms, community), then the GA's best and mean after each generation with the seconds it took. Then the GA's best
+and the baselines are measured again **side by side**: ``--remeasure`` rounds (default 5), each planning every
+task on every one of them in a rotating order with an empty subproblem cache, in this one process; the median of
+the rounds is what the ``RESULT`` line compares. (The GA's own figure is the minimum over every noisy measurement
+it made, the baselines' one measurement each: comparing those flatters the GA.) The last line is the ``RESULT``
+line (see bench/RESULTS.md for recorded runs).
 
     python bench/optimize.py --world problems/elvira-end.json --history problems/elvira-end-history.jsonl \\
         --generations 30 --seed 1 --cost planning
@@ -14,11 +18,31 @@ import argparse
 import statistics
 import sys
 
+from elvira_pddl.costmodel import ExecutionCostModel
+from elvira_pddl.hierarchy.baselines import baseline_hierarchies
+from elvira_pddl.hierarchy.ga.decode import decode
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.history import read_history
-from elvira_pddl.optimize.fitness import COST_KINDS, FitnessConfig
-from elvira_pddl.optimize.run import OptimizeSettings, run_optimize
-from elvira_pddl.world import load_world
+from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.optimize.fitness import COST_KINDS, FitnessConfig, HierarchyEvaluator
+from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, run_optimize
+from elvira_pddl.world import World, load_world
+
+
+def side_by_side(world: World, records: list, result: OptimizeResult, fitness: FitnessConfig, seed: int,
+                 rounds: int) -> dict[str, float]:
+    """Median cost of the GA's best and of each baseline over ``rounds`` interleaved, uncached measurements."""
+    evaluator = HierarchyEvaluator(world, result.tasks, ExecutionCostModel.learn(records, world), fitness)
+    maps = {"best": decode(result.best_individual, world.graph())}
+    maps.update((name, h.parent_maps()) for name, h in baseline_hierarchies(world, seed).items())
+    hierarchies = {name: evaluator.hierarchy(m, name) for name, m in maps.items()}
+    names = list(hierarchies)
+    costs: dict[str, list[float]] = {name: [] for name in names}
+    for r in range(rounds):
+        for name in names[r % len(names):] + names[:r % len(names)]:
+            evaluator.cache = SubproblemCache()
+            costs[name].append(evaluator.evaluate(hierarchies[name]).cost)
+    return {name: statistics.median(values) for name, values in costs.items()}
 
 
 def main() -> int:
@@ -33,6 +57,7 @@ def main() -> int:
     ap.add_argument("--refinement", choices=["whole", "window"], default="whole")
     ap.add_argument("--plan-costs", choices=["learned", "distance"], default="learned")
     ap.add_argument("--no-seed-baselines", action="store_true")
+    ap.add_argument("--remeasure", type=int, default=5, help="side-by-side rounds for the RESULT line (default 5)")
     args = ap.parse_args()
     world = load_world(args.world)
     history = read_history(args.history)
@@ -59,11 +84,14 @@ def main() -> int:
               f"new evaluations {record.new_evaluations}", flush=True)
 
     result = run_optimize(world, history.records, settings, report)
-    best = result.best_evaluation.cost
-    base = min(ev.cost for ev in result.baselines.values())
-    rooms = result.baselines["rooms"].cost
     seconds = statistics.mean(r.seconds for r in result.records)
-    print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}")
+    print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
+          f"{result.best_evaluation.cost:.6g}")
+    medians = side_by_side(world, history.records, result, settings.fitness, args.seed, max(1, args.remeasure))
+    print("side by side (median of {} rounds): ".format(max(1, args.remeasure))
+          + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
+    best, rooms = medians.pop("best"), medians["rooms"]
+    base = min(medians.values())
     print(f"RESULT seconds_per_generation={seconds:.3f} best_cost={best:.6g} best_baseline_cost={base:.6g} "
           f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f}")
     return 0

@@ -7,7 +7,7 @@ place nearest to the centroid of its ground places (its seed's representative wh
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import networkx as nx
@@ -102,7 +102,7 @@ def _centroid_place(world: World, places: list[str]) -> str:
 
 def build_hierarchy(
     world: World,
-    parent_maps: list[Mapping[str, str]],
+    parent_maps: Sequence[Mapping[str, str]],
     name: str = "hierarchy",
     representatives: list[Mapping[str, str]] | None = None,
 ) -> Hierarchy:
