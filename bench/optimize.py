@@ -88,7 +88,7 @@ def main() -> int:
     print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
           f"{result.best_evaluation.cost:.6g}")
     medians = side_by_side(world, history.records, result, settings.fitness, args.seed, max(1, args.remeasure))
-    print("side by side (median of {} rounds): ".format(max(1, args.remeasure))
+    print(f"side by side (median of {max(1, args.remeasure)} rounds): "
           + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
     best, rooms = medians.pop("best"), medians["rooms"]
     base = min(medians.values())

@@ -180,6 +180,8 @@ def test_timeout_is_respected(tmp_path):
     out = json.loads(result.stdout)
     # the limit, Fast Downward's kill margin (0.25 s) and generous slack
     assert out["planning_time_s"] < 0.05 + 0.25 + 0.45, out["planning_time_s"]
+    # the CPU time of the stopped work counts (ours, and the planner process's if it started)
+    assert 0 < out["cpu_time_s"] <= out["planning_time_s"] + 0.05
 
 
 # --------------------------------------------------------------------------- world commands

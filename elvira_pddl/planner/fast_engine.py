@@ -66,7 +66,8 @@ class FastEngine:
             sas = sas_text(problem, None if timeout is None else start + timeout)
         except DeadlineReached:
             return PlanResult(PlanStatus.TIMEOUT, planning_time_s=time.perf_counter() - start,
-                              message="time limit reached while writing the task")
+                              stats={"process_cpu_s": 0.0}, message="time limit reached while writing the task",
+                              cpu_time_s=time.thread_time() - cpu_start)
         kill_after = None
         if timeout is not None:
             timeout = max(0.01, timeout - (time.perf_counter() - start))
