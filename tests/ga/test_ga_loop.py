@@ -215,10 +215,15 @@ def test_first_ctrl_c_finishes_the_generation() -> None:
         return toy(batch)
 
     opt = GeneticOptimizer(ig, evaluate, np.random.default_rng(0))
-    best = opt.run()
+    # as in a terminal (a job started in the background inherits an ignored SIGINT)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        best = opt.run()
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back after the run
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert opt.generation == 3 and len(opt.history) == 3
     assert best == opt.best
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_interrupted_step_is_atomic() -> None:
