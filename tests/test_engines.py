@@ -236,3 +236,15 @@ def test_fast_engine_measures_the_cpu_time_of_the_planner_process():
     # the UP engine runs its planner out of our sight: its CPU figure falls back to the wall time
     up = UpEngine().solve(SOLVABLE["navigation"], timeout=60)
     assert up.cpu_time_s is None and up.cpu_s == up.planning_time_s
+
+
+def test_without_a_pidfd_the_planner_still_runs_and_stops(monkeypatch):
+    def unsupported(pid: int) -> int:
+        raise OSError(38, "Function not implemented")
+
+    monkeypatch.setattr("os.pidfd_open", unsupported)
+    solved = FastEngine().solve(SOLVABLE["buried"], timeout=60)
+    assert solved.solved and solved.cpu_time_s is None and "process_cpu_s" not in solved.stats
+    _check_plan(SOLVABLE["buried"], solved.plan)
+    stopped = FastEngine("optimal").solve(hard_problem(), timeout=0.3)
+    assert stopped.status is PlanStatus.TIMEOUT and stopped.planning_time_s < 5

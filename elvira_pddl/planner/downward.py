@@ -89,22 +89,19 @@ def _wait(proc: subprocess.Popen, deadline: float | None) -> tuple[bool, float |
     """Wait for ``proc`` until ``deadline`` (then kill its group); (killed, CPU seconds of the process).
 
     The process is reaped with ``wait4`` so that its own user + system time is known: unlike wall time, it
-    hardly depends on what else the machine runs. Without ``pidfd_open`` (not Linux) the CPU time is None.
+    hardly depends on what else the machine runs. Where a pidfd cannot be had (not Linux, or a kernel before
+    5.3) the process is waited for as usual and the CPU time is None.
     """
-    if not hasattr(os, "pidfd_open"):
-        try:
-            proc.wait(None if deadline is None else max(0.0, deadline - time.perf_counter()))
-            return False, None
-        except subprocess.TimeoutExpired:
-            _kill_group(proc)
-            proc.wait()
-            return True, None
-    killed = False
-    fd = os.pidfd_open(proc.pid)
     try:
-        ready, _, _ = select.select([fd], [], [], None if deadline is None else
-                                    max(0.0, deadline - time.perf_counter()))
-        if not ready:
+        fd = os.pidfd_open(proc.pid)
+    except (AttributeError, OSError):
+        return _wait_plain(proc, deadline), None
+    killed = False
+    try:
+        poller = select.poll()
+        poller.register(fd, select.POLLIN)
+        timeout_ms = None if deadline is None else max(0, int((deadline - time.perf_counter()) * 1000))
+        if not poller.poll(timeout_ms):
             killed = True
             _kill_group(proc)
     finally:
@@ -112,6 +109,17 @@ def _wait(proc: subprocess.Popen, deadline: float | None) -> tuple[bool, float |
     _, status, usage = os.wait4(proc.pid, 0)
     proc.returncode = os.waitstatus_to_exitcode(status)
     return killed, usage.ru_utime + usage.ru_stime
+
+
+def _wait_plain(proc: subprocess.Popen, deadline: float | None) -> bool:
+    """Wait for ``proc`` until ``deadline``, then kill its group; whether it was killed."""
+    try:
+        proc.wait(None if deadline is None else max(0.0, deadline - time.perf_counter()))
+        return False
+    except subprocess.TimeoutExpired:
+        _kill_group(proc)
+        proc.wait()
+        return True
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
