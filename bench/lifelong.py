@@ -30,10 +30,7 @@ def run_seed(seed: int, args: argparse.Namespace) -> dict:
     if data is not None and checkpoint_config(data) != config:
         raise SystemExit(f"{out} holds another run ({checkpoint_config(data)}); use another --out")
     scenario, options = build_scenario(config), RunOptions(workers=args.workers)
-    if data is None:
-        simulation = Simulation.fresh(scenario, out, options)
-    else:
-        simulation = Simulation.resumed(scenario, out, options, data)
+    simulation = Simulation.open(scenario, out, options, data)
     summary = simulation.run()
     assert summary is not None
     summary["recovery"] = (recovery_steps(simulation.rows, "cost_per_place"),

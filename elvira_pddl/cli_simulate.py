@@ -75,10 +75,7 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
     options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, speedup=speedup,
                          progress=None if quiet else _progress)
     scenario = build_scenario(config)
-    if data is None:
-        simulation = Simulation.fresh(scenario, out, options)
-    else:
-        simulation = Simulation.resumed(scenario, out, options, data)
+    simulation = Simulation.open(scenario, out, options, data)
     summary = simulation.run()
     assert summary is not None
     click.echo(f"{summary['steps']} optimizer steps, {summary['world_changes']} world changes; "

@@ -139,6 +139,11 @@ class Simulation:
         simulation.load(data)
         return simulation
 
+    @classmethod
+    def open(cls, scenario: Scenario, out: Path, options: RunOptions, data: dict[str, Any] | None) -> Simulation:
+        """The run of checkpoint ``data``, or a new one when there is none (``read_checkpoint(out)``)."""
+        return cls.fresh(scenario, out, options) if data is None else cls.resumed(scenario, out, options, data)
+
     def path(self, key: str) -> Path:
         return self.out / FILES[key]
 
