@@ -159,7 +159,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
          no_prune: bool, no_costs: bool, timeout: float, as_json: bool) -> None:
     """Plan one task on WORLD and print the plan, one action a line."""
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
-    from elvira_pddl.planning import plan_task
+    from elvira_pddl.methods import plan_task
 
     world = _load_world(world_file)
     goal = _goal(world, goals, tasks_file, task_name)

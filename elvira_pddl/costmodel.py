@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action
+from elvira_pddl.atoms import ACTION_SIGNATURES, Action
 from elvira_pddl.edges import EdgeKey, edge_key, read_edge_list
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_json, write_json_atomic

@@ -15,7 +15,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom
+from elvira_pddl.atoms import ACTION_SIGNATURES, Action, Atom
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_text_atomic
 from elvira_pddl.tasks import GoalKey, format_atom, goal_key, split_atom

@@ -18,7 +18,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from elvira_pddl.domains.problem import GOAL_SIGNATURES, Atom
+from elvira_pddl.atoms import GOAL_SIGNATURES, Atom
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.names import sanitise

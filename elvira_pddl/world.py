@@ -65,8 +65,7 @@ class World:
     robot: str
     version: int = 0
     _graph: nx.Graph | None = field(default=None, repr=False, compare=False)
-    #: derived data (PDDL names, the flat hierarchy...) kept while the world is unchanged
-    cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    _pddl_names: dict[str, str] | None = field(default=None, repr=False, compare=False)
 
     # ----------------------------------------------------------------- queries
     def graph(self) -> nx.Graph:
@@ -110,14 +109,14 @@ class World:
 
     def pddl_names(self) -> dict[str, str]:
         """World id (place or box) -> PDDL object name; ids that are valid PDDL names map to themselves."""
-        if "pddl_names" not in self.cache:
-            self.cache["pddl_names"] = build_name_map(list(self.places) + list(self.boxes), "place/box")
-        return self.cache["pddl_names"]
+        if self._pddl_names is None:
+            self._pddl_names = build_name_map(list(self.places) + list(self.boxes), "place/box")
+        return self._pddl_names
 
     def with_changes(self, **changes: Any) -> World:
-        """A copy with fields replaced and the version bumped (the cached graph is dropped)."""
+        """A copy with fields replaced and the version bumped (the derived graph and names are dropped)."""
         changes.setdefault("version", self.version + 1)
-        return replace(self, _graph=None, cache={}, **changes)
+        return replace(self, _graph=None, _pddl_names=None, **changes)
 
     # ----------------------------------------------------------------- (de)serialisation
     def to_dict(self) -> dict[str, Any]:

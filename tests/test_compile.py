@@ -198,13 +198,13 @@ def test_compile_state_over_a_node_subset(world):
     h = rooms_hierarchy(world)
     state = LevelState.from_world(world, h, 1)
     nodes = {state.robot, h.ancestor("r7-p2", 1)}
-    compiled = compile_state(world, h, state, [("box-at", "b1", h.ancestor(world.robot, 1))], nodes, {"b1"},
+    compiled = compile_state(world, h.levels[1].graph, state, [("box-at", "b1", h.ancestor(world.robot, 1))], nodes, {"b1"},
                              use_costs=False)
     assert set(compiled.problem.locations) == {compiled.location_names[n] for n in nodes}
     for a, b, _ in compiled.problem.edges:
         assert h.levels[1].graph.has_edge(compiled.to_id[a], compiled.to_id[b])
     with pytest.raises(BadInput):  # a goal place outside the subset
-        compile_state(world, h, state, [("robot-at", "r11")], nodes, {"b1"})
+        compile_state(world, h.levels[1].graph, state, [("robot-at", "r11")], nodes, {"b1"})
 
 
 def test_room_id_equal_to_a_box_id_maps_back():

@@ -21,7 +21,7 @@ from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.optimize.fitness import planning_seconds
 from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.planning import plan_task
+from elvira_pddl.methods import plan_task
 from elvira_pddl.tasks import format_atom, random_tasks
 from elvira_pddl.world import World
 
@@ -184,8 +184,8 @@ def test_b_room_connected_only_through_another_room(refinement, tmp_path):
         check_records(result, h)
         ground = result.levels[-1]
         assert ground.level == 0 and ground.widened > 0
-        assert any(sub["widened"] for sub in ground.subproblems)
-        assert any(sub["status"] != "solved" for sub in ground.subproblems)  # the restricted try failed
+        assert any(sub.widened for sub in ground.subproblems)
+        assert any(sub.status != "solved" for sub in ground.subproblems)  # the restricted try failed
         assert ("move", "a1", "bm") in result.plan
 
 

@@ -2,13 +2,16 @@
 
 A ``LevelState`` is the state of the robot and the boxes in terms of one level's nodes: boxes stand at the
 ancestor (at that level) of their place. ``compile_state`` turns a state, a goal in the level's node ids, a node
-subset and a box subset into a problem; ``compile_level`` does it from the world for a goal in world ids.
+subset and a box subset into a problem; ``compile_level`` does it from the world for a goal in world ids, and
+``compile_ground`` on the place graph itself (flat planning: no hierarchy needed).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+
+import networkx as nx
 
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
@@ -62,6 +65,13 @@ class LevelState:
     floor: dict[str, str] = field(default_factory=dict)
     on: dict[str, str] = field(default_factory=dict)
     holding: str | None = None
+
+    @classmethod
+    def ground(cls, world: World) -> LevelState:
+        """The world's state at level 0 (places are their own nodes)."""
+        floor = {b.id: b.at for b in world.boxes.values() if b.at is not None}
+        on = {b.id: b.on for b in world.boxes.values() if b.on is not None}
+        return cls(0, world.robot, floor, on)
 
     @classmethod
     def from_world(cls, world: World, hierarchy: Hierarchy, level: int) -> LevelState:
@@ -153,7 +163,7 @@ def goal_at_level(hierarchy: Hierarchy, goal: Iterable[Atom], level: int) -> tup
 
 def compile_state(
     world: World,
-    hierarchy: Hierarchy,
+    graph: nx.Graph,
     state: LevelState,
     goal: Iterable[Atom],
     nodes: Iterable[str] | None = None,
@@ -162,14 +172,14 @@ def compile_state(
     name: str | None = None,
     prune_sites: bool = False,
 ) -> Compiled:
-    """The problem of reaching ``goal`` (ids of ``state.level``) from ``state`` over ``nodes`` with ``boxes``.
+    """The problem of reaching ``goal`` (ids of ``state.level``) from ``state`` over ``nodes`` with ``boxes``;
+    ``graph`` is the graph of that level (edge attribute ``length`` in metres).
 
     With ``prune_sites`` manipulation is limited to the nodes where the boxes stand, the goal's box locations and
     the robot's node when it holds a box (``manipulation_sites``).
     """
     level = state.level
-    lv = hierarchy.levels[level]
-    node_list = sorted(lv.graph.nodes) if nodes is None else sorted(set(nodes))
+    node_list = sorted(graph.nodes) if nodes is None else sorted(set(nodes))
     node_set = set(node_list)
     box_list = sorted(world.boxes) if boxes is None else sorted(set(boxes))
     box_set = set(box_list)
@@ -183,7 +193,7 @@ def compile_state(
         return loc_names[node]
 
     # edges in a deterministic order (a networkx subgraph view iterates a set: hash order)
-    adjacency = lv.graph.adj
+    adjacency = graph.adj
     edges = tuple(
         (loc_names[a], loc_names[b], round(adjacency[a][b].get("length", 0.0) * 100))
         for a in node_list for b in adjacency[a] if b in node_set and a < b
@@ -242,5 +252,18 @@ def compile_level(
 ) -> Compiled:
     """The task ``goal`` (world ids) at ``level`` from the world's state, over ``nodes`` with ``boxes``."""
     state = LevelState.from_world(world, hierarchy, level)
-    return compile_state(world, hierarchy, state, goal_at_level(hierarchy, goal, level), nodes, boxes,
+    return compile_state(world, hierarchy.levels[level].graph, state, goal_at_level(hierarchy, goal, level), nodes,
+                         boxes, use_costs, name, prune_sites)
+
+
+def compile_ground(
+    world: World,
+    goal: Iterable[Atom],
+    boxes: Iterable[str] | None = None,
+    use_costs: bool = True,
+    name: str | None = None,
+    prune_sites: bool = False,
+) -> Compiled:
+    """The task ``goal`` (world ids) on the whole place graph, with ``boxes`` (default: all)."""
+    return compile_state(world, world.graph(), LevelState.ground(world), tuple(dict.fromkeys(goal)), None, boxes,
                          use_costs, name, prune_sites)

@@ -12,32 +12,9 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-Atom = tuple[str, ...]
-#: Ground action as (action name, argument names...), e.g. ``("move", "p1", "p2")``.
-Action = tuple[str, ...]
+from elvira_pddl.atoms import ACTION_SIGNATURES, GOAL_SIGNATURES, MANIPULATION_COST, Action, Atom
 
-#: predicate -> argument types ("box" or "location")
-GOAL_SIGNATURES: dict[str, tuple[str, ...]] = {
-    "on": ("box", "box"),
-    "box-at": ("box", "location"),
-    "robot-at": ("location",),
-    "on-floor": ("box",),
-    "clear": ("box",),
-    "holding": ("box",),
-    "hand-empty": (),
-}
-
-#: action -> parameter types, in PDDL parameter order
-ACTION_SIGNATURES: dict[str, tuple[str, ...]] = {
-    "move": ("location", "location"),
-    "pick-up": ("box", "location"),
-    "put-down": ("box", "location"),
-    "stack": ("box", "box", "location"),
-    "unstack": ("box", "box", "location"),
-}
-
-#: Cost of a manipulation action when action costs are on (moves cost their length in centimetres).
-MANIPULATION_COST = 1
+__all__ = ["ACTION_SIGNATURES", "GOAL_SIGNATURES", "MANIPULATION_COST", "Action", "Atom", "PlanningProblem"]
 
 
 @dataclass(frozen=True)

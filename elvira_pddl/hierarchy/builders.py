@@ -11,16 +11,16 @@ import networkx as nx
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy, load_parent_maps
+from elvira_pddl.memo import PerObjectMemo
 from elvira_pddl.world import World
 
 BUILDER_NAMES = ("flat", "rooms", "groups")
+_FLAT: PerObjectMemo[World, Hierarchy] = PerObjectMemo()
 
 
 def flat_hierarchy(world: World) -> Hierarchy:
     """Ground level plus the universal node (built once per world object)."""
-    if "flat" not in world.cache:
-        world.cache["flat"] = build_hierarchy(world, [], name="flat")
-    return world.cache["flat"]
+    return _FLAT.get(world, lambda w: build_hierarchy(w, [], name="flat"))
 
 
 def _room_parent_map(world: World) -> tuple[dict[str, str], dict[str, str]]:

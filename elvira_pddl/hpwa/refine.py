@@ -20,21 +20,23 @@ from elvira_pddl.domains.compile import (
     relevant_boxes,
     step_locations,
 )
-from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.hpwa.cache import SubproblemCache, engine_key
 from elvira_pddl.hpwa.chunks import chunk_goal, split_plan
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
-from elvira_pddl.planning import LevelRecord, TaskPlan, finish
+from elvira_pddl.plans.check import finish
+from elvira_pddl.plans.records import LevelRecord, PlanMethod, Refinement, SubproblemRecord, TaskPlan
 from elvira_pddl.world import World
-
-REFINEMENTS = ("window", "whole")
 
 
 class _Failed(Exception):
-    def __init__(self, result: PlanResult) -> None:
+    """A subproblem over ``nodes`` nodes that the planner did not solve."""
+
+    def __init__(self, result: PlanResult, nodes: int) -> None:
         super().__init__(result.message)
         self.result = result
+        self.nodes = nodes
 
 
 @dataclass
@@ -90,7 +92,8 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     if _satisfied(state, goal):
         return []
     in_scope = {b for b in ctx.boxes if b == state.holding or state.box_node(b) in nodes}
-    compiled = compile_state(ctx.world, ctx.hierarchy, state, goal, nodes, in_scope, ctx.use_costs,
+    compiled = compile_state(ctx.world, ctx.hierarchy.levels[state.level].graph, state, goal, nodes, in_scope,
+                             ctx.use_costs,
                              prune_sites=ctx.prune_sites)
     result = ctx.cache.get(engine_key(ctx.engine), compiled.problem) if ctx.cache is not None else None
     cached = result is not None
@@ -112,14 +115,9 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     record.boxes = max(record.boxes, len(in_scope))
     record.planning_time_s += 0.0 if cached else result.planning_time_s
     record.expanded += 0 if cached else int(result.stats.get("expanded", 0))
-    record.subproblems.append({
-        "nodes": len(nodes), "boxes": len(in_scope), "time_s": round(result.planning_time_s, 6),
-        "expanded": int(result.stats.get("expanded", 0)), "actions": compiled.problem.ground_action_count(),
-        "cached": cached, "widened": widened,
-        "status": result.status.value,
-    })
+    record.subproblems.append(SubproblemRecord.of(compiled.problem, result, cached, widened))
     if not result.solved:
-        raise _Failed(result)
+        raise _Failed(result, len(nodes))
     return compiled.plan_ids(result.plan)
 
 
@@ -137,14 +135,13 @@ def _solve_widening(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], cl
     for widened, attempt in enumerate(attempts):
         nodes = set(ctx.hierarchy.levels[level].graph.nodes) if attempt is None else _children(
             ctx.hierarchy, level, attempt)
-        if widened and last is not None and len(nodes) <= last.result.stats.get("_nodes", -1):
+        if widened and last is not None and len(nodes) <= last.nodes:
             continue
         try:
             return _solve(ctx, state, goal, nodes, widened)
         except _Failed as exc:
             if exc.result.status is PlanStatus.TIMEOUT:
                 raise
-            exc.result.stats["_nodes"] = len(nodes)
             last = exc
     assert last is not None
     raise last
@@ -171,7 +168,7 @@ def _refine_level(
     level: int,
     plan_above: list[Action],
     goal: tuple[Atom, ...],
-    refinement: str,
+    refinement: Refinement,
     window: int,
 ) -> list[Action]:
     """The plan at ``level`` that refines ``plan_above`` (a plan at ``level + 1``)."""
@@ -181,7 +178,7 @@ def _refine_level(
     goal_k = goal_at_level(h, goal, level)
     goal_above = goal_at_level(h, goal, level + 1)
     task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
-    if refinement == "whole" or not plan_above:
+    if refinement is Refinement.WHOLE or not plan_above:
         clusters = _used_clusters(state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)
         return _solve_widening(ctx, state, goal_k, clusters)
     plan: list[Action] = []
@@ -212,7 +209,7 @@ def plan_hpwa(
     prune: bool = True,
     use_costs: bool = True,
     validate: bool = True,
-    refinement: str = "window",
+    refinement: Refinement = Refinement.WINDOW,
     window: int = 2,
     cache: SubproblemCache | None = None,
     prune_sites: bool = True,
@@ -228,7 +225,7 @@ def plan_hpwa(
     status, message = PlanStatus.SOLVED, ""
     try:
         for level in range(hierarchy.top - 1, -1, -1):
-            plan = _refine_level(ctx, level, plan, goal, refinement, window)
+            plan = _refine_level(ctx, level, plan, goal, Refinement(refinement), window)
             ctx.record(level).plan_length = len(plan)
     except _Failed as exc:
         status, message = exc.result.status, exc.result.message
@@ -245,5 +242,6 @@ def plan_hpwa(
         "cached_cpu_s": ctx.cached_cpu,
     }
     cpu = None if ctx.process_cpu is None else time.thread_time() - cpu_start + ctx.process_cpu
-    result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, "hpwa", cpu)
+    result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, PlanMethod.HPWA, cpu,
+                      cached_time_s=ctx.cached_time, cached_cpu_s=ctx.cached_cpu)
     return finish(world, goal, result, validate)

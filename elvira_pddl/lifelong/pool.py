@@ -44,7 +44,7 @@ from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.lifelong.evaluation import ContentCache, FitnessContext
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, WeightedTask
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.planning import TaskPlan
+from elvira_pddl.plans import TaskPlan
 from elvira_pddl.world import World
 
 #: Task goal -> the HPWA plan of that task on one hierarchy.

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.history import ActionRecord, HistoryRecord
 from elvira_pddl.lifelong.events import MoveBox, apply_event
 from elvira_pddl.sim.simulator import ExecutionError, execute

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
@@ -57,7 +57,7 @@ from elvira_pddl.lifelong.scenario import Scenario, ScenarioConfig
 from elvira_pddl.lifelong.scheduler import RealTimeClock, Scheduler, SimulatedClock
 from elvira_pddl.optimize.fitness import FitnessConfig, WeightedTask
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.planning import plan_task
+from elvira_pddl.methods import plan_task
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World, save_world
 

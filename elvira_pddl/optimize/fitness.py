@@ -27,12 +27,13 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.domains.problem import Atom
+from elvira_pddl.atoms import Atom
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.planner.base import Engine
-from elvira_pddl.planning import TaskPlan, plan_task
+from elvira_pddl.methods import plan_task
+from elvira_pddl.plans import TaskPlan
 from elvira_pddl.world import World
 
 COST_KINDS = ("time", "planning", "effort")
@@ -81,7 +82,7 @@ def effort_seconds(plan: TaskPlan) -> float:
     total = 0.0
     for record in plan.levels:
         for sub in record.subproblems:
-            total += EFFORT_CALL_S + EFFORT_ACTION_S * sub.get("actions", 0) + EFFORT_STATE_S * sub.get("expanded", 0)
+            total += EFFORT_CALL_S + EFFORT_ACTION_S * sub.actions + EFFORT_STATE_S * sub.expanded
     return total
 
 
@@ -89,8 +90,8 @@ def planning_seconds(plan: TaskPlan) -> float:
     """Measured planning time: the CPU time of planning (this process and the planner's), cached subproblems
     counted at the time they took when first solved; wall time when the engine could not measure CPU time."""
     if plan.cpu_time_s is not None:
-        return plan.cpu_time_s + plan.stats.get("cached_cpu_s", 0.0)
-    return plan.planning_time_s + plan.stats.get("cached_time_s", 0.0)
+        return plan.cpu_time_s + plan.cached_cpu_s
+    return plan.planning_time_s + plan.cached_time_s
 
 
 @dataclass
@@ -141,7 +142,7 @@ class HierarchyEvaluator:
             execution += task.frequency * h
             per_task.append({
                 "task": task.name, "status": result.status.value, "p_s": round(p, 6), "h_s": round(h, 3),
-                "calls": int(result.stats.get("calls", 0)), "expanded": int(result.stats.get("expanded", 0)),
+                "calls": result.calls, "expanded": result.expanded,
                 "plan_length": len(result.plan),
             })
         cost = planning if self.config.cost == "planning" else planning + execution

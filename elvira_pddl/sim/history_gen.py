@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.errors import BadInput, PlannerFailure, PlannerTimeout, Unsolvable
 from elvira_pddl.history import ActionRecord, HistoryRecord
 from elvira_pddl.sim.simulator import Execution, ExecutionError, execute

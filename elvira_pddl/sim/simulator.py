@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action
+from elvira_pddl.atoms import ACTION_SIGNATURES, Action
 from elvira_pddl.errors import ElviraError
 from elvira_pddl.sim.truth import TrueDurations
 from elvira_pddl.world import Box, World
