@@ -24,7 +24,8 @@ from elvira_pddl.hierarchy.ga.decode import decode
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.history import read_history
 from elvira_pddl.hpwa.cache import SubproblemCache
-from elvira_pddl.optimize.fitness import COST_KINDS, FitnessConfig, HierarchyEvaluator
+from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
+from elvira_pddl.optimize.kinds import CostKind
 from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, run_optimize
 from elvira_pddl.world import World, load_world
 
@@ -51,7 +52,7 @@ def main() -> int:
     ap.add_argument("--history", required=True)
     ap.add_argument("--generations", type=int, default=30)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--cost", choices=COST_KINDS, default="time")
+    ap.add_argument("--cost", choices=[k.value for k in CostKind], default="time")
     ap.add_argument("--population", type=int, default=15)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--refinement", choices=["whole", "window"], default="whole")

@@ -310,3 +310,16 @@ def reachable_places(world: World, start: str | None = None) -> set[str]:
 def iter_box_ids(world: World) -> Iterable[str]:
     """Box ids in a stable order."""
     return sorted(world.boxes)
+
+
+def world_summary(world: World) -> dict[str, Any]:
+    """Counts and stacks of a world (what ``world show`` prints)."""
+    g = world.graph()
+    return {
+        "name": world.name, "version": world.version, "places": len(world.places), "rooms": len(world.rooms()),
+        "connections": len(world.connections), "boxes": len(world.boxes), "robot": world.robot,
+        "connected": nx.is_connected(g),
+        "total_length_m": round(sum(c.length for c in world.connections), 2),
+        "stacks": world.stacks(),
+        "kinds": {k: sum(1 for p in world.places.values() if p.kind == k) for k in PLACE_KINDS},
+    }

@@ -18,10 +18,10 @@ from elvira_pddl.cli import main
 from elvira_pddl.generator import generate_world
 from elvira_pddl.hierarchy.builders import groups_hierarchy, resolve_hierarchy, rooms_hierarchy
 from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.fitness import planning_seconds
 from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.methods import plan_task
 from elvira_pddl.tasks import format_atom, random_tasks
 from elvira_pddl.world import World
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from elvira_pddl.cli_simulate import simulate
+from elvira_pddl.cli.simulate import simulate
 from elvira_pddl.errors import UsageError
 from elvira_pddl.hierarchy.builders import load_hierarchy
 from elvira_pddl.lifelong.report import COLUMNS, recovery_steps, result_line, summarize
@@ -66,7 +66,7 @@ def test_the_run_writes_the_csv_plots_and_the_result_line(uninterrupted: tuple[P
 
 def _kill_after(out: Path, steps: int) -> None:
     """Run the command in a subprocess and SIGKILL it (and its workers) once ``steps`` steps are checkpointed."""
-    cmd = [sys.executable, "-m", "elvira_pddl.cli_simulate", *ARGS, "--out", str(out)]
+    cmd = [sys.executable, "-m", "elvira_pddl.cli", "simulate", *ARGS, "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         deadline = time.monotonic() + 120

@@ -15,10 +15,10 @@ from elvira_pddl.hierarchy.baselines import baseline_hierarchies, community_hier
 from elvira_pddl.hierarchy.builders import load_hierarchy
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.history import read_history, write_history
+from elvira_pddl.methods import make_planner, plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effort_seconds
 from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.methods import make_planner, plan_task
 from elvira_pddl.sim.history_gen import generate_history
 from elvira_pddl.sim.truth import TrueDurations
 from elvira_pddl.tasks import random_tasks

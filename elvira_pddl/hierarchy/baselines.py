@@ -32,10 +32,17 @@ def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hier
     return build_hierarchy(world, maps, name="community")
 
 
+def baseline_hierarchy(world: World, name: str, seed: int = 0) -> Hierarchy:
+    """The baseline called ``name`` (one of ``BASELINE_NAMES``; ``seed`` is community detection's)."""
+    if name == "flat":
+        return flat_hierarchy(world)
+    if name == "rooms":
+        return rooms_hierarchy(world)
+    if name == "community":
+        return community_hierarchy(world, seed)
+    raise ValueError(f"unknown baseline {name!r} (baselines: {', '.join(BASELINE_NAMES)})")
+
+
 def baseline_hierarchies(world: World, seed: int = 0) -> dict[str, Hierarchy]:
-    """The three baselines by name."""
-    return {
-        "flat": flat_hierarchy(world),
-        "rooms": rooms_hierarchy(world),
-        "community": community_hierarchy(world, seed),
-    }
+    """The baselines by name."""
+    return {name: baseline_hierarchy(world, name, seed) for name in BASELINE_NAMES}

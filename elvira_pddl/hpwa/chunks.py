@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from elvira_pddl.domains.compile import LevelState
 from elvira_pddl.atoms import Action, Atom
+from elvira_pddl.domains.compile import LevelState
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.world import World
 

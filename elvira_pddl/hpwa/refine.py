@@ -13,6 +13,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.domains.compile import (
     LevelState,
     compile_state,
@@ -20,7 +21,6 @@ from elvira_pddl.domains.compile import (
     relevant_boxes,
     step_locations,
 )
-from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.hpwa.cache import SubproblemCache, engine_key
 from elvira_pddl.hpwa.chunks import chunk_goal, split_plan

@@ -12,7 +12,7 @@ by BFS, and only those no seed reaches become unitary clusters.
 When only boxes, the task set, the task frequencies or the cost model change, the population is kept as it is but
 every cached fitness is dropped too: eq. 11 is a weighted sum over all tasks, so no individual's cost survives
 such a change. Re-scoring is cheap anyway: the subproblems of known hierarchies are in the evaluator's
-``ContentCache``.
+subproblem cache (kept across world versions).
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
 from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
 from elvira_pddl.hierarchy.ga.references import from_anchor_form, to_anchor_form
-from elvira_pddl.lifelong.evaluation import FitnessContext
-from elvira_pddl.lifelong.pool import EvaluationPool
+from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.pool import Baseline, EvaluationPool
 
 
 def carry_over(individual: Individual, old: IndexedGraph, new: IndexedGraph) -> Individual:
@@ -96,7 +96,7 @@ class LifelongOptimizers:
             elif context.key != self.context_key:
                 self.restart.invalidate()
         if context.key != self.context_key or self.rooms is None:
-            self.rooms = self.evaluator.evaluate_rooms()
+            self.rooms = self.evaluator.evaluate([Baseline("rooms")])[0]
         self.context_key, self.ground_key = context.key, context.ground_key
         with ThreadPoolExecutor(2) as threads:  # both generations' jobs share the evaluation pool
             repaired, restart = threads.map(GeneticOptimizer.step, (self.repaired, self.restart))

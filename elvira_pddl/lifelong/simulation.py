@@ -29,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.atoms import Action, Atom
+from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
@@ -40,7 +40,7 @@ from elvira_pddl.hierarchy.ga.decode import decode, decode_hierarchy
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.hierarchy.ga.records import rng_from_json, rng_state_to_json
 from elvira_pddl.history import HistoryRecord, append_record, read_history, write_history
-from elvira_pddl.lifelong.evaluation import ContentCache, FitnessContext
+from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.lifelong.events import (
     EventError,
     LoggedEvent,
@@ -50,14 +50,17 @@ from elvira_pddl.lifelong.events import (
 )
 from elvira_pddl.lifelong.optimizers import LifelongOptimizers, carry_over
 from elvira_pddl.lifelong.plots import plot_cost, plot_cost_per_place
-from elvira_pddl.lifelong.pool import EvaluationPool
 from elvira_pddl.lifelong.report import result_line, step_row, summarize, write_csv
 from elvira_pddl.lifelong.robot import Mission, advance, restore_events, vanished
 from elvira_pddl.lifelong.scenario import Scenario, ScenarioConfig
 from elvira_pddl.lifelong.scheduler import RealTimeClock, Scheduler, SimulatedClock
-from elvira_pddl.optimize.fitness import FitnessConfig, WeightedTask
-from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.methods import plan_task
+from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.fitness import FitnessConfig
+from elvira_pddl.optimize.kinds import PlanCosts
+from elvira_pddl.optimize.pool import EvaluationPool
+from elvira_pddl.planner.registry import get_engine
+from elvira_pddl.plans.records import PlanMethod, Refinement
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World, save_world
 
@@ -121,7 +124,7 @@ class Simulation:
         self.evaluator = EvaluationPool(self.fitness, options.workers, out / ".contexts")
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
-        self.plan_cache = ContentCache()
+        self.plan_cache = SubproblemCache(keep_across_versions=True)
         out.mkdir(parents=True, exist_ok=True)
 
     @classmethod
@@ -197,10 +200,10 @@ class Simulation:
 
     def _plan(self, world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
         """HPWA as the optimizer scores it: on the learned driving times unless ``plan_costs`` is distance."""
-        if self.fitness.plan_costs == "learned":
+        if self.fitness.plan_costs is PlanCosts.LEARNED:
             world = ExecutionCostModel.learn(self.history, world).learned_world()
-        result = plan_task(world, goal, self.engine, self._robot_hierarchy(world), "hpwa",
-                           timeout=PLAN_TIMEOUT_S, validate=False, refinement="whole", cache=self.plan_cache)
+        result = plan_task(world, goal, self.engine, self._robot_hierarchy(world), PlanMethod.HPWA,
+                           timeout=PLAN_TIMEOUT_S, validate=False, refinement=Refinement.WHOLE, cache=self.plan_cache)
         return result.plan if result.solved else None
 
     def _robot(self, now: float) -> None:
@@ -222,12 +225,12 @@ class Simulation:
         self._log(entries)
         self.mission = None
 
-    def weighted_tasks(self) -> tuple[WeightedTask, ...]:
+    def weighted_tasks(self) -> tuple[Task, ...]:
         """The task set with frequencies estimated as (requests + prior), normalised; zero weights left out."""
         prior = self.scenario.config.frequency_prior
         weights = {t.name: self.requests.get(t.name, 0) + prior for t in self.tasks}
         total = sum(weights.values())
-        return tuple(WeightedTask(t.name, t.goal, weights[t.name] / total) for t in self.tasks if weights[t.name] > 0)
+        return tuple(Task(t.name, t.goal, weights[t.name] / total) for t in self.tasks if weights[t.name] > 0)
 
     def _optimizer(self, now: float) -> None:
         tasks = self.weighted_tasks()

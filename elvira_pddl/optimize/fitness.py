@@ -22,22 +22,22 @@ optimizer up without making any hierarchy look cheaper than it is.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.atoms import Atom
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
-from elvira_pddl.planner.base import Engine
 from elvira_pddl.methods import plan_task
-from elvira_pddl.plans import TaskPlan
+from elvira_pddl.optimize.kinds import CostKind, PlanCosts
+from elvira_pddl.planner.base import Engine
+from elvira_pddl.plans.records import PlanMethod, Refinement, TaskPlan
+from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
-COST_KINDS = ("time", "planning", "effort")
-PLAN_COSTS = ("learned", "distance")
 #: Effort model of one fast-engine call (seconds): process start, per ground action, per expanded state.
 EFFORT_CALL_S = 0.008
 EFFORT_ACTION_S = 2.0e-5
@@ -47,34 +47,26 @@ FAILURE_PENALTY_S = 3600.0
 
 
 @dataclass(frozen=True)
-class WeightedTask:
-    """A task of the history: its goal, display name and frequency."""
-
-    name: str
-    goal: tuple[Atom, ...]
-    frequency: float
-
-
-@dataclass(frozen=True)
 class FitnessConfig:
     """How hierarchies are scored: cost kind and the HPWA settings used to plan each task."""
 
-    cost: str = "time"
-    refinement: str = "whole"
+    cost: CostKind = CostKind.TIME
+    refinement: Refinement = Refinement.WHOLE
     window: int = 2
     timeout_s: float = 60.0
     engine: str = "fast"
     search: str = "wastar"
-    plan_costs: str = "learned"
+    plan_costs: PlanCosts = PlanCosts.LEARNED
 
     def __post_init__(self) -> None:
-        if self.cost not in COST_KINDS:
-            raise ValueError(f"cost must be one of {COST_KINDS}, not {self.cost!r}")
-        if self.plan_costs not in PLAN_COSTS:
-            raise ValueError(f"plan_costs must be one of {PLAN_COSTS}, not {self.plan_costs!r}")
+        """Names given as strings become the enums (``ValueError`` for an unknown one)."""
+        object.__setattr__(self, "cost", CostKind(self.cost))
+        object.__setattr__(self, "refinement", Refinement(self.refinement))
+        object.__setattr__(self, "plan_costs", PlanCosts(self.plan_costs))
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """JSON-ready: enums as their names."""
+        return {k: v.value if isinstance(v, enum.Enum) else v for k, v in asdict(self).items()}
 
 
 def effort_seconds(plan: TaskPlan) -> float:
@@ -99,7 +91,7 @@ class HierarchyEvaluator:
     """Scores hierarchies of one world on a weighted task set; keeps a warm engine and a subproblem cache."""
 
     world: World
-    tasks: list[WeightedTask]
+    tasks: list[Task]
     cost_model: ExecutionCostModel
     config: FitnessConfig = field(default_factory=FitnessConfig)
     engine: Engine | None = None
@@ -111,17 +103,17 @@ class HierarchyEvaluator:
             from elvira_pddl.planner.registry import get_engine
 
             self.engine = get_engine(self.config.engine, self.config.search)
-        self.plan_world = self.cost_model.learned_world() if self.config.plan_costs == "learned" else self.world
+        self.plan_world = self.cost_model.learned_world() if self.config.plan_costs is PlanCosts.LEARNED else self.world
 
     def hierarchy(self, parent_maps: list[dict[str, str]], name: str = "candidate") -> Hierarchy:
         """The AH-graph of parent maps over the world the planner plans on."""
         return build_hierarchy(self.plan_world, parent_maps, name=name)
 
-    def plan(self, hierarchy: Hierarchy, task: WeightedTask) -> TaskPlan:
+    def plan(self, hierarchy: Hierarchy, task: Task) -> TaskPlan:
         """Plan one task with HPWA on ``hierarchy`` (validated by the in-process simulator)."""
         assert self.engine is not None
         return plan_task(
-            self.plan_world, task.goal, self.engine, hierarchy, "hpwa", timeout=self.config.timeout_s,
+            self.plan_world, task.goal, self.engine, hierarchy, PlanMethod.HPWA, timeout=self.config.timeout_s,
             validate=False, refinement=self.config.refinement, window=self.config.window, cache=self.cache,
         )
 
@@ -132,7 +124,7 @@ class HierarchyEvaluator:
         failures = 0
         for task in self.tasks:
             result = self.plan(hierarchy, task)
-            p = effort_seconds(result) if self.config.cost == "effort" else planning_seconds(result)
+            p = effort_seconds(result) if self.config.cost is CostKind.EFFORT else planning_seconds(result)
             if result.solved:
                 h = self.cost_model.estimate(result.plan)
             else:
@@ -145,8 +137,8 @@ class HierarchyEvaluator:
                 "calls": result.calls, "expanded": result.expanded,
                 "plan_length": len(result.plan),
             })
-        cost = planning if self.config.cost == "planning" else planning + execution
-        if self.config.cost == "planning" and failures:
+        cost = planning if self.config.cost is CostKind.PLANNING else planning + execution
+        if self.config.cost is CostKind.PLANNING and failures:
             cost += FAILURE_PENALTY_S * failures
         if not math.isfinite(cost):
             cost = math.inf

@@ -7,6 +7,7 @@ checkpoint holds the whole optimizer state, so a run stopped by a budget, Ctrl-C
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -19,25 +20,27 @@ from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
-from elvira_pddl.hierarchy.baselines import baseline_hierarchies
+from elvira_pddl.hierarchy.baselines import BASELINE_NAMES, baseline_hierarchies
 from elvira_pddl.hierarchy.ga.decode import decode
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
 from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
 from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
 from elvira_pddl.history import HistoryRecord, task_frequencies, task_names
-from elvira_pddl.optimize.fitness import FitnessConfig, WeightedTask
-from elvira_pddl.optimize.workers import EvaluatorPool
+from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.fitness import FitnessConfig
+from elvira_pddl.optimize.pool import Baseline, EvaluationPool
+from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
 CHECKPOINT_FORMAT = "elvira-optimize-checkpoint"
 
 
-def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | None = None) -> list[WeightedTask]:
+def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | None = None) -> list[Task]:
     """The distinct tasks of a history with their (normalised) frequencies, most frequent first."""
     freqs = task_frequencies(records, decay_half_life_s)
     names = task_names(records)
-    tasks = [WeightedTask(names[key], key, f) for key, f in freqs.items()]
+    tasks = [Task(names[key], key, f) for key, f in freqs.items()]
     return sorted(tasks, key=lambda t: (-t.frequency, t.name))
 
 
@@ -67,7 +70,7 @@ class OptimizeResult:
     best_individual: Individual
     baselines: dict[str, Evaluation]
     records: list[GenerationRecord]
-    tasks: list[WeightedTask]
+    tasks: list[Task]
     seconds: float
 
     def to_json(self) -> dict[str, Any]:
@@ -122,10 +125,12 @@ def run_optimize(
         raise BadInput("the history has no usable task record")
     model = ExecutionCostModel.learn(records, world)
     ground = world.graph()
-    with EvaluatorPool(world, tasks, model, settings.fitness, settings.workers) as pool:
+    workers = max(1, settings.workers if settings.workers is not None else (os.cpu_count() or 1))
+    with EvaluationPool(settings.fitness, workers) as pool:
+        pool.set_context(FitnessContext.make(world, tuple(tasks), model, settings.fitness.plan_costs))
 
         def evaluate(batch: list[Individual]) -> list[Evaluation]:
-            return pool.evaluate([decode(ind, ground) for ind in batch])
+            return pool.evaluate(batch)
 
         resumed = settings.resume and settings.checkpoint is not None and settings.checkpoint.exists()
         if resumed:
@@ -138,8 +143,8 @@ def run_optimize(
             baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
         else:
             named = baseline_hierarchies(world, settings.seed)
-            evaluations = pool.evaluate([h.parent_maps() for h in named.values()])
-            baselines = dict(zip(named, evaluations))
+            evaluations = pool.evaluate([Baseline(name, settings.seed) for name in BASELINE_NAMES])
+            baselines = dict(zip(BASELINE_NAMES, evaluations))
             initial = []
             if settings.seed_baselines:
                 initial = [individual_from_parent_maps(ground, named[n].parent_maps()) for n in ("flat", "rooms", "community")]

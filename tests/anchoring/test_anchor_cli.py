@@ -1,4 +1,4 @@
-"""The ``anchor map`` and ``anchor boxes`` commands, run through the standalone ``main``."""
+"""The ``anchor map`` and ``anchor boxes`` commands, run through the CLI's entry point."""
 
 from __future__ import annotations
 
@@ -12,8 +12,17 @@ import pytest
 from anchoring_synthetic import SceneBox, render_frame
 
 from elvira_pddl.anchoring.boxes import Camera
-from elvira_pddl.anchoring.cli import main
+from elvira_pddl.cli import main as cli
 from elvira_pddl.world import load_world
+
+
+def main(argv: list[str]) -> int:
+    """``elvira-pddl anchor ARGV``: its exit code (output goes to the captured streams)."""
+    try:
+        cli.main(["anchor", *argv], prog_name="elvira-pddl")
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    return 0
 
 
 @pytest.fixture

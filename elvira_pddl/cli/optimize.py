@@ -1,18 +1,23 @@
-"""The ``optimize`` and ``history`` commands of the CLI (parse, call the library, print)."""
+"""``optimize``: the GA over the hierarchy of a world, for the tasks of a history."""
 
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
 
 from elvira_pddl.errors import UsageError
+from elvira_pddl.optimize.kinds import CostKind, PlanCosts
+from elvira_pddl.plans.records import Refinement
+
+if TYPE_CHECKING:
+    from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
+    from elvira_pddl.history import HistoryRecord
 
 
-def _read_history(path: str):
+def _read_history(path: str) -> list[HistoryRecord]:
     from elvira_pddl.history import read_history
 
     result = read_history(path)
@@ -29,11 +34,11 @@ def _read_history(path: str):
 @click.option("--time-budget", type=click.FloatRange(min=0), default=None, help="Stop after S seconds.")
 @click.option("--population", default=15, show_default=True, type=click.IntRange(2))
 @click.option("--selection", type=click.Choice(["roulette", "tournament"]), default="roulette", show_default=True)
-@click.option("--cost", type=click.Choice(["time", "planning", "effort"]), default="time", show_default=True,
+@click.option("--cost", type=click.Choice([k.value for k in CostKind]), default="time", show_default=True,
               help="time: measured planning + estimated execution; planning: planning only; effort: "
                    "deterministic planning effort + execution.")
-@click.option("--refinement", type=click.Choice(["window", "whole"]), default="whole", show_default=True)
-@click.option("--plan-costs", type=click.Choice(["learned", "distance"]), default="learned", show_default=True,
+@click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="whole", show_default=True)
+@click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
 @click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
@@ -67,13 +72,13 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection),
-        fitness=FitnessConfig(cost=cost, refinement=refinement, plan_costs=plan_costs), workers=workers,
+        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement), plan_costs=PlanCosts(plan_costs)), workers=workers,
         decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,
     )
     total = generations
 
-    def progress(record, baselines) -> None:
+    def progress(record: GenerationRecord, baselines: dict[str, Evaluation]) -> None:
         base = " ".join(f"{k}={v.cost:.4g}" for k, v in baselines.items())
         of = f"/{total}" if total is not None else ""
         click.echo(f"gen {record.generation + 1}{of}  best {record.best_cost:.5g} s "
@@ -92,50 +97,3 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
         for name, ev in result.baselines.items():
             click.echo(f"  baseline {name:9} cost {ev.cost:.5g} s (planning {ev.planning_s:.4g}, "
                        f"execution {ev.execution_s:.5g})")
-
-
-@click.group()
-def history() -> None:
-    """Task histories: generate them in the simulator."""
-
-
-@history.command("generate")
-@click.argument("world_file", metavar="WORLD", type=click.Path())
-@click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
-@click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
-@click.option("--runs", required=True, type=click.IntRange(1))
-@click.option("--seed", required=True, type=int)
-@click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
-@click.option("--truth", "truth_file", type=click.Path(), default=None,
-              help="Write (or, if it exists, read) the simulator's hidden true durations here.")
-@click.option("--out", required=True, type=click.Path(), help="History file (JSON Lines), appended to.")
-def history_generate(world_file: str, tasks_file: str | None, random_tasks: int | None, runs: int, seed: int,
-                     hierarchy: str, truth_file: str | None, out: str) -> None:
-    """Execute plans for tasks in the simulator and log them in the history format."""
-    from elvira_pddl.history import append_record
-    from elvira_pddl.planner.registry import get_engine
-    from elvira_pddl.methods import make_planner
-    from elvira_pddl.sim.history_gen import generate_history
-    from elvira_pddl.sim.truth import TrueDurations, load_truth, save_truth
-    from elvira_pddl.tasks import load_tasks
-    from elvira_pddl.tasks import random_tasks as draw_tasks
-    from elvira_pddl.world import load_world
-
-    if (tasks_file is None) == (random_tasks is None):
-        raise UsageError("give exactly one of --tasks FILE or --random-tasks N")
-    world = load_world(world_file)
-    rng = np.random.default_rng(seed)
-    tasks = load_tasks(tasks_file, world) if tasks_file else draw_tasks(world, random_tasks or 0, rng)
-    if truth_file and Path(truth_file).exists():
-        truth = load_truth(truth_file)
-    else:
-        truth = TrueDurations.random(world, rng)
-        if truth_file:
-            save_truth(truth, truth_file)
-    planner = make_planner(get_engine("fast"), hierarchy)
-    records = generate_history(world, tasks, runs, rng, planner, truth)
-    for record in records:
-        append_record(out, record)
-    outcomes = {k: sum(1 for r in records if r.outcome == k) for k in ("success", "failure", "aborted")}
-    click.echo(f"wrote {len(records)} records to {out} ({', '.join(f'{v} {k}' for k, v in outcomes.items())})")
-    sys.stdout.flush()

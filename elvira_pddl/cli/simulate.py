@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from elvira_pddl.errors import UsageError
-from elvira_pddl.optimize.fitness import COST_KINDS
+from elvira_pddl.optimize.kinds import CostKind
 
 
 def _clock(seconds: float) -> str:
@@ -38,7 +38,7 @@ def _progress(info: dict[str, Any]) -> None:
 @click.option("--speedup", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Run in real time at X simulated seconds per wall second (default: as fast as possible).")
 @click.option("--seed", type=int, default=None, help="Scenario seed (default 0).")
-@click.option("--cost", type=click.Choice(COST_KINDS), default=None,
+@click.option("--cost", type=click.Choice([k.value for k in CostKind]), default=None,
               help="Fitness cost kind (default time: measured planning + estimated execution).")
 @click.option("--population", type=click.IntRange(2), default=None, help="GA population (default 15).")
 @click.option("--workers", type=click.IntRange(1), default=None,
@@ -82,6 +82,3 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
                f"wrote {out}/steps.csv, fig10-cost.png, fig11-cost-per-place.png, summary.json")
     click.echo(summary["result"])
 
-
-if __name__ == "__main__":
-    simulate()

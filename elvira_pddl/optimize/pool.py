@@ -1,9 +1,15 @@
-"""Evaluation worker processes that outlive fitness contexts, and the plan memo of the run.
+"""The evaluation pool: worker processes that score hierarchies against a fitness context, for every optimizer.
 
-The pool is created once per run. A new fitness context is written once to a file (pickled world, tasks and cost
-model); each job names its context and a worker loads the file the first time it meets that name. So a context
-change costs one small file, not new processes, and every worker keeps its ``ContentCache`` (and its warm
-engine) for the whole run. Both GA variants submit to the same pool, so their jobs share the cores.
+``optimize`` uses it with one context for the whole run; the life-long run sets a new context at every optimizer
+step and both of its GA variants submit to the same pool, so their jobs share the cores.
+
+A new context is written once to a file (pickled world, tasks and cost model); each job names its context and a
+worker loads the file the first time it meets that name. So a context change costs one small file, not new
+processes, and every worker keeps its subproblem cache (kept across world versions) and its warm engine for the
+whole run. With ``workers=1`` the jobs run in this process, on the same code.
+
+What is scored is an individual of the GA (decoded in the worker) or a named baseline (``Baseline``: built by
+its builder on the evaluator's planning world, so that e.g. the rooms hierarchy keeps its room centres).
 
 A hierarchy is identified by its decoded levels (which node goes to which cluster, level by level): distinct
 individuals often decode to the same AH-graph (e.g. every one-seed chromosome makes one cluster of everything).
@@ -11,11 +17,10 @@ The **plan memo** keeps, per hierarchy, the HPWA plan of each task for the conte
 and the cost model when the planner plans on learned driving times); the plans do not depend on the task
 frequencies, so when only those change a known hierarchy is re-scored from its plans, in a worker, without
 planning. Scores are reused as they are within one context. Planning times travel with the plans, so a
-re-scored hierarchy keeps the planning time it was measured with. Hierarchies are built over the evaluator's
-planning world (``HierarchyEvaluator.hierarchy``), so the abstract lengths are those the planner plans on.
+re-scored hierarchy keeps the planning time it was measured with.
 
-The workers are forked when the pool is made (``fork`` starts them all at the first job, which the constructor
-submits), before the caller starts any thread; a worker whose parent was killed exits by itself.
+The workers are forked when the pool is made, before the caller starts any thread; a worker whose parent was
+killed exits by itself.
 """
 
 from __future__ import annotations
@@ -28,30 +33,43 @@ import signal
 import tempfile
 import threading
 import time
-from collections.abc import Hashable
+from collections.abc import Hashable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
+from elvira_pddl.atoms import Atom
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
-from elvira_pddl.hierarchy.builders import rooms_hierarchy
+from elvira_pddl.hierarchy.baselines import baseline_hierarchy
 from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed
 from elvira_pddl.hierarchy.ga.decode import decode, decode_hierarchy
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.records import Evaluation
-from elvira_pddl.lifelong.evaluation import ContentCache, FitnessContext
-from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, WeightedTask
+from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.plans import TaskPlan
+from elvira_pddl.plans.records import TaskPlan
+from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
+
+@dataclass(frozen=True)
+class Baseline:
+    """A hierarchy made by a builder (``hierarchy.baselines``) rather than the GA; ``seed`` is the builder's."""
+
+    name: str
+    seed: int = 0
+
+
+#: What the pool scores.
+Scored = Individual | Baseline
 #: Task goal -> the HPWA plan of that task on one hierarchy.
-Plans = dict[tuple[tuple[str, ...], ...], TaskPlan]
-#: A job: the context's key and file, what to score (an individual, or None for the rooms hierarchy) and the
-#: plans already known for it.
-Job = tuple[str, str, Individual | None, Plans]
+Plans = dict[tuple[Atom, ...], TaskPlan]
+#: A job: the context's key and file, what to score and the plans already known for it.
+Job = tuple[str, str, Scored, Plans]
 _KEEP = 2  # contexts a worker keeps loaded
 _MEMO_LIMIT = 5000  # hierarchies whose plans are kept
 
@@ -62,19 +80,19 @@ class _MemoEvaluator(HierarchyEvaluator):
 
     known: Plans = field(default_factory=dict)
 
-    def plan(self, hierarchy: Hierarchy, task: WeightedTask) -> TaskPlan:
+    def plan(self, hierarchy: Hierarchy, task: Task) -> TaskPlan:
         if task.goal not in self.known:
             self.known[task.goal] = super().plan(hierarchy, task)
         return self.known[task.goal]
 
 
 class _Worker:
-    """The state of one worker process: its cache and engine, and the contexts it has loaded."""
+    """The state of one worker: its cache and engine, and the contexts it has loaded."""
 
     def __init__(self, config: FitnessConfig) -> None:
         self.config = config
         self.engine = get_engine(config.engine, config.search)
-        self.cache = ContentCache()
+        self.cache = SubproblemCache(keep_across_versions=True)
         self.loaded: dict[str, tuple[_MemoEvaluator, IndexedGraph]] = {}
 
     def scorer(self, key: str, path: str) -> tuple[_MemoEvaluator, IndexedGraph]:
@@ -90,14 +108,13 @@ class _Worker:
         return self.loaded[key]
 
     def run(self, job: Job) -> tuple[Evaluation, Plans]:
-        key, path, individual, plans = job
+        key, path, scored, plans = job
         evaluator, ground = self.scorer(key, path)
         evaluator.known = dict(plans)
-        hierarchy: Hierarchy
-        if individual is None:
-            hierarchy = rooms_hierarchy(evaluator.plan_world)
+        if isinstance(scored, Baseline):
+            hierarchy = baseline_hierarchy(evaluator.plan_world, scored.name, scored.seed)
         else:
-            hierarchy = evaluator.hierarchy(decode(individual, ground))
+            hierarchy = evaluator.hierarchy(decode(scored, ground))
         return evaluator.evaluate(hierarchy), evaluator.known
 
 
@@ -128,10 +145,10 @@ def _run(job: Job) -> tuple[Evaluation, Plans]:
 
 
 class EvaluationPool:
-    """Scores individuals (and the rooms hierarchy) of the current context on ``workers`` processes."""
+    """Scores individuals and baselines of the current context on ``workers`` processes (1: in this process)."""
 
     def __init__(self, config: FitnessConfig, workers: int = 2, directory: Path | None = None) -> None:
-        """Context files go to ``directory`` (emptied first; default: a new temporary folder)."""
+        """Context files go to ``directory`` (emptied first; default: a new temporary folder, removed on close)."""
         self.config = config
         if directory is None:
             self._dir = Path(tempfile.mkdtemp(prefix="elvira-contexts-"))
@@ -139,9 +156,14 @@ class EvaluationPool:
             shutil.rmtree(directory, ignore_errors=True)
             directory.mkdir(parents=True)
             self._dir = directory
-        self._executor = ProcessPoolExecutor(max(1, workers), mp_context=multiprocessing.get_context("fork"),
-                                             initializer=_init, initargs=(config, os.getpid()))
-        self._executor.submit(_ready).result()
+        self._local: _Worker | None = None
+        self._executor: ProcessPoolExecutor | None = None
+        if workers <= 1:
+            self._local = _Worker(config)
+        else:
+            self._executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
+                                                 initializer=_init, initargs=(config, os.getpid()))
+            self._executor.submit(_ready).result()
         self.context: FitnessContext | None = None
         self._file = ""
         self._plans: dict[Hashable, Plans] = {}
@@ -166,16 +188,27 @@ class EvaluationPool:
         self._scores.clear()
         self.context, self._file = context, str(path)
 
-    def _identity(self, item: Individual | None) -> Hashable:
-        """What the evaluation depends on besides the context: the decoded levels."""
+    def _identity(self, item: Scored) -> Hashable:
+        """What the evaluation depends on besides the context: the decoded levels, or the baseline."""
         assert self.context is not None
-        if item is None:
-            return "rooms"
+        if isinstance(item, Baseline):
+            return item
         return tuple(level.owner for level in decode_hierarchy(item, self.context.ground).levels[1:])
 
-    def _jobs(self, items: list[Individual | None]) -> list[Evaluation]:
-        """Evaluations of ``items``; safe to call from several threads (a hierarchy that another call is
-        already scoring is waited for, not scored twice)."""
+    def _submit(self, job: Job) -> Future[tuple[Evaluation, Plans]]:
+        if self._executor is not None:
+            return self._executor.submit(_run, job)
+        assert self._local is not None
+        future: Future[tuple[Evaluation, Plans]] = Future()
+        try:
+            future.set_result(self._local.run(job))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future, as a process would
+            future.set_exception(exc)
+        return future
+
+    def evaluate(self, items: Sequence[Scored]) -> list[Evaluation]:
+        """One evaluation per item, in order; safe to call from several threads (a hierarchy that another call
+        is already scoring is waited for, not scored twice)."""
         assert self.context is not None, "set a context first"
         ids = [self._identity(item) for item in items]
         waiting: dict[Hashable, Future[tuple[Evaluation, Plans]]] = {}
@@ -186,7 +219,7 @@ class EvaluationPool:
                     continue
                 if i not in self._running:
                     job = (self.context.key, self._file, item, self._plans.get(i, {}))
-                    self._running[i] = self._executor.submit(_run, job)
+                    self._running[i] = self._submit(job)
                     submitted += 1
                 waiting[i] = self._running[i]
             self.jobs += submitted
@@ -198,15 +231,15 @@ class EvaluationPool:
                 self._running.pop(i, None)
         return [self._scores[i] for i in ids]
 
-    def evaluate(self, individuals: list[Individual]) -> list[Evaluation]:
-        """One evaluation per individual, in order."""
-        return self._jobs(list(individuals))
-
-    def evaluate_rooms(self) -> Evaluation:
-        """The evaluation of the rooms hierarchy of the context's world."""
-        return self._jobs([None])[0]
-
     def close(self) -> None:
         """Stop the workers and delete the context files."""
-        self._executor.shutdown(wait=True, cancel_futures=True)
+        if self._executor is not None:
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
         shutil.rmtree(self._dir, ignore_errors=True)
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,29 +1,15 @@
-"""``anchor`` commands: build a world from a map, and put the boxes seen by the camera into a world.
+"""``anchor``: build a world from an occupancy grid map, and put the boxes seen by the camera into a world.
 
-Registered in the main CLI as ``elvira-pddl anchor ...``; standalone: ``python -m elvira_pddl.anchoring.cli``.
-Errors are ``BadInput`` (exit 3) and ``UsageError`` (exit 2); ``main`` prints them on one line.
+Errors are ``BadInput`` (exit 3) and ``UsageError`` (exit 2), printed on one line by the CLI's boundary.
 """
 
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
 import click
-import cv2
-import numpy as np
-
-from elvira_pddl.anchoring.anchors import AnchorStore, BoxAnchoring, boxes_in_world
-from elvira_pddl.anchoring.boxes import BoxTracker
-from elvira_pddl.anchoring.gridmap import IMAGE_SUFFIXES, load_map
-from elvira_pddl.anchoring.observations import load_box_config, read_observations
-from elvira_pddl.anchoring.places import AnchoredMap, anchor_places
-from elvira_pddl.anchoring.render import save_labels, save_render
-from elvira_pddl.anchoring.rooms import segment_rooms
-from elvira_pddl.errors import ElviraError, UsageError
-from elvira_pddl.world import load_world, save_world
 
 PathArg = click.Path(path_type=Path, dir_okay=False)
 
@@ -31,17 +17,6 @@ PathArg = click.Path(path_type=Path, dir_okay=False)
 @click.group("anchor")
 def anchor() -> None:
     """Anchoring: from an occupancy grid map and camera frames to a world file."""
-
-
-def anchor_map_file(map_path: Path, resolution: float | None) -> AnchoredMap:
-    """Load a map (YAML, or bare image with ``resolution``), segment it and anchor its places."""
-    is_image = map_path.suffix.lower() in IMAGE_SUFFIXES
-    if is_image and resolution is None:
-        raise UsageError(f"{map_path}: a bare image needs --resolution (metres per pixel)")
-    if not is_image and resolution is not None:
-        raise UsageError("--resolution is only for bare images; a map YAML gives its own")
-    grid = load_map(map_path, resolution)
-    return anchor_places(grid, segment_rooms(grid))
 
 
 @anchor.command("map")
@@ -55,6 +30,10 @@ def map_command(
     map_path: Path, resolution: float | None, out: Path, render: Path | None, labels: Path | None, as_json: bool
 ) -> None:
     """Segment MAP (map_server YAML, or PNG/PGM with --resolution) into rooms and write the world."""
+    from elvira_pddl.anchoring.mapfile import anchor_map_file
+    from elvira_pddl.anchoring.render import save_labels, save_render
+    from elvira_pddl.world import save_world
+
     start = time.perf_counter()
     anchored = anchor_map_file(map_path, resolution)
     world = anchored.world
@@ -101,6 +80,14 @@ def boxes_command(
     as_json: bool,
 ) -> None:
     """Anchor the boxes seen in the observation frames and write WORLD with them."""
+    import cv2
+
+    from elvira_pddl.anchoring.anchors import AnchorStore, BoxAnchoring, boxes_in_world
+    from elvira_pddl.anchoring.boxes import BoxTracker
+    from elvira_pddl.anchoring.mapfile import anchor_map_file, room_near
+    from elvira_pddl.anchoring.observations import load_box_config, read_observations
+    from elvira_pddl.world import load_world, save_world
+
     world = load_world(world_path)
     settings = load_box_config(config)
     frames, problems = read_observations(observations)
@@ -123,7 +110,7 @@ def boxes_command(
         room_of = {}
         for anchor_id, a in anchors.items():
             row, col = anchored.grid.world_to_pixel(a.x, a.y)
-            room = _room_near(anchored.rooms.labels, row, col, round(0.5 / anchored.grid.resolution))
+            room = room_near(anchored.rooms.labels, row, col, round(0.5 / anchored.grid.resolution))
             if room:
                 room_of[anchor_id] = f"r{room}"
     result = boxes_in_world(world, anchors, room_of)
@@ -143,36 +130,3 @@ def boxes_command(
     else:
         where = ", ".join(f"{b.id} ({b.colour}) at {b.at}" for b in result.boxes.values()) or "no boxes"
         click.echo(f"{out}: {where}; {len(frames) - len(problems)} frames used, {len(problems)} skipped")
-
-
-def _room_near(labels: np.ndarray, row: int, col: int, radius: int) -> int:
-    """The room at (row, col), or the most common room within ``radius`` pixels (boxes stand on obstacles)."""
-    top, left = max(0, row - radius), max(0, col - radius)
-    window = labels[top : row + radius + 1, left : col + radius + 1]
-    if window.size == 0:
-        return 0
-    if 0 <= row < labels.shape[0] and 0 <= col < labels.shape[1] and labels[row, col]:
-        return int(labels[row, col])
-    counts = np.bincount(window.ravel())
-    counts[0] = 0
-    return int(np.argmax(counts)) if counts.any() else 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Run the ``anchor`` group standalone; one-line errors, exit codes as in ``elvira_pddl.errors``."""
-    try:
-        result = anchor.main(args=argv, prog_name="anchor", standalone_mode=False)
-    except ElviraError as exc:
-        click.echo(f"error: {exc}", err=True)
-        return exc.exit_code
-    except click.ClickException as exc:
-        exc.show()
-        return exc.exit_code
-    except click.exceptions.Abort:
-        click.echo("error: aborted", err=True)
-        return 1
-    return result if isinstance(result, int) else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,60 @@
+"""Options and arguments several commands share, and reading a task's goal from them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import click
+
+from elvira_pddl.errors import BadInput, UsageError
+
+if TYPE_CHECKING:
+    from elvira_pddl.atoms import Atom
+    from elvira_pddl.world import World
+
+hierarchy_option = click.option(
+    "--hierarchy", default="rooms", show_default=True,
+    help="flat, rooms, groups (rooms, then groups of adjacent rooms) or a hierarchy JSON file.",
+)
+goal_options: list[Callable] = [
+    click.option("--goal", "goals", multiple=True, help='A goal atom, e.g. "(on b3 b1)"; repeat for more.'),
+    click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON)."),
+    click.option("--task", "task_name", help="The name of a task in --tasks."),
+]
+
+
+def with_options(options: list[Callable]) -> Callable:
+    """Apply several click options to a command, in order."""
+    def wrap(f: Callable) -> Callable:
+        for option in reversed(options):
+            f = option(f)
+        return f
+    return wrap
+
+
+def read_goal(world: World, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None
+              ) -> tuple[Atom, ...]:
+    """The goal atoms from ``--goal`` options or from ``--tasks FILE --task NAME`` (empty if neither)."""
+    from elvira_pddl.tasks import load_tasks, parse_atom
+
+    if goals and (tasks_file or task_name):
+        raise UsageError("give either --goal or --tasks/--task, not both")
+    if goals:
+        try:
+            return tuple(parse_atom(g, world) for g in goals)
+        except BadInput as exc:
+            raise UsageError(str(exc)) from None
+    if tasks_file:
+        tasks = load_tasks(tasks_file, world)
+        if task_name is None:
+            if len(tasks) != 1:
+                raise UsageError(f"{tasks_file} has {len(tasks)} tasks: choose one with --task NAME")
+            return tasks[0].goal
+        for task in tasks:
+            if task.name == task_name:
+                return task.goal
+        raise UsageError(f"no task {task_name!r} in {tasks_file} (tasks: {', '.join(t.name for t in tasks)})")
+    if task_name:
+        raise UsageError("--task needs --tasks FILE")
+    return ()

@@ -1,0 +1,98 @@
+"""``plan`` (one task on a world) and ``export`` (PDDL of any level of a hierarchy)."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+
+import click
+
+from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
+from elvira_pddl.errors import UsageError
+from elvira_pddl.plans.records import PlanMethod, Refinement
+
+#: exit code of each planning status
+EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
+_PLAIN = re.compile(r"^[^\s()]+$")
+
+
+@click.command()
+@click.argument("world_file", metavar="WORLD", type=click.Path())
+@with_options(goal_options)
+@hierarchy_option
+@click.option("--method", type=click.Choice([m.value for m in PlanMethod]), default="hpwa", show_default=True)
+@click.option("--engine", "engine_name", type=click.Choice(["fast", "up"]), default="fast", show_default=True,
+              help="fast: SAS+ written directly for Fast Downward; up: unified-planning's one-shot planner.")
+@click.option("--search", default="wastar", show_default=True,
+              help="wastar (cost-aware, default), lama-first (ignores costs), optimal (A* LM-cut), or a search string.")
+@click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="window",
+              show_default=True)
+@click.option("--window", default=2, show_default=True, type=click.IntRange(1), help="Abstract moves per chunk.")
+@click.option("--no-prune", is_flag=True, help="Keep every box in the problems (no relevance pruning).")
+@click.option("--no-costs", is_flag=True, help="Unit action costs instead of distances.")
+@click.option("--timeout", default=300.0, show_default=True, type=click.FloatRange(min=0.01), help="Seconds.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,
+         hierarchy: str, method: str, engine_name: str, search: str, refinement: str, window: int,
+         no_prune: bool, no_costs: bool, timeout: float, as_json: bool) -> None:
+    """Plan one task on WORLD and print the plan, one action a line."""
+    from elvira_pddl.hierarchy.builders import resolve_hierarchy
+    from elvira_pddl.methods import plan_task
+    from elvira_pddl.planner.registry import get_engine
+    from elvira_pddl.world import load_world
+
+    world = load_world(world_file)
+    goal = read_goal(world, goals, tasks_file, task_name)
+    if not goal:
+        raise UsageError("no goal: give --goal or --tasks/--task")
+    engine = get_engine(engine_name, search)
+    chosen = PlanMethod(method)
+    h = resolve_hierarchy(world, hierarchy) if chosen is PlanMethod.HPWA else None
+    result = plan_task(world, goal, engine, h, chosen, timeout=timeout, prune=not no_prune,
+                       use_costs=not no_costs, refinement=Refinement(refinement), window=window)
+    if as_json:
+        click.echo(json.dumps(result.to_json()))
+    elif result.solved:
+        names = world.pddl_names()
+        for step in result.plan:
+            click.echo("(" + " ".join(step[:1] + tuple(x if _PLAIN.match(x) else names[x] for x in step[1:])) + ")")
+        click.echo(f"; cost {result.cost:.2f} m, {len(result.plan)} actions, "
+                   f"planned in {result.planning_time_s:.3f} s", err=True)
+    code = EXIT_CODES[result.status.value]
+    if code and not as_json:
+        click.echo(f"elvira-pddl: {result.status.value}: {result.message or 'no plan'}".rstrip(), err=True)
+    sys.exit(code)
+
+
+@click.command()
+@click.argument("world_file", metavar="WORLD", type=click.Path())
+@with_options(goal_options)
+@hierarchy_option
+@click.option("--level", default=0, show_default=True, type=click.IntRange(0), help="Level of the hierarchy.")
+@click.option("--no-costs", is_flag=True, help="Plain STRIPS: no :action-costs.")
+@click.option("--prune", is_flag=True, help="Keep only the boxes relevant to the goal.")
+@click.option("--out", "out_dir", required=True, type=click.Path(), help="Folder for domain.pddl, problem.pddl.")
+def export(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,
+           hierarchy: str, level: int, no_costs: bool, prune: bool, out_dir: str) -> None:
+    """Write domain.pddl and problem.pddl of WORLD (at --level of --hierarchy) for any PDDL planner."""
+    from elvira_pddl.domains.compile import compile_level, relevant_boxes
+    from elvira_pddl.domains.pddl import domain_pddl, problem_pddl
+    from elvira_pddl.fileio import write_json_atomic, write_text_atomic
+    from elvira_pddl.hierarchy.builders import resolve_hierarchy
+    from elvira_pddl.world import load_world
+
+    world = load_world(world_file)
+    goal = read_goal(world, goals, tasks_file, task_name)
+    h = resolve_hierarchy(world, hierarchy)
+    if level >= h.depth:
+        raise UsageError(f"--level {level}: the {h.name} hierarchy has levels 0..{h.depth - 1}")
+    boxes = relevant_boxes(world, goal) if prune else None
+    compiled = compile_level(world, h, level, goal, boxes=boxes, use_costs=not no_costs)
+    out = Path(out_dir)
+    write_text_atomic(out / "domain.pddl", domain_pddl(not no_costs))
+    write_text_atomic(out / "problem.pddl", problem_pddl(compiled.problem))
+    write_json_atomic(out / "names.json", compiled.to_id)
+    click.echo(f"wrote {out / 'domain.pddl'}, {out / 'problem.pddl'} and {out / 'names.json'} "
+               f"(level {level}: {len(compiled.problem.locations)} locations, {len(compiled.problem.boxes)} boxes)")
