@@ -39,14 +39,33 @@ def write_json_atomic(path: str | os.PathLike[str], data: Any, indent: int | Non
     write_text_atomic(path, json.dumps(data, indent=indent) + "\n")
 
 
-def read_json(path: str | os.PathLike[str]) -> Any:
-    """Parse a JSON file; ``BadInput`` with a one-line reason when it is unreadable or not JSON."""
+def read_text(path: str | os.PathLike[str]) -> str:
+    """A UTF-8 text file's content; ``BadInput`` with a one-line reason when it cannot be read."""
     from elvira_pddl.errors import BadInput
 
     source = str(path)
     try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
+        return Path(path).read_text(encoding="utf-8")
+    except IsADirectoryError:
+        raise BadInput(f"{source}: is a folder, not a file") from None
     except OSError as exc:
         raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except (UnicodeDecodeError, json.JSONDecodeError):
-        raise BadInput(f"{source}: not a JSON text file") from None
+    except UnicodeDecodeError:
+        raise BadInput(f"{source}: not a UTF-8 text file") from None
+
+
+def parse_json(text: str, source: str) -> Any:
+    """Parse JSON text; ``BadInput`` naming ``source`` (and the line) when it is not valid JSON."""
+    from elvira_pddl.errors import BadInput
+
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise BadInput(f"{source}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise BadInput(f"{source}: JSON nested too deeply") from None
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Read and parse a JSON file; ``BadInput`` with a one-line reason when it is unreadable or not JSON."""
+    return parse_json(read_text(path), str(path))

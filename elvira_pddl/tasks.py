@@ -7,7 +7,6 @@ A task is identified by its goal (``goal_key``: the sorted, de-duplicated atoms)
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from collections.abc import Iterable, Sequence
@@ -20,7 +19,7 @@ import numpy as np
 
 from elvira_pddl.atoms import GOAL_SIGNATURES, Atom
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.names import sanitise
 from elvira_pddl.world import World
 
@@ -142,14 +141,7 @@ def goal_holds(world: World, goal: Iterable[Atom]) -> bool:
 def load_tasks(path: str | Path, world: World) -> list[Task]:
     """Read and check a task file against ``world``; ``BadInput`` names the file and the task on any problem."""
     source = str(path)
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise BadInput(f"{source}: not a UTF-8 text file") from None
-    except json.JSONDecodeError as exc:
-        raise BadInput(f"{source}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    data = read_json(path)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise BadInput(f"{source}: not a task file (expected an object with \"format\": \"{FORMAT}\")")
     entries = data.get("tasks")

@@ -6,7 +6,6 @@ input with ``BadInput`` carrying a one-line message; ``save_world`` writes atomi
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
@@ -16,7 +15,7 @@ from typing import Any
 import networkx as nx
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.names import build_name_map
 
 FORMAT = "elvira-world"
@@ -283,18 +282,7 @@ def _check_stacks(boxes: dict[str, Box], source: str) -> None:
 
 def load_world(path: str | Path) -> World:
     """Read and validate a world file; ``BadInput`` on anything unreadable or inconsistent."""
-    source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise BadInput(f"{source}: not a UTF-8 text file") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BadInput(f"{source}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
-    return World.from_dict(data, source)
+    return World.from_dict(read_json(path), str(path))
 
 
 def save_world(world: World, path: str | Path) -> None:

@@ -204,7 +204,7 @@ def test_bad_truth_is_rejected(data: dict, reason: str) -> None:
 
 def test_load_truth_reports_unreadable_file(tmp_path) -> None:
     (tmp_path / "t.json").write_text("{", encoding="utf-8")
-    with pytest.raises(BadInput, match="not a JSON text file"):
+    with pytest.raises(BadInput, match="not valid JSON"):
         load_truth(tmp_path / "t.json")
     with pytest.raises(BadInput, match="cannot read"):
         load_truth(tmp_path / "missing.json")

@@ -22,6 +22,7 @@ import numpy as np
 import yaml
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.fileio import read_text
 
 #: Grey value from which a pixel of a bare image is free (the benchmark's rule).
 BARE_FREE_GREY = 250
@@ -94,12 +95,7 @@ def load_map_image(path: str | Path, resolution: float, origin: Any = (0.0, 0.0,
 def load_map_yaml(path: str | Path) -> OccupancyGrid:
     """A ROS map_server map: YAML metadata and the image it names (relative to the YAML's folder)."""
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise BadInput(f"{source}: not a UTF-8 text file") from None
+    text = read_text(source)
     try:
         meta = yaml.safe_load(text)
     except yaml.YAMLError as exc:

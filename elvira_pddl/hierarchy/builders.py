@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import networkx as nx
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy, load_parent_maps
 from elvira_pddl.memo import PerObjectMemo
 from elvira_pddl.world import World
@@ -90,12 +89,7 @@ def groups_hierarchy(world: World, size: int = 5) -> Hierarchy:
 def load_hierarchy(world: World, path: str | Path) -> Hierarchy:
     """Load a hierarchy file (``{"format": "elvira-hierarchy", "levels": [...]}``) for ``world``."""
     source = str(path)
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise BadInput(f"{source}: not valid JSON ({exc})") from None
+    data = read_json(path)
     try:
         return build_hierarchy(world, load_parent_maps(data, source), name=str(data.get("name", Path(path).stem)))
     except BadInput as exc:

@@ -20,7 +20,6 @@ with ``time`` (the default) the measured planning times differ from run to run.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -32,7 +31,7 @@ import numpy as np
 from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.builders import rooms_hierarchy
 from elvira_pddl.hierarchy.ga.clustering import as_indexed
@@ -333,10 +332,7 @@ def read_checkpoint(out: Path) -> dict[str, Any] | None:
     path = out / FILES["checkpoint"]
     if not path.exists():
         return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise BadInput(f"{path}: cannot resume from this checkpoint ({exc})") from None
+    data = read_json(path)
     if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
         raise BadInput(f"{path}: not a life-long checkpoint")
     return data

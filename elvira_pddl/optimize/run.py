@@ -6,7 +6,6 @@ checkpoint holds the whole optimizer state, so a run stopped by a budget, Ctrl-C
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from collections.abc import Callable
@@ -18,7 +17,7 @@ import numpy as np
 
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.baselines import BASELINE_NAMES, baseline_hierarchies
 from elvira_pddl.hierarchy.ga.decode import decode
@@ -103,10 +102,7 @@ def _checkpoint_data(opt: GeneticOptimizer, baselines: dict[str, Evaluation], se
 
 
 def _load_checkpoint(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise BadInput(f"{path}: cannot resume from this checkpoint ({exc})") from None
+    data = read_json(path)
     if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
         raise BadInput(f"{path}: not an optimize checkpoint")
     return data
