@@ -11,12 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from elvira_pddl.execution.history_gen import generate_history
+from elvira_pddl.execution.truth import TrueDurations, save_truth
 from elvira_pddl.generator import generate_world
 from elvira_pddl.history import write_history
 from elvira_pddl.methods import make_planner
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.sim.history_gen import generate_history
-from elvira_pddl.sim.truth import TrueDurations, save_truth
 from elvira_pddl.tasks import random_tasks, save_tasks
 from elvira_pddl.world import save_world
 

@@ -19,8 +19,8 @@ from elvira_pddl.costmodel import (
 from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.edges import edge_key
 from elvira_pddl.errors import BadInput, Unsolvable
+from elvira_pddl.execution import TrueDurations, generate_history
 from elvira_pddl.history import ActionRecord, HistoryRecord
-from elvira_pddl.sim import TrueDurations, generate_history
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 

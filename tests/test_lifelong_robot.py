@@ -10,12 +10,12 @@ import pytest
 from worlds import two_rooms as _two_rooms
 
 from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.hierarchy.builders import flat_hierarchy
 from elvira_pddl.lifelong.events import MoveBox, RemoveConnection, apply_event, apply_events
 from elvira_pddl.lifelong.robot import MAX_PLANS, Mission, advance, restore_events, segment_length, vanished
 from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.sim.truth import TrueDurations
 from elvira_pddl.tasks import Task, goal_holds
 from elvira_pddl.world import World
 

@@ -10,6 +10,8 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli import main
 from elvira_pddl.costmodel import ExecutionCostModel
+from elvira_pddl.execution.history_gen import generate_history
+from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.generator import generate_world
 from elvira_pddl.hierarchy.baselines import baseline_hierarchies, community_hierarchy
 from elvira_pddl.hierarchy.builders import load_hierarchy
@@ -19,8 +21,6 @@ from elvira_pddl.methods import make_planner, plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effort_seconds
 from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.sim.history_gen import generate_history
-from elvira_pddl.sim.truth import TrueDurations
 from elvira_pddl.tasks import random_tasks
 from elvira_pddl.world import save_world
 

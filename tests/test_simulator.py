@@ -12,8 +12,15 @@ from worlds import two_rooms as _two_rooms
 from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.edges import edge_key
 from elvira_pddl.errors import BadInput, ElviraError, Unsolvable
+from elvira_pddl.execution import (
+    ExecutionError,
+    TrueDurations,
+    execute,
+    generate_history,
+    load_truth,
+    save_truth,
+)
 from elvira_pddl.history import read_history, task_frequencies, write_history
-from elvira_pddl.sim import ExecutionError, TrueDurations, execute, generate_history, load_truth, save_truth
 from elvira_pddl.tasks import Task, goal_holds
 from elvira_pddl.world import World
 

@@ -30,11 +30,11 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     """Execute plans for tasks in the simulator and log them in the history format."""
     import numpy as np
 
+    from elvira_pddl.execution.history_gen import generate_history
+    from elvira_pddl.execution.truth import TrueDurations, load_truth, save_truth
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import get_engine
-    from elvira_pddl.sim.history_gen import generate_history
-    from elvira_pddl.sim.truth import TrueDurations, load_truth, save_truth
     from elvira_pddl.tasks import load_tasks
     from elvira_pddl.tasks import random_tasks as draw_tasks
     from elvira_pddl.world import load_world

@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from elvira_pddl.atoms import Action, Atom
+from elvira_pddl.execution.simulator import ExecutionError, execute
+from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.history import ActionRecord, HistoryRecord
 from elvira_pddl.lifelong.events import MoveBox, apply_event
-from elvira_pddl.sim.simulator import ExecutionError, execute
-from elvira_pddl.sim.truth import TrueDurations
 from elvira_pddl.tasks import Task, goal_holds
 from elvira_pddl.world import World
 

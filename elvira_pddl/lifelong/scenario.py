@@ -18,11 +18,11 @@ import networkx as nx
 import numpy as np
 
 from elvira_pddl.errors import UsageError
+from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.generator import generate_world
 from elvira_pddl.lifelong.events import Event, MoveBox, RemoveBox, RemoveConnection, RemovePlace
 from elvira_pddl.lifelong.exploration import Batch, plan_exploration, scene_at
-from elvira_pddl.lifelong.taskset import paper_tasks
-from elvira_pddl.sim.truth import TrueDurations
+from elvira_pddl.lifelong.paper_tasks import paper_tasks
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 

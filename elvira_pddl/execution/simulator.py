@@ -13,7 +13,7 @@ import numpy as np
 
 from elvira_pddl.atoms import ACTION_SIGNATURES, Action
 from elvira_pddl.errors import ElviraError
-from elvira_pddl.sim.truth import TrueDurations
+from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.world import Box, World
 
 

@@ -16,9 +16,9 @@ import numpy as np
 
 from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.errors import BadInput, PlannerFailure, PlannerTimeout, Unsolvable
+from elvira_pddl.execution.simulator import Execution, ExecutionError, execute
+from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.history import ActionRecord, HistoryRecord
-from elvira_pddl.sim.simulator import Execution, ExecutionError, execute
-from elvira_pddl.sim.truth import TrueDurations
 from elvira_pddl.tasks import Task, goal_holds
 from elvira_pddl.world import World
 
