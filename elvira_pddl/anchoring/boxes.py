@@ -41,7 +41,7 @@ class Colour:
         """255 where a pixel of the HSV image has this colour, else 0."""
         result = np.zeros(hsv.shape[:2], np.uint8)
         for low, high in self.ranges:
-            result |= cv2.inRange(hsv, np.array(low, np.uint8), np.array(high, np.uint8))
+            result |= np.asarray(cv2.inRange(hsv, np.array(low, np.uint8), np.array(high, np.uint8)), np.uint8)
         return result
 
 
@@ -153,7 +153,7 @@ class BoxTracker:
         for track_id in list(self._tracks):
             track = self._tracks[track_id]
             name = track.colour.name
-            back = cv2.calcBackProject([hsv], [0, 1], track.histogram, [0, 180, 0, 256], 1)
+            back = np.asarray(cv2.calcBackProject([hsv], [0, 1], track.histogram, [0, 180, 0, 256], 1), np.uint8)
             back &= masks[name]
             _, window = cv2.CamShift(back, track.window, criteria)
             x, y, w, h = _clip(window, back.shape)

@@ -69,7 +69,8 @@ def build_levels(dist: np.ndarray, cell: float, params: SegmentationParams) -> l
     for value in level_values(float(dist.max()), params):
         inside = (dist >= value).astype(np.uint8)
         count, labels, stats, _ = cv2.connectedComponentsWithStats(inside, connectivity=8, ltype=cv2.CV_32S)
-        rim = inside & (1 - cv2.erode(inside, erode, borderType=cv2.BORDER_CONSTANT, borderValue=0))
+        eroded = np.asarray(cv2.erode(inside, erode, borderType=cv2.BORDER_CONSTANT, borderValue=0), np.uint8)
+        rim = inside & (1 - eroded)
         perimeter = np.bincount(labels[rim > 0], minlength=count) * cell
         area = stats[:, cv2.CC_STAT_AREA] * cell * cell
         # Steiner's formula for the area swept by the discs (exact for convex components).

@@ -149,7 +149,7 @@ def _colours(data: Any, source: Path) -> tuple[Colour, ...]:
         for pair in ranges:
             if not (isinstance(pair, list) and len(pair) == 2 and all(_hsv(v) for v in pair)):
                 raise BadInput(f"{where}: bad range {pair!r} (H 0-179, S and V 0-255)")
-            low, high = (tuple(int(x) for x in v) for v in pair)
+            low, high = ((int(v[0]), int(v[1]), int(v[2])) for v in pair)
             parsed.append((low, high))
         colours.append(Colour(str(name), tuple(parsed)))
     return tuple(colours)

@@ -35,7 +35,7 @@ from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.builders import rooms_hierarchy
 from elvira_pddl.hierarchy.ga.clustering import as_indexed
-from elvira_pddl.hierarchy.ga.decode import decode, decode_hierarchy
+from elvira_pddl.hierarchy.ga.decode import decode_hierarchy, decode_world
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.hierarchy.ga.records import rng_from_json, rng_state_to_json
 from elvira_pddl.history import HistoryRecord, append_record, read_history, write_history
@@ -56,7 +56,7 @@ from elvira_pddl.lifelong.scheduler import RealTimeClock, Scheduler, SimulatedCl
 from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.fitness import FitnessConfig
-from elvira_pddl.optimize.kinds import PlanCosts
+from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.optimize.pool import EvaluationPool
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.plans.records import PlanMethod, Refinement
@@ -119,7 +119,7 @@ class Simulation:
         for name, period in (("anchoring", cfg.anchoring_period_s), ("tasks", cfg.tasks_period_s),
                              ("optimizer", cfg.optimizer_period_s)):
             self.scheduler.every(name, period, priority=PRIORITY[name])
-        self.fitness = FitnessConfig(cost=cfg.cost)
+        self.fitness = FitnessConfig(cost=CostKind(cfg.cost))
         self.evaluator = EvaluationPool(self.fitness, options.workers, out / ".contexts")
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
@@ -195,7 +195,7 @@ class Simulation:
             return rooms_hierarchy(world)
         ground = as_indexed(world.graph())
         individual = carry_over(best, self.optimizers.repaired.ground, ground)
-        return build_hierarchy(world, decode(individual, ground), name="robot")
+        return build_hierarchy(world, decode_world(individual, ground), name="robot")
 
     def _plan(self, world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
         """HPWA as the optimizer scores it: on the learned driving times unless ``plan_costs`` is distance."""

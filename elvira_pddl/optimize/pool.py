@@ -44,7 +44,7 @@ from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.hierarchy.baselines import baseline_hierarchy
 from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed
-from elvira_pddl.hierarchy.ga.decode import decode, decode_hierarchy
+from elvira_pddl.hierarchy.ga.decode import decode_hierarchy, decode_world
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
@@ -114,7 +114,7 @@ class _Worker:
         if isinstance(scored, Baseline):
             hierarchy = baseline_hierarchy(evaluator.plan_world, scored.name, scored.seed)
         else:
-            hierarchy = evaluator.hierarchy(decode(scored, ground))
+            hierarchy = evaluator.hierarchy(decode_world(scored, ground))
         return evaluator.evaluate(hierarchy), evaluator.known
 
 

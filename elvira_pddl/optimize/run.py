@@ -20,7 +20,7 @@ from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.baselines import BASELINE_NAMES, baseline_hierarchies
-from elvira_pddl.hierarchy.ga.decode import decode
+from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
 from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
@@ -89,7 +89,7 @@ class OptimizeResult:
 
 def hierarchy_of(world: World, individual: Individual, name: str = "optimized") -> Hierarchy:
     """Decode an individual into an AH-graph over ``world``."""
-    return build_hierarchy(world, decode(individual, world.graph()), name=name)
+    return build_hierarchy(world, decode_world(individual, world.graph()), name=name)
 
 
 def _checkpoint_data(opt: GeneticOptimizer, baselines: dict[str, Evaluation], settings: OptimizeSettings,

@@ -171,6 +171,11 @@ def decode(individual: Individual, ground: nx.Graph | IndexedGraph) -> list[dict
     return decode_hierarchy(individual, ground).parent_maps()
 
 
+def decode_world(individual: Individual, ground: nx.Graph | IndexedGraph) -> list[dict[str, str]]:
+    """``decode`` over a world's place graph, whose node ids are strings (as ``build_hierarchy`` takes them)."""
+    return [{str(k): str(v) for k, v in level.items()} for level in decode(individual, ground)]
+
+
 def repair(individual: Individual, ground: nx.Graph | IndexedGraph) -> Individual:
     """The canonical individual decoding to the same hierarchy: no invalid or repeated seed, no empty chromosome.
 

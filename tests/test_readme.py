@@ -1,0 +1,97 @@
+"""The README's commands and file samples work as written (so the README cannot rot).
+
+Every ``$ elvira-pddl ...`` line of the README's code blocks is run, block by block in order, from a scratch
+folder that sees the repository's ``problems/``; so is the ``elvira-pddl`` command of the README's first line.
+Commands that run long get a smaller budget (``CHEAPER``: same command, fewer runs or generations). The JSON
+samples of the file formats are loaded by the loaders they document, and the task sample is planned on the world
+sample with the hierarchy sample.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from elvira_pddl.hierarchy.builders import load_hierarchy
+from elvira_pddl.tasks import load_tasks
+from elvira_pddl.world import World
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+#: the same commands with a smaller budget where the README's would take minutes
+CHEAPER = {"--runs 60": "--runs 4", "--generations 30": "--generations 1"}
+_FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.MULTILINE | re.DOTALL)
+
+
+def _blocks(kind: str | None = None) -> list[str]:
+    return [body for lang, body in _FENCE.findall(README) if kind is None or lang == kind]
+
+
+def _command_blocks() -> list[list[str]]:
+    """The ``$ elvira-pddl`` lines of each code block that has some, in README order."""
+    result = []
+    for body in _blocks():
+        lines = [line[2:].strip() for line in body.splitlines() if line.startswith("$ elvira-pddl ")]
+        if lines:
+            result.append(lines)
+    return result
+
+
+def _first_line_command() -> str:
+    first = next(line for line in README.splitlines() if "elvira-pddl plan" in line)
+    return first.split("&&")[-1].strip().removeprefix(".venv/bin/")
+
+
+def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    for long, short in CHEAPER.items():
+        command = command.replace(long, short)
+    command = command.replace("/tmp/", f"{cwd}/tmp/")
+    argv = shlex.split(command)
+    assert argv[0] == "elvira-pddl"
+    executable = Path(sys.executable).with_name("elvira-pddl")
+    return subprocess.run([str(executable), *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture
+def scratch(tmp_path: Path) -> Path:
+    (tmp_path / "problems").symlink_to(ROOT / "problems")
+    return tmp_path
+
+
+def test_the_readme_has_commands_and_samples() -> None:
+    assert len(_command_blocks()) >= 2
+    assert len(_blocks("json")) >= 3
+
+
+def test_first_line_command(scratch: Path) -> None:
+    run = _run(_first_line_command(), scratch)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.startswith("(")
+
+
+@pytest.mark.parametrize("index", range(len(_command_blocks())))
+def test_command_block(scratch: Path, index: int) -> None:
+    for command in _command_blocks()[index]:
+        run = _run(command, scratch)
+        assert run.returncode == 0, f"{command}: {run.stderr}"
+
+
+def test_file_samples_load_and_plan(tmp_path: Path) -> None:
+    samples = {json.loads(body)["format"]: body for body in _blocks("json")}
+    assert set(samples) >= {"elvira-world", "elvira-tasks", "elvira-hierarchy"}
+    world = World.from_dict(json.loads(samples["elvira-world"]), "README world sample")
+    for name, fmt in (("world.json", "elvira-world"), ("tasks.json", "elvira-tasks"),
+                      ("hierarchy.json", "elvira-hierarchy")):
+        (tmp_path / name).write_text(samples[fmt], encoding="utf-8")
+    tasks = load_tasks(tmp_path / "tasks.json", world)
+    hierarchy = load_hierarchy(world, tmp_path / "hierarchy.json")
+    assert tasks and hierarchy.depth >= 2
+    run = _run(f"elvira-pddl plan world.json --tasks tasks.json --task {tasks[0].name} --hierarchy hierarchy.json",
+               tmp_path)
+    assert run.returncode == 0, run.stderr
