@@ -24,7 +24,9 @@ COLOURS = ("red", "green")
 
 
 @dataclass(frozen=True)
-class _Room:
+class RoomRect:
+    """A rectangular room of a floor plan (metres); ``corridor`` for corridor segments."""
+
     id: str
     x0: float
     y0: float
@@ -33,11 +35,11 @@ class _Room:
     corridor: bool
 
 
-def _layout(n_rooms: int, rng: np.random.Generator) -> tuple[list[_Room], list[tuple[str, str]]]:
-    """Rooms as rectangles and the doorways between them."""
+def office_layout(n_rooms: int, rng: np.random.Generator) -> tuple[list[RoomRect], list[tuple[str, str]]]:
+    """Rooms as rectangles (ids ``r0``, ``r1``, ...; corridor segments first) and the doorways between them."""
     segments = max(1, math.ceil(n_rooms / 5))
     per_row = max(1, math.ceil(math.sqrt(segments * 2)))
-    rooms: list[_Room] = []
+    rooms: list[RoomRect] = []
     doors: list[tuple[str, str]] = []
     seg_ids: list[list[str]] = []
     offices_left = n_rooms - segments
@@ -45,7 +47,7 @@ def _layout(n_rooms: int, rng: np.random.Generator) -> tuple[list[_Room], list[t
     for s in range(segments):
         row, col = divmod(s, per_row)
         x0, yc = col * SEGMENT_LENGTH, row * ROW_PITCH
-        seg = _Room(f"r{counter}", x0, yc, x0 + SEGMENT_LENGTH, yc + CORRIDOR_WIDTH, True)
+        seg = RoomRect(f"r{counter}", x0, yc, x0 + SEGMENT_LENGTH, yc + CORRIDOR_WIDTH, True)
         counter += 1
         rooms.append(seg)
         if col == 0:
@@ -77,7 +79,7 @@ def _layout(n_rooms: int, rng: np.random.Generator) -> tuple[list[_Room], list[t
             y0, y1 = seg.y0 - OFFICE_DEPTH, seg.y0
         else:
             y0, y1 = seg.y1, seg.y1 + OFFICE_DEPTH
-        office = _Room(f"r{counter}", x0, y0, x1, y1, False)
+        office = RoomRect(f"r{counter}", x0, y0, x1, y1, False)
         counter += 1
         rooms.append(office)
         doors.append((sid, office.id))
@@ -89,7 +91,7 @@ def _layout(n_rooms: int, rng: np.random.Generator) -> tuple[list[_Room], list[t
     return rooms, doors
 
 
-def _door_point(a: _Room, b: _Room) -> tuple[tuple[float, float], tuple[float, float]]:
+def door_points(a: RoomRect, b: RoomRect) -> tuple[tuple[float, float], tuple[float, float]]:
     """Points just inside ``a`` and ``b`` on either side of their shared wall."""
     ox0, ox1 = max(a.x0, b.x0), min(a.x1, b.x1)
     oy0, oy1 = max(a.y0, b.y0), min(a.y1, b.y1)
@@ -120,7 +122,7 @@ def generate_world(
     if n_boxes < 0:
         raise UsageError("--boxes must be >= 0")
     rng = np.random.default_rng(seed)
-    rooms, doors = _layout(n_rooms, rng)
+    rooms, doors = office_layout(n_rooms, rng)
     by_id = {r.id: r for r in rooms}
     places: dict[str, Place] = {}
     connections: list[Connection] = []
@@ -133,7 +135,7 @@ def generate_world(
     for r in rooms:
         add(f"{r.id}-c", (r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2, r.id, "room-centre")
     for a_id, b_id in doors:
-        (ax, ay), (bx, by) = _door_point(by_id[a_id], by_id[b_id])
+        (ax, ay), (bx, by) = door_points(by_id[a_id], by_id[b_id])
         add(f"{a_id}-d{b_id[1:]}", ax, ay, a_id, "door")
         add(f"{b_id}-d{a_id[1:]}", bx, by, b_id, "door")
         connections.append(Connection(f"{a_id}-d{b_id[1:]}", f"{b_id}-d{a_id[1:]}", 1.0))
@@ -156,9 +158,9 @@ def generate_world(
             y = rng.uniform(r.y0 + 0.6, r.y1 - 0.6)
             add(f"{r.id}-p{k + 1}", x, y, r.id, "place")
     for r in rooms:
-        connections.extend(_room_connections(places, room_places[r.id], rng))
+        connections.extend(room_connections(places, room_places[r.id], rng))
 
-    boxes = _place_boxes(places, room_places, rooms, n_boxes, rng)
+    boxes = place_boxes(places, room_places, rooms, n_boxes, rng)
     return World(
         name=name or f"office-{n_rooms}r-s{seed}",
         places=places,
@@ -168,7 +170,7 @@ def generate_world(
     )
 
 
-def _room_connections(places: dict[str, Place], ids: list[str], rng: np.random.Generator) -> list[Connection]:
+def room_connections(places: dict[str, Place], ids: list[str], rng: np.random.Generator) -> list[Connection]:
     """Each place is joined to the room centre and to its nearest other place (lengths slightly above straight)."""
     centre = ids[0]
     edges: set[tuple[str, str]] = set()
@@ -189,10 +191,10 @@ def _dist(places: dict[str, Place], a: str, b: str) -> float:
     return math.dist((places[a].x, places[a].y), (places[b].x, places[b].y))
 
 
-def _place_boxes(
+def place_boxes(
     places: dict[str, Place],
     room_places: dict[str, list[str]],
-    rooms: list,
+    rooms: list[RoomRect],
     n_boxes: int,
     rng: np.random.Generator,
 ) -> dict[str, Box]:

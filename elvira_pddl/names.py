@@ -49,7 +49,7 @@ def build_name_map(ids: list[str], what: str) -> dict[str, str]:
     mapping: dict[str, str] = {}
     owner: dict[str, str] = {}
     for identifier in ids:
-        name = sanitise(identifier)
+        name = identifier if identifier not in RESERVED and _VALID.match(identifier) else sanitise(identifier)
         if name in owner and owner[name] != identifier:
             raise BadInput(f"{what} ids {owner[name]!r} and {identifier!r} both become PDDL name {name!r}")
         owner[name] = identifier

@@ -14,24 +14,29 @@ from typing import Any
 
 import networkx as nx
 
+from elvira_pddl.capacity import paused_gc
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.names import build_name_map
+from elvira_pddl.sites import check_sites
 
 FORMAT = "elvira-world"
 FORMAT_VERSION = 1
-PLACE_KINDS = ("room-centre", "door", "place")
+PLACE_KINDS = ("room-centre", "door", "place", "stairs", "lift")
 
 
 @dataclass(frozen=True)
 class Place:
-    """A distinctive place: a room centre, a door (connection point) or another place in a room."""
+    """A distinctive place: a room centre, a door (connection point), a stairs or lift landing, or another place
+    in a room. ``building`` and ``floor`` (set together or not at all) say where it is on a campus."""
 
     id: str
     x: float
     y: float
     room: str
     kind: str = "place"
+    building: str | None = None
+    floor: int | None = None
 
 
 @dataclass(frozen=True)
@@ -71,10 +76,9 @@ class World:
         """The place graph: nodes carry ``x``, ``y``, ``room``, ``kind``; edges carry ``length``."""
         if self._graph is None:
             g = nx.Graph()
-            for p in self.places.values():
-                g.add_node(p.id, x=p.x, y=p.y, room=p.room, kind=p.kind)
-            for c in self.connections:
-                g.add_edge(c.a, c.b, length=c.length)
+            with paused_gc():
+                g.add_nodes_from((p.id, _node_attributes(p)) for p in self.places.values())
+                g.add_edges_from((c.a, c.b, {"length": c.length}) for c in self.connections)
             self._graph = g
         return self._graph
 
@@ -134,10 +138,7 @@ class World:
             "name": self.name,
             "version": self.version,
             "robot": self.robot,
-            "places": [
-                {"id": p.id, "x": round(p.x, 4), "y": round(p.y, 4), "room": p.room, "kind": p.kind}
-                for p in self.places.values()
-            ],
+            "places": [_place_dict(p) for p in self.places.values()],
             "connections": [{"a": c.a, "b": c.b, "length": round(c.length, 4)} for c in self.connections],
             "boxes": boxes,
         }
@@ -145,7 +146,8 @@ class World:
     @classmethod
     def from_dict(cls, data: Any, source: str = "world") -> World:
         """Build and validate a world from its JSON form; raise ``BadInput`` with a one-line reason."""
-        return _parse_world(data, source)
+        with paused_gc():
+            return _parse_world(data, source)
 
     def to_graphml(self, path: str | Path) -> None:
         """Write the place graph, with boxes as node attributes, as GraphML."""
@@ -155,6 +157,20 @@ class World:
         g.graph["robot"] = self.robot
         g.graph["name"] = self.name
         nx.write_graphml(g, str(path))
+
+
+def _node_attributes(p: Place) -> dict[str, Any]:
+    if p.building is None:
+        return {"x": p.x, "y": p.y, "room": p.room, "kind": p.kind}
+    return {"x": p.x, "y": p.y, "room": p.room, "kind": p.kind, "building": p.building, "floor": p.floor}
+
+
+def _place_dict(p: Place) -> dict[str, Any]:
+    entry: dict[str, Any] = {"id": p.id, "x": round(p.x, 4), "y": round(p.y, 4), "room": p.room, "kind": p.kind}
+    if p.building is not None:
+        entry["building"] = p.building
+        entry["floor"] = p.floor
+    return entry
 
 
 # --------------------------------------------------------------------- parsing and checks
@@ -181,45 +197,10 @@ def _parse_world(data: Any, source: str) -> World:
         raise BadInput(f"{source}: a world file holds one JSON object")
     if data.get("format", FORMAT) != FORMAT:
         raise BadInput(f"{source}: format is {data.get('format')!r}, expected {FORMAT!r}")
-    places: dict[str, Place] = {}
-    for i, entry in enumerate(_need(data, "places", list, source)):
-        where = f"{source}: places[{i}]"
-        pid = _ident(entry, "id", where)
-        if pid in places:
-            raise BadInput(f"{where}: duplicate place id {pid!r}")
-        x = float(_need(entry, "x", (int, float), where))
-        y = float(_need(entry, "y", (int, float), where))
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise BadInput(f"{where}: coordinates of {pid!r} are not finite")
-        room = _ident(entry, "room", where)
-        kind = entry.get("kind", "place")
-        if kind not in PLACE_KINDS:
-            raise BadInput(f"{where}: kind {kind!r} of {pid!r} is not one of {', '.join(PLACE_KINDS)}")
-        places[pid] = Place(pid, x, y, room, kind)
+    places = _parse_places(_need(data, "places", list, source), source)
     if not places:
         raise BadInput(f"{source}: the world has no places")
-
-    connections: list[Connection] = []
-    seen_edges: set[frozenset[str]] = set()
-    for i, entry in enumerate(_need(data, "connections", list, source)):
-        where = f"{source}: connections[{i}]"
-        a, b = _ident(entry, "a", where), _ident(entry, "b", where)
-        for end in (a, b):
-            if end not in places:
-                raise BadInput(f"{where}: unknown place {end!r}")
-        if a == b:
-            raise BadInput(f"{where}: connection from {a!r} to itself")
-        key = frozenset((a, b))
-        if key in seen_edges:
-            raise BadInput(f"{where}: duplicate connection {a!r}-{b!r}")
-        seen_edges.add(key)
-        if "length" in entry:
-            length = float(_need(entry, "length", (int, float), where))
-        else:
-            length = math.dist((places[a].x, places[a].y), (places[b].x, places[b].y))
-        if not math.isfinite(length) or length < 0:
-            raise BadInput(f"{where}: length {length!r} must be a finite number >= 0")
-        connections.append(Connection(a, b, length))
+    connections = _parse_connections(_need(data, "connections", list, source), places, source)
 
     boxes: dict[str, Box] = {}
     for i, entry in enumerate(data.get("boxes", [])):
@@ -251,13 +232,109 @@ def _parse_world(data: Any, source: str) -> World:
         robot=robot,
         version=int(data.get("version", 0)),
     )
-    if len(places) > 1 and world.graph().degree(robot) == 0:
+    if len(places) > 1 and not any(c.a == robot or c.b == robot for c in connections):
         raise BadInput(f"{source}: robot place {robot!r} has no connection to any other place")
+    try:
+        check_sites({p.id: (p.room, p.kind, p.building, p.floor) for p in places.values()},
+                    [(c.a, c.b) for c in connections], robot)
+    except BadInput as exc:
+        raise BadInput(f"{source}: {exc}") from None
     try:
         world.pddl_names()
     except BadInput as exc:
         raise BadInput(f"{source}: {exc}") from None
     return world
+
+
+_NUMBERS = (int, float)
+
+
+def _parse_places(entries: list[Any], source: str) -> dict[str, Place]:
+    """The places of a world file; the common, well-formed entry takes a fast path, anything else
+    ``_parse_place``, which names the problem."""
+    places: dict[str, Place] = {}
+    kinds = frozenset(PLACE_KINDS)
+    for i, entry in enumerate(entries):
+        if type(entry) is dict:
+            pid, x, y, room = entry.get("id"), entry.get("x"), entry.get("y"), entry.get("room")
+            kind, building, floor = entry.get("kind", "place"), entry.get("building"), entry.get("floor")
+            if (type(pid) is str and type(room) is str and type(x) in _NUMBERS and type(y) in _NUMBERS
+                    and type(kind) is str and kind in kinds and pid not in places and pid.strip() and room.strip()
+                    and ((building is None and floor is None and "building" not in entry and "floor" not in entry)
+                         or (type(building) is str and type(floor) is int and building.strip()))):
+                fx, fy = float(x), float(y)
+                if math.isfinite(fx) and math.isfinite(fy):
+                    places[pid] = Place(pid, fx, fy, room, kind, building, floor)
+                    continue
+        place = _parse_place(entry, places, f"{source}: places[{i}]")
+        places[place.id] = place
+    return places
+
+
+def _parse_place(entry: Any, places: dict[str, Place], where: str) -> Place:
+    pid = _ident(entry, "id", where)
+    if pid in places:
+        raise BadInput(f"{where}: duplicate place id {pid!r}")
+    x = float(_need(entry, "x", (int, float), where))
+    y = float(_need(entry, "y", (int, float), where))
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise BadInput(f"{where}: coordinates of {pid!r} are not finite")
+    room = _ident(entry, "room", where)
+    kind = entry.get("kind", "place")
+    if not isinstance(kind, str) or kind not in PLACE_KINDS:
+        raise BadInput(f"{where}: kind {kind!r} of {pid!r} is not one of {', '.join(PLACE_KINDS)}")
+    building, floor = _site(entry, pid, where)
+    return Place(pid, x, y, room, kind, building, floor)
+
+
+def _parse_connections(entries: list[Any], places: dict[str, Place], source: str) -> list[Connection]:
+    """The connections of a world file (fast path for well-formed entries, as ``_parse_places``)."""
+    connections: list[Connection] = []
+    seen: set[tuple[str, str]] = set()
+    for i, entry in enumerate(entries):
+        if type(entry) is dict:
+            a, b, length = entry.get("a"), entry.get("b"), entry.get("length")
+            if type(a) is str and type(b) is str and type(length) in _NUMBERS and a in places and b in places:
+                key = (a, b) if a < b else (b, a)
+                value = float(length)
+                if a != b and key not in seen and math.isfinite(value) and value >= 0:
+                    seen.add(key)
+                    connections.append(Connection(a, b, value))
+                    continue
+        connections.append(_parse_connection(entry, places, seen, f"{source}: connections[{i}]"))
+    return connections
+
+
+def _parse_connection(entry: Any, places: dict[str, Place], seen: set[tuple[str, str]], where: str) -> Connection:
+    a, b = _ident(entry, "a", where), _ident(entry, "b", where)
+    for end in (a, b):
+        if end not in places:
+            raise BadInput(f"{where}: unknown place {end!r}")
+    if a == b:
+        raise BadInput(f"{where}: connection from {a!r} to itself")
+    key = (a, b) if a < b else (b, a)
+    if key in seen:
+        raise BadInput(f"{where}: duplicate connection {a!r}-{b!r}")
+    seen.add(key)
+    if "length" in entry:
+        length = float(_need(entry, "length", (int, float), where))
+    else:
+        length = math.dist((places[a].x, places[a].y), (places[b].x, places[b].y))
+    if not math.isfinite(length) or length < 0:
+        raise BadInput(f"{where}: length {length!r} must be a finite number >= 0")
+    return Connection(a, b, length)
+
+
+def _site(entry: dict[str, Any], pid: str, where: str) -> tuple[str | None, int | None]:
+    """The optional ``building`` and ``floor`` of a place entry (both or neither)."""
+    has_building, has_floor = "building" in entry, "floor" in entry
+    if has_building != has_floor:
+        raise BadInput(f"{where}: place {pid!r} needs both 'building' and 'floor', or neither")
+    if not has_building:
+        return None, None
+    building = _ident(entry, "building", where)
+    floor = _need(entry, "floor", int, where)
+    return building, int(floor)
 
 
 def _check_stacks(boxes: dict[str, Box], source: str) -> None:
@@ -282,7 +359,8 @@ def _check_stacks(boxes: dict[str, Box], source: str) -> None:
 
 def load_world(path: str | Path) -> World:
     """Read and validate a world file; ``BadInput`` on anything unreadable or inconsistent."""
-    return World.from_dict(read_json(path), str(path))
+    with paused_gc():
+        return World.from_dict(read_json(path), str(path))
 
 
 def save_world(world: World, path: str | Path) -> None:
@@ -310,4 +388,6 @@ def world_summary(world: World) -> dict[str, Any]:
         "total_length_m": round(sum(c.length for c in world.connections), 2),
         "stacks": world.stacks(),
         "kinds": {k: sum(1 for p in world.places.values() if p.kind == k) for k in PLACE_KINDS},
+        "buildings": len({p.building for p in world.places.values() if p.building is not None}),
+        "floors": len({(p.building, p.floor) for p in world.places.values() if p.building is not None}),
     }

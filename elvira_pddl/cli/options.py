@@ -15,7 +15,8 @@ if TYPE_CHECKING:
 
 hierarchy_option = click.option(
     "--hierarchy", default="rooms", show_default=True,
-    help="flat, rooms, groups (rooms, then groups of adjacent rooms) or a hierarchy JSON file.",
+    help="flat, rooms, groups (rooms, then groups of adjacent rooms), site (rooms, floors, buildings of a campus) "
+         "or a hierarchy JSON file.",
 )
 goal_options: list[Callable] = [
     click.option("--goal", "goals", multiple=True, help='A goal atom, e.g. "(on b3 b1)"; repeat for more.'),

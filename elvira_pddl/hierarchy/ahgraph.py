@@ -7,15 +7,16 @@ place nearest to the centroid of its ground places (its seed's representative wh
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
+from elvira_pddl.capacity import paused_gc
 from elvira_pddl.errors import BadInput
+from elvira_pddl.hierarchy.distances import pair_distances
 from elvira_pddl.world import World
 
 UNIVERSE = "universe"
@@ -76,22 +77,6 @@ class Hierarchy:
                 for lv in self.levels]
 
 
-def _ground_distances(world: World, sources: list[str]) -> dict[str, dict[str, float]]:
-    """Shortest ground distances from each source place to every place (scipy Dijkstra, metres)."""
-    ids = list(world.places)
-    index = {p: i for i, p in enumerate(ids)}
-    rows, cols, vals = [], [], []
-    for c in world.connections:
-        rows += [index[c.a], index[c.b]]
-        cols += [index[c.b], index[c.a]]
-        vals += [max(c.length, 1e-9)] * 2
-    matrix = csr_matrix((vals, (rows, cols)), shape=(len(ids), len(ids)))
-    unique = sorted(set(sources))
-    dist = dijkstra(matrix, directed=False, indices=[index[s] for s in unique])
-    dist = np.atleast_2d(dist)
-    return {s: {p: float(dist[i, index[p]]) for p in ids} for i, s in enumerate(unique)}
-
-
 def _centroid_place(world: World, places: list[str]) -> str:
     xs = np.array([world.places[p].x for p in places])
     ys = np.array([world.places[p].y for p in places])
@@ -112,6 +97,12 @@ def build_hierarchy(
     per abstract level (index 0 for level 1), a node's representative child; otherwise the child whose ground
     representative is nearest to the node's ground centroid is used.
     """
+    with paused_gc():
+        return _build(world, parent_maps, name, representatives)
+
+
+def _build(world: World, parent_maps: Sequence[Mapping[str, str]], name: str,
+           representatives: list[Mapping[str, str]] | None) -> Hierarchy:
     maps = [dict(m) for m in parent_maps]
     if not maps or len(set(maps[-1].values())) > 1:
         top_nodes = list(world.places) if not maps else sorted(set(maps[-1].values()))
@@ -165,16 +156,13 @@ def _representatives(
 
 
 def _set_abstract_lengths(world: World, levels: list[Level]) -> None:
-    sources = sorted({r for lv in levels[1:] for r in lv.representative.values()})
-    if not sources:
-        return
-    dist = _ground_distances(world, sources)
+    pairs = [(lv.representative[a], lv.representative[b]) for lv in levels[1:] for a, b in lv.graph.edges]
+    dist = pair_distances(world, pairs)
     for lv in levels[1:]:
-        for a, b in lv.graph.edges:
-            d = dist[lv.representative[a]][lv.representative[b]]
-            if not np.isfinite(d):
-                d = 0.0
-            lv.graph.edges[a, b]["length"] = d
+        reps = lv.representative
+        for a, b, data in lv.graph.edges(data=True):
+            d = dist[(reps[a], reps[b])]
+            data["length"] = d if math.isfinite(d) else 0.0
 
 
 def validate(hierarchy: Hierarchy) -> None:

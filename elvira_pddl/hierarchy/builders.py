@@ -1,4 +1,5 @@
-"""Hierarchy builders: flat, rooms, room groups (several abstract levels), and hierarchy files."""
+"""Hierarchy builders: flat, rooms, room groups (several abstract levels), the site (rooms, floors, buildings),
+and hierarchy files."""
 
 from __future__ import annotations
 
@@ -13,7 +14,9 @@ from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy, load_paren
 from elvira_pddl.memo import PerObjectMemo
 from elvira_pddl.world import World
 
-BUILDER_NAMES = ("flat", "rooms", "groups")
+BUILDER_NAMES = ("flat", "rooms", "groups", "site")
+#: The site hierarchy's node for everything outdoors (at the floor and building levels).
+OUTDOORS = "outdoors"
 _FLAT: PerObjectMemo[World, Hierarchy] = PerObjectMemo()
 
 
@@ -86,6 +89,51 @@ def groups_hierarchy(world: World, size: int = 5) -> Hierarchy:
     return current
 
 
+def site_parent_maps(world: World) -> list[dict[str, str]]:
+    """Parent maps of places -> rooms -> floors -> buildings (outdoor rooms go to ``OUTDOORS`` twice); a level
+    with as many nodes as the one below is left out (e.g. the floor level when every building has one floor)."""
+    if all(p.building is None for p in world.places.values()):
+        raise BadInput(f"world {world.name!r} has no buildings: the site hierarchy needs places with 'building' "
+                       f"and 'floor' (a campus world)")
+    taken = {p.building for p in world.places.values()} | {p.room for p in world.places.values()}
+    outdoors = OUTDOORS
+    while outdoors in taken:
+        outdoors += "_"
+    rooms = {p.id: p.room for p in world.places.values()}
+    floors: dict[str, str] = {}
+    buildings: dict[str, str] = {}
+    for p in world.places.values():
+        if p.room in floors:
+            continue
+        if p.building is None:
+            floors[p.room] = outdoors
+            buildings.setdefault(outdoors, outdoors)
+        else:
+            floor = f"{p.building}-f{p.floor}"
+            floors[p.room] = floor
+            buildings.setdefault(floor, p.building)
+    maps: list[dict[str, str]] = []
+    carry: dict[str, str] | None = None  # current top nodes -> nodes of a level that was left out
+    size = len(world.places)
+    for pmap in (rooms, floors, buildings):
+        composed = pmap if carry is None else {n: pmap[up] for n, up in carry.items()}
+        above = len(set(composed.values()))
+        if above < size:
+            maps.append(composed)
+            carry, size = None, above
+        else:
+            carry = composed
+    return maps
+
+
+def site_hierarchy(world: World) -> Hierarchy:
+    """Places -> rooms -> floors -> buildings -> campus, from the places' ``building`` and ``floor`` fields;
+    rooms are represented by their room-centre place. ``BadInput`` on a world without buildings."""
+    maps = site_parent_maps(world)
+    _, reps = _room_parent_map(world)
+    return build_hierarchy(world, maps, name="site", representatives=[reps])
+
+
 def load_hierarchy(world: World, path: str | Path) -> Hierarchy:
     """Load a hierarchy file (``{"format": "elvira-hierarchy", "levels": [...]}``) for ``world``."""
     source = str(path)
@@ -102,13 +150,15 @@ def save_hierarchy(hierarchy: Hierarchy, path: str | Path) -> None:
 
 
 def resolve_hierarchy(world: World, spec: str) -> Hierarchy:
-    """``flat``, ``rooms``, ``groups`` or the path of a hierarchy file."""
+    """``flat``, ``rooms``, ``groups``, ``site`` or the path of a hierarchy file."""
     if spec == "flat":
         return flat_hierarchy(world)
     if spec == "rooms":
         return rooms_hierarchy(world)
     if spec == "groups":
         return groups_hierarchy(world)
+    if spec == "site":
+        return site_hierarchy(world)
     if not Path(spec).exists():
         raise BadInput(f"hierarchy {spec!r} is neither one of {', '.join(BUILDER_NAMES)} nor an existing file")
     return load_hierarchy(world, spec)
