@@ -22,7 +22,8 @@ from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.planner.timing import per_call_ms, ten_place_problem
 from elvira_pddl.plans.records import TaskPlan
-from elvira_pddl.tasks import load_tasks, random_tasks
+from elvira_pddl.taskgen import random_tasks
+from elvira_pddl.tasks import load_tasks
 from elvira_pddl.world import load_world
 
 

@@ -1,4 +1,4 @@
-"""Robot tasks: goal atoms in world ids, the JSON task file, goal checks and the paper's kind of random tasks.
+"""Robot tasks: goal atoms in world ids, the JSON task file and goal checks (random tasks: ``taskgen``).
 
 A goal atom is a tuple ``(predicate, args...)`` of world ids, e.g. ``("on", "b3", "b1")``; the predicates and
 their argument kinds are ``GOAL_SIGNATURES`` of the boxnav domain. In text an atom is written ``(on b3 b1)``.
@@ -13,9 +13,6 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import networkx as nx
-import numpy as np
 
 from elvira_pddl.atoms import GOAL_SIGNATURES, Atom
 from elvira_pddl.errors import BadInput
@@ -195,98 +192,3 @@ def save_tasks(path: str | Path, tasks: Iterable[Task]) -> None:
             {"name": t.name, "goal": [format_atom(a) for a in t.goal], "frequency": t.frequency} for t in tasks
         ],
     })
-
-
-# --------------------------------------------------------------------- random tasks
-def random_tasks(world: World, n: int, rng: np.random.Generator) -> list[Task]:
-    """``n`` distinct tasks of the paper's kinds, with random relative frequencies in [0.2, 1].
-
-    Kinds, drawn uniformly among those the world allows: *stack* a box on a box in a far room (boxes in other
-    rooms preferred), *fetch* a box (a buried one when there is one) to a place in a far room, *goto* a place in
-    a far room. "Far" is the farther half of the candidate rooms by path length; only places reachable from the
-    robot are used. The same world and generator state give the same tasks.
-    """
-    chooser = _TaskChooser(world)
-    kinds = chooser.kinds()
-    if n > 0 and not kinds:
-        raise BadInput(f"world {world.name!r} allows no random task (it needs a second room or a box)")
-    tasks: list[Task] = []
-    seen: set[GoalKey] = set()
-    attempts = 0
-    while len(tasks) < n:
-        attempts += 1
-        if attempts > 50 * n + 100:
-            raise BadInput(f"world {world.name!r} allows only {len(tasks)} distinct random tasks, {n} asked")
-        kind = _pick(kinds, rng)
-        name, goal = chooser.make(kind, rng)
-        if goal_key(goal) in seen:
-            continue
-        seen.add(goal_key(goal))
-        tasks.append(Task(f"t{len(tasks) + 1}-{name}", goal, round(float(rng.uniform(0.2, 1.0)), 3)))
-    return tasks
-
-
-def _pick(items: Sequence[str], rng: np.random.Generator) -> str:
-    return items[int(rng.integers(len(items)))]
-
-
-class _TaskChooser:
-    """Candidate objects for random tasks and the "far room" choice."""
-
-    def __init__(self, world: World) -> None:
-        self.world = world
-        graph = world.graph()
-        self.reachable = sorted(nx.node_connected_component(graph, world.robot))
-        self.room_of = {p: world.places[p].room for p in self.reachable}
-        self.rooms: dict[str, list[str]] = {}
-        for p in self.reachable:
-            self.rooms.setdefault(self.room_of[p], []).append(p)
-        self.boxes = [b for b in sorted(world.boxes) if world.box_place(b) in self.room_of]
-        covered = {world.boxes[b].on for b in self.boxes}
-        self.buried = [b for b in self.boxes if b in covered]
-        self._distances: dict[str, dict[str, float]] = {}
-
-    def kinds(self) -> list[str]:
-        kinds = []
-        if len(self.boxes) >= 2:
-            kinds.append("stack")
-        if self.boxes and len(self.rooms) >= 2:
-            kinds.append("fetch")
-        if len(self.rooms) >= 2 or len(self.reachable) >= 2:
-            kinds.append("goto")
-        return kinds
-
-    def make(self, kind: str, rng: np.random.Generator) -> tuple[str, tuple[Atom, ...]]:
-        world = self.world
-        if kind == "stack":
-            box = _pick(self.boxes, rng)
-            here = world.box_place(box)
-            others = [b for b in self.boxes if b != box]
-            elsewhere = [b for b in others if self.room_of[world.box_place(b)] != self.room_of[here]]
-            candidates = elsewhere or others
-            by_room: dict[str, list[str]] = {}
-            for b in candidates:
-                by_room.setdefault(self.room_of[world.box_place(b)], []).append(b)
-            under = _pick(by_room[self._far_room(here, sorted(by_room), rng)], rng)
-            return f"stack-{box}-on-{under}", (("on", box, under),)
-        if kind == "fetch":
-            box = _pick(self.buried or self.boxes, rng)
-            here = world.box_place(box)
-            rooms = sorted(r for r in self.rooms if r != self.room_of[here])
-            place = _pick(self.rooms[self._far_room(here, rooms, rng)], rng)
-            return f"fetch-{box}-to-{place}", (("box-at", box, place),)
-        rooms = sorted(r for r in self.rooms if r != self.room_of[world.robot])
-        if rooms:
-            place = _pick(self.rooms[self._far_room(world.robot, rooms, rng)], rng)
-        else:
-            place = _pick([p for p in self.reachable if p != world.robot], rng)
-        return f"goto-{place}", (("robot-at", place),)
-
-    def _far_room(self, source: str, rooms: list[str], rng: np.random.Generator) -> str:
-        """A room drawn from the farther half of ``rooms`` (by path length from ``source`` to its nearest place)."""
-        if source not in self._distances:
-            self._distances[source] = nx.single_source_dijkstra_path_length(
-                self.world.graph(), source, weight="length")
-        dist = self._distances[source]
-        ranked = sorted(rooms, key=lambda r: (min(dist[p] for p in self.rooms[r]), r))
-        return _pick(ranked[len(ranked) // 2:], rng)

@@ -17,7 +17,8 @@ from elvira_pddl.generator import generate_world
 from elvira_pddl.history import write_history
 from elvira_pddl.methods import make_planner
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.tasks import random_tasks, save_tasks
+from elvira_pddl.taskgen import random_tasks
+from elvira_pddl.tasks import save_tasks
 from elvira_pddl.world import save_world
 
 HERE = Path(__file__).resolve().parent

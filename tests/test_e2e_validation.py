@@ -21,7 +21,8 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli import main
 from elvira_pddl.generator import generate_world
-from elvira_pddl.tasks import format_atom, random_tasks
+from elvira_pddl.taskgen import random_tasks
+from elvira_pddl.tasks import format_atom
 from elvira_pddl.world import save_world
 
 if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path

@@ -22,7 +22,8 @@ from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.fitness import planning_seconds
 from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.tasks import format_atom, random_tasks
+from elvira_pddl.taskgen import random_tasks
+from elvira_pddl.tasks import format_atom
 from elvira_pddl.world import World
 
 if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path

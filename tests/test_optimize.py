@@ -21,7 +21,7 @@ from elvira_pddl.methods import make_planner, plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effort_seconds
 from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.tasks import random_tasks
+from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.world import save_world
 
 

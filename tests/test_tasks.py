@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.tasks import (
     Task,
     format_atom,
@@ -17,7 +18,6 @@ from elvira_pddl.tasks import (
     goal_key,
     load_tasks,
     parse_atom,
-    random_tasks,
     save_tasks,
     split_atom,
     world_atoms,

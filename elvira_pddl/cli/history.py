@@ -35,8 +35,8 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import get_engine
+    from elvira_pddl.taskgen import random_tasks as draw_tasks
     from elvira_pddl.tasks import load_tasks
-    from elvira_pddl.tasks import random_tasks as draw_tasks
     from elvira_pddl.world import load_world
 
     if (tasks_file is None) == (random_tasks is None):

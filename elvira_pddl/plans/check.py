@@ -1,24 +1,27 @@
 """Checking a plan on the full, unpruned ground problem, whatever method made it.
 
 Every plan reported as solved is checked here: by the in-process simulator always, and by unified-planning's
-validator when ``validate`` is on. The goal-less ground problem of a world is compiled once per world object
-(a memo owned by this module).
+validator when ``validate`` is on.
+
+The check runs on the ground problem restricted to the plan's *scope*: the places the plan, the goal and the
+robot's start name, the boxes the plan or the goal name together with every box in the same stacks, and the
+places those stacks stand at. This gives the same verdict as the whole ground problem, at a cost that grows with
+the plan and not with the world: every precondition and goal atom of the plan is about objects of the scope (a
+``move`` between two places of the scope needs their connection, which the restriction keeps; ``clear``,
+``on`` and ``box-at`` of a named box depend only on the boxes of its stack, which are all kept), and the boxes
+outside the scope are neither moved nor stacked on by the plan, so their facts cannot change a step's outcome.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import replace
 
-from elvira_pddl.atoms import Action, Atom
-from elvira_pddl.domains.compile import Compiled, compile_ground
+from elvira_pddl.atoms import ACTION_SIGNATURES, GOAL_SIGNATURES, Action, Atom
+from elvira_pddl.domains.compile import Compiled, LevelState, compile_state, relevant_boxes
 from elvira_pddl.domains.semantics import InvalidPlan, simulate
-from elvira_pddl.memo import PerObjectMemo
 from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.plans.records import TaskPlan
 from elvira_pddl.world import World
-
-_GROUND: PerObjectMemo[World, Compiled] = PerObjectMemo()
 
 
 def plan_distance(world: World, plan: Iterable[Action]) -> float:
@@ -27,17 +30,36 @@ def plan_distance(world: World, plan: Iterable[Action]) -> float:
     return sum(g.edges[s[1], s[2]]["length"] for s in plan if s[0] == "move")
 
 
+def _arguments(items: Iterable[tuple[str, ...]], signatures: dict[str, tuple[str, ...]], kind: str) -> set[str]:
+    return {x for item in items for x, k in zip(item[1:], signatures.get(item[0], ())) if k == kind}
+
+
+def scope_problem(world: World, goal: Iterable[Atom], plan: list[Action]) -> Compiled:
+    """The ground problem of ``goal`` restricted to the scope of ``plan`` (see the module docstring), with costs."""
+    goal = tuple(goal)
+    for step in plan:
+        if step[0] not in ACTION_SIGNATURES or len(step) != len(ACTION_SIGNATURES[step[0]]) + 1:
+            raise InvalidPlan(f"unknown action {step!r}")
+    places = _arguments(plan, ACTION_SIGNATURES, "location") | _arguments(goal, GOAL_SIGNATURES, "location")
+    boxes = _arguments(plan, ACTION_SIGNATURES, "box") | _arguments(goal, GOAL_SIGNATURES, "box")
+    unknown = sorted((places - world.places.keys()) | (boxes - world.boxes.keys()))
+    if unknown:
+        raise InvalidPlan(f"unknown object {unknown[0]}")
+    scope_boxes = relevant_boxes(world, [("named", *sorted(boxes))])
+    places |= {world.robot} | {world.box_place(b) for b in scope_boxes}
+    return compile_state(world, world.graph(), LevelState.ground(world), goal, places, scope_boxes)
+
+
 def check_ground_plan(world: World, goal: Iterable[Atom], plan: list[Action], with_up: bool) -> None:
-    """Check a world-id plan on the full ground problem (all places, all boxes); ``InvalidPlan`` if it fails."""
-    full = _GROUND.get(world, lambda w: compile_ground(w, ()))
-    names = world.pddl_names()
-    problem = replace(full.problem, goal=tuple((a[0], *(names[x] for x in a[1:])) for a in goal))
-    steps = full.plan_names(plan)
-    simulate(problem, steps)
+    """Check a world-id plan on the full ground problem (all places, all boxes; restricted to the plan's scope,
+    which gives the same verdict); ``InvalidPlan`` if it fails."""
+    scoped = scope_problem(world, goal, plan)
+    steps = scoped.plan_names(plan)
+    simulate(scoped.problem, steps)
     if with_up:
         from elvira_pddl.domains.validate import validate_with_up
 
-        validate_with_up(problem, steps)
+        validate_with_up(scoped.problem, steps)
 
 
 def finish(world: World, goal: tuple[Atom, ...], result: TaskPlan, validate: bool) -> TaskPlan:
