@@ -150,7 +150,7 @@ def test_optimize_cli_json_plot_and_bad_history_lines(setting, tmp_path):
     ])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert set(data["baselines"]) == {"flat", "rooms", "community"}
+    assert set(data["baselines"]) == {"flat", "rooms", "groups", "community"}
     assert len(data["generations"]) == 2
     assert data["best_cost"] <= min(g["best_cost"] for g in data["generations"]) + 1e-12
     assert out.exists() and (tmp_path / "f.png").stat().st_size > 1000

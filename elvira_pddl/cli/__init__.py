@@ -16,6 +16,7 @@ COMMANDS = {
     "plan": "elvira_pddl.cli.plan:plan",
     "export": "elvira_pddl.cli.plan:export",
     "world": "elvira_pddl.cli.world:world",
+    "tasks": "elvira_pddl.cli.tasks:tasks",
     "history": "elvira_pddl.cli.history:history",
     "optimize": "elvira_pddl.cli.optimize:optimize",
     "simulate": "elvira_pddl.cli.simulate:simulate",

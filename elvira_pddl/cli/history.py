@@ -19,14 +19,16 @@ def history() -> None:
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
 @click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
+@click.option("--max-boxes", default=1, show_default=True, type=click.IntRange(1, 10),
+              help="With --random-tasks: up to this many boxes a task (2 or more adds multi-box tasks).")
 @click.option("--runs", required=True, type=click.IntRange(1))
 @click.option("--seed", required=True, type=int)
 @click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
 @click.option("--truth", "truth_file", type=click.Path(), default=None,
               help="Write (or, if it exists, read) the simulator's hidden true durations here.")
 @click.option("--out", required=True, type=click.Path(), help="History file (JSON Lines), appended to.")
-def history_generate(world_file: str, tasks_file: str | None, random_tasks: int | None, runs: int, seed: int,
-                     hierarchy: str, truth_file: str | None, out: str) -> None:
+def history_generate(world_file: str, tasks_file: str | None, random_tasks: int | None, max_boxes: int, runs: int,
+                     seed: int, hierarchy: str, truth_file: str | None, out: str) -> None:
     """Execute plans for tasks in the simulator and log them in the history format."""
     import numpy as np
 
@@ -34,7 +36,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     from elvira_pddl.execution.truth import TrueDurations, load_truth, save_truth
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
-    from elvira_pddl.planner.registry import get_engine
+    from elvira_pddl.searches import make_engine
     from elvira_pddl.taskgen import random_tasks as draw_tasks
     from elvira_pddl.tasks import load_tasks
     from elvira_pddl.world import load_world
@@ -43,14 +45,17 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
         raise UsageError("give exactly one of --tasks FILE or --random-tasks N")
     world = load_world(world_file)
     rng = np.random.default_rng(seed)
-    tasks = load_tasks(tasks_file, world) if tasks_file else draw_tasks(world, random_tasks or 0, rng)
+    if tasks_file:
+        tasks = load_tasks(tasks_file, world)
+    else:
+        tasks = draw_tasks(world, random_tasks or 0, rng, max_boxes=max_boxes)
     if truth_file and Path(truth_file).exists():
         truth = load_truth(truth_file)
     else:
         truth = TrueDurations.random(world, rng)
         if truth_file:
             save_truth(truth, truth_file)
-    planner = make_planner(get_engine("fast"), hierarchy)
+    planner = make_planner(make_engine("fast"), hierarchy)
     records = generate_history(world, tasks, runs, rng, planner, truth)
     for record in records:
         append_record(out, record)

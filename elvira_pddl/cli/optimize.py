@@ -40,6 +40,10 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="whole", show_default=True)
 @click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
+@click.option("--remeasure", type=click.IntRange(0), default=2, show_default=True,
+              help="Measure the best individuals of each generation this many more times; the run's best is the "
+                   "best median of such repeated measurements (not used with --cost effort, which is exact).")
+@click.option("--search", default="auto", show_default=True, help="Planner search (as for plan --search).")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
 @click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
@@ -52,7 +56,8 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--plot", type=click.Path(), default=None, help="PNG of best and mean cost per generation.")
 @click.option("--json", "as_json", is_flag=True)
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
-             population: int, selection: str, cost: str, refinement: str, plan_costs: str, workers: int | None,
+             population: int, selection: str, cost: str, refinement: str, plan_costs: str, remeasure: int,
+             search: str, workers: int | None,
              decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
              resume: bool, plot: str | None, as_json: bool) -> None:
     """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
@@ -71,8 +76,11 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
         raise UsageError(f"--resume: no checkpoint at {ckpt}")
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
-        ga=GAConfig(population_size=population, selection=selection),
-        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement), plan_costs=PlanCosts(plan_costs)), workers=workers,
+        ga=GAConfig(population_size=population, selection=selection,
+                    remeasure=0 if CostKind(cost) is CostKind.EFFORT else remeasure),
+        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement),
+                              plan_costs=PlanCosts(plan_costs), search=search),
+        workers=workers,
         decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,
     )

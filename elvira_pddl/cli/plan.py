@@ -25,8 +25,9 @@ _PLAIN = re.compile(r"^[^\s()]+$")
 @click.option("--method", type=click.Choice([m.value for m in PlanMethod]), default="hpwa", show_default=True)
 @click.option("--engine", "engine_name", type=click.Choice(["fast", "up"]), default="fast", show_default=True,
               help="fast: SAS+ written directly for Fast Downward; up: unified-planning's one-shot planner.")
-@click.option("--search", default="wastar", show_default=True,
-              help="wastar (cost-aware, default), lama-first (ignores costs), optimal (A* LM-cut), or a search string.")
+@click.option("--search", default="auto", show_default=True,
+              help="auto (weighted A*, then greedy searches when it does not finish quickly: the default), wastar "
+                   "(cost-aware), lama-first (ignores costs), optimal (A* LM-cut), or a search string.")
 @click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="window",
               show_default=True)
 @click.option("--window", default=2, show_default=True, type=click.IntRange(1), help="Abstract moves per chunk.")
@@ -40,14 +41,14 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     """Plan one task on WORLD and print the plan, one action a line."""
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
     from elvira_pddl.methods import plan_task
-    from elvira_pddl.planner.registry import get_engine
+    from elvira_pddl.searches import make_engine
     from elvira_pddl.world import load_world
 
     world = load_world(world_file)
     goal = read_goal(world, goals, tasks_file, task_name)
     if not goal:
         raise UsageError("no goal: give --goal or --tasks/--task")
-    engine = get_engine(engine_name, search)
+    engine = make_engine(engine_name, search)
     chosen = PlanMethod(method)
     h = resolve_hierarchy(world, hierarchy) if chosen is PlanMethod.HPWA else None
     result = plan_task(world, goal, engine, h, chosen, timeout=timeout, prune=not no_prune,

@@ -124,6 +124,20 @@ def manipulation_sites(state: LevelState, goal: Iterable[Atom], boxes: Iterable[
     return sites
 
 
+def stacking_pairs(state: LevelState, goal: Iterable[Atom], boxes: Iterable[str]) -> set[tuple[str, str]]:
+    """The ``(box, under)`` pairs of ``boxes`` that stacking or unstacking can be needed for: the stacks of the
+    state and the goal's ``on`` atoms.
+
+    Limiting ``stack``/``unstack`` to them keeps every solvable task solvable at the same optimal cost: a plan
+    that stacks a box on another for any other reason can put it down at the same place instead (and pick it up
+    instead of unstacking it later), for the same cost, since the floor holds any number of boxes and leaving
+    the other box clear only enables actions."""
+    inside = set(boxes)
+    pairs = {(b, u) for b, u in state.on.items() if b in inside and u in inside}
+    pairs |= {(atom[1], atom[2]) for atom in goal if atom[0] == "on" and atom[1] in inside and atom[2] in inside}
+    return pairs
+
+
 def relevant_boxes(world: World, goal: Iterable[Atom]) -> set[str]:
     """The boxes that can matter for ``goal``: every box it names, with the whole stack that holds each one."""
     named = {x for atom in goal for x in atom[1:] if x in world.boxes}
@@ -176,7 +190,8 @@ def compile_state(
     ``graph`` is the graph of that level (edge attribute ``length`` in metres).
 
     With ``prune_sites`` manipulation is limited to the nodes where the boxes stand, the goal's box locations and
-    the robot's node when it holds a box (``manipulation_sites``).
+    the robot's node when it holds a box (``manipulation_sites``), and stacking to the pairs that can need it
+    (``stacking_pairs``).
     """
     level = state.level
     node_list = sorted(graph.nodes) if nodes is None else sorted(set(nodes))
@@ -222,6 +237,8 @@ def compile_state(
         goal_atoms.append((atom[0], *args))
     holding = box_names.get(state.holding) if state.holding is not None else None
     sites = manipulation_sites(state, goal, box_list) & node_set if prune_sites else None
+    pairs = sorted((box_names[b], box_names[u]) for b, u in stacking_pairs(state, goal, box_list)) if prune_sites \
+        else None
     problem = PlanningProblem(
         name=sanitise(name or f"{world.name}-l{level}"),
         locations=tuple(loc_names[n] for n in node_list),
@@ -234,6 +251,7 @@ def compile_state(
         holding=holding,
         use_costs=use_costs,
         sites=None if sites is None else tuple(loc_names[n] for n in sorted(sites)),
+        stack_pairs=None if pairs is None else tuple(pairs),
     )
     to_id = {v: k for k, v in loc_names.items()} | {v: k for k, v in box_names.items()}
     return Compiled(problem, level, to_id, loc_names, box_names)

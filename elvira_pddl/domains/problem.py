@@ -38,6 +38,10 @@ class PlanningProblem:
     #: Locations where manipulation may happen (None: everywhere). A hint engines may use to ground fewer
     #: actions: a plan found without it is just as valid.
     sites: tuple[str, ...] | None = None
+    #: Box pairs ``(box, under)`` for which stacking or unstacking may be needed (None: every pair). A hint like
+    #: ``sites``: an engine that grounds ``stack``/``unstack`` only for these pairs keeps every solvable task
+    #: solvable at the same optimal cost (``compile.stacking_pairs``); a plan found without it is just as valid.
+    stack_pairs: tuple[tuple[str, str], ...] | None = None
     _key: tuple | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     def key(self) -> tuple:
@@ -54,6 +58,7 @@ class PlanningProblem:
                 self.holding,
                 self.use_costs,
                 None if self.sites is None else tuple(sorted(self.sites)),
+                None if self.stack_pairs is None else tuple(sorted(self.stack_pairs)),
             )
             object.__setattr__(self, "_key", k)
         return self._key  # type: ignore[return-value]
@@ -62,7 +67,8 @@ class PlanningProblem:
         """How many ground actions the task has (moves both ways, and manipulation at every location)."""
         n_loc = len(self.locations) if self.sites is None else len(self.sites)
         n_box = len(self.boxes)
-        return 2 * len(self.edges) + 2 * n_box * n_loc + 2 * n_box * max(0, n_box - 1) * n_loc
+        n_pairs = n_box * max(0, n_box - 1) if self.stack_pairs is None else len(self.stack_pairs)
+        return 2 * len(self.edges) + 2 * n_box * n_loc + 2 * n_pairs * n_loc
 
     def box_location(self) -> dict[str, str]:
         """Box -> the location of its stack (held boxes are left out)."""

@@ -29,7 +29,9 @@ class State:
         return atom in self.atoms
 
 
-def _step(problem_edges: set[tuple[str, str]], s: set[Atom], action: Action) -> None:
+def apply_step(problem_edges: set[tuple[str, str]], s: set[Atom], action: Action) -> None:
+    """Apply ``action`` to the atoms ``s`` in place; ``InvalidPlan`` (with ``s`` unchanged) when it is not
+    applicable. ``problem_edges`` holds both directions of every edge."""
     name, *args = action
 
     def need(*atoms: Atom) -> None:
@@ -77,7 +79,7 @@ def simulate(problem: PlanningProblem, plan: list[Action], check_goal: bool = Tr
         unknown = [x for x in action[1:] if x not in objects]
         if unknown:
             raise InvalidPlan(f"{'(' + ' '.join(action) + ')'}: unknown object {unknown[0]}")
-        _step(edges, state.atoms, action)
+        apply_step(edges, state.atoms, action)
     if check_goal:
         missing = [a for a in problem.goal if a not in state.atoms]
         if missing:

@@ -1,14 +1,15 @@
-"""Baseline hierarchies the optimizer is measured against: flat, rooms, and community detection."""
+"""Baseline hierarchies the optimizer is measured against: flat, rooms, groups, site (campus worlds only) and
+community detection."""
 
 from __future__ import annotations
 
 import networkx as nx
 
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
-from elvira_pddl.hierarchy.builders import flat_hierarchy, rooms_hierarchy
+from elvira_pddl.hierarchy.builders import flat_hierarchy, groups_hierarchy, rooms_hierarchy, site_hierarchy
 from elvira_pddl.world import World
 
-BASELINE_NAMES = ("flat", "rooms", "community")
+BASELINE_NAMES = ("flat", "rooms", "groups", "site", "community")
 
 
 def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hierarchy:
@@ -32,17 +33,27 @@ def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hier
     return build_hierarchy(world, maps, name="community")
 
 
+def baseline_names(world: World) -> tuple[str, ...]:
+    """The baselines that apply to ``world``: all of ``BASELINE_NAMES``, ``site`` only on a campus world."""
+    campus = any(p.building is not None for p in world.places.values())
+    return tuple(n for n in BASELINE_NAMES if campus or n != "site")
+
+
 def baseline_hierarchy(world: World, name: str, seed: int = 0) -> Hierarchy:
     """The baseline called ``name`` (one of ``BASELINE_NAMES``; ``seed`` is community detection's)."""
     if name == "flat":
         return flat_hierarchy(world)
     if name == "rooms":
         return rooms_hierarchy(world)
+    if name == "groups":
+        return groups_hierarchy(world)
+    if name == "site":
+        return site_hierarchy(world)
     if name == "community":
         return community_hierarchy(world, seed)
     raise ValueError(f"unknown baseline {name!r} (baselines: {', '.join(BASELINE_NAMES)})")
 
 
 def baseline_hierarchies(world: World, seed: int = 0) -> dict[str, Hierarchy]:
-    """The baselines by name."""
-    return {name: baseline_hierarchy(world, name, seed) for name in BASELINE_NAMES}
+    """The baselines that apply to ``world`` (``baseline_names``), by name."""
+    return {name: baseline_hierarchy(world, name, seed) for name in baseline_names(world)}

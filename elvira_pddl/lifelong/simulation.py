@@ -58,8 +58,8 @@ from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.fitness import FitnessConfig
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.optimize.pool import EvaluationPool
-from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.plans.records import PlanMethod, Refinement
+from elvira_pddl.searches import make_engine
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World, save_world
 
@@ -122,7 +122,7 @@ class Simulation:
         self.fitness = FitnessConfig(cost=CostKind(cfg.cost))
         self.evaluator = EvaluationPool(self.fitness, options.workers, out / ".contexts")
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
-        self.engine = get_engine(self.fitness.engine, self.fitness.search)
+        self.engine = make_engine(self.fitness.engine, self.fitness.search)
         self.plan_cache = SubproblemCache(keep_across_versions=True)
         out.mkdir(parents=True, exist_ok=True)
 

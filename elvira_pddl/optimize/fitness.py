@@ -35,6 +35,7 @@ from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.planner.base import Engine
 from elvira_pddl.plans.records import PlanMethod, Refinement, TaskPlan
+from elvira_pddl.searches import DEFAULT_SEARCH, make_engine
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
@@ -55,7 +56,7 @@ class FitnessConfig:
     window: int = 2
     timeout_s: float = 60.0
     engine: str = "fast"
-    search: str = "wastar"
+    search: str = DEFAULT_SEARCH
     plan_costs: PlanCosts = PlanCosts.LEARNED
 
     def __post_init__(self) -> None:
@@ -100,9 +101,7 @@ class HierarchyEvaluator:
 
     def __post_init__(self) -> None:
         if self.engine is None:
-            from elvira_pddl.planner.registry import get_engine
-
-            self.engine = get_engine(self.config.engine, self.config.search)
+            self.engine = make_engine(self.config.engine, self.config.search)
         self.plan_world = self.cost_model.learned_world() if self.config.plan_costs is PlanCosts.LEARNED else self.world
 
     def hierarchy(self, parent_maps: list[dict[str, str]], name: str = "candidate") -> Hierarchy:

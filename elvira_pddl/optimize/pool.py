@@ -8,6 +8,9 @@ worker loads the file the first time it meets that name. So a context change cos
 processes, and every worker keeps its subproblem cache (kept across world versions) and its warm engine for the
 whole run. With ``workers=1`` the jobs run in this process, on the same code.
 
+``remeasure`` measures items again from scratch (no cache, no memo), for the GA's honest selection
+(``hierarchy.ga.remeasure``).
+
 What is scored is an individual of the GA (decoded in the worker) or a named baseline (``Baseline``: built by
 its builder on the evaluator's planning world, so that e.g. the rooms hierarchy keeps its room centres).
 
@@ -50,8 +53,8 @@ from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
-from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.plans.records import TaskPlan
+from elvira_pddl.searches import make_engine
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
@@ -68,8 +71,9 @@ class Baseline:
 Scored = Individual | Baseline
 #: Task goal -> the HPWA plan of that task on one hierarchy.
 Plans = dict[tuple[Atom, ...], TaskPlan]
-#: A job: the context's key and file, what to score and the plans already known for it.
-Job = tuple[str, str, Scored, Plans]
+#: A job: the context's key and file, what to score, the plans already known for it, and whether to measure
+#: afresh (an empty subproblem cache, no known plans: a re-measurement).
+Job = tuple[str, str, Scored, Plans, bool]
 _KEEP = 2  # contexts a worker keeps loaded
 _MEMO_LIMIT = 5000  # hierarchies whose plans are kept
 
@@ -91,7 +95,7 @@ class _Worker:
 
     def __init__(self, config: FitnessConfig) -> None:
         self.config = config
-        self.engine = get_engine(config.engine, config.search)
+        self.engine = make_engine(config.engine, config.search)
         self.cache = SubproblemCache(keep_across_versions=True)
         self.loaded: dict[str, tuple[_MemoEvaluator, IndexedGraph]] = {}
 
@@ -108,14 +112,21 @@ class _Worker:
         return self.loaded[key]
 
     def run(self, job: Job) -> tuple[Evaluation, Plans]:
-        key, path, scored, plans = job
+        key, path, scored, plans, fresh = job
         evaluator, ground = self.scorer(key, path)
-        evaluator.known = dict(plans)
+        evaluator.known = {} if fresh else dict(plans)
         if isinstance(scored, Baseline):
             hierarchy = baseline_hierarchy(evaluator.plan_world, scored.name, scored.seed)
         else:
             hierarchy = evaluator.hierarchy(decode_world(scored, ground))
-        return evaluator.evaluate(hierarchy), evaluator.known
+        if not fresh:
+            return evaluator.evaluate(hierarchy), evaluator.known
+        warm = evaluator.cache
+        evaluator.cache = SubproblemCache()
+        try:
+            return evaluator.evaluate(hierarchy), {}
+        finally:
+            evaluator.cache = warm
 
 
 _WORKER: _Worker | None = None
@@ -218,7 +229,7 @@ class EvaluationPool:
                 if i in self._scores or i in waiting:
                     continue
                 if i not in self._running:
-                    job = (self.context.key, self._file, item, self._plans.get(i, {}))
+                    job = (self.context.key, self._file, item, self._plans.get(i, {}), False)
                     self._running[i] = self._submit(job)
                     submitted += 1
                 waiting[i] = self._running[i]
@@ -230,6 +241,15 @@ class EvaluationPool:
                 self._scores[i], self._plans[i] = evaluation, plans
                 self._running.pop(i, None)
         return [self._scores[i] for i in ids]
+
+    def remeasure(self, items: Sequence[Scored]) -> list[Evaluation]:
+        """A new measurement of each item, in order: planned again with an empty subproblem cache and no known
+        plans, in parallel; nothing is reused and the results are not kept as the items' scores."""
+        assert self.context is not None, "set a context first"
+        futures = [self._submit((self.context.key, self._file, item, {}, True)) for item in items]
+        with self._lock:
+            self.jobs += len(items)
+        return [future.result()[0] for future in futures]
 
     def close(self) -> None:
         """Stop the workers and delete the context files."""

@@ -19,7 +19,7 @@ from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
-from elvira_pddl.hierarchy.baselines import BASELINE_NAMES, baseline_hierarchies
+from elvira_pddl.hierarchy.baselines import baseline_hierarchies
 from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
@@ -135,16 +135,17 @@ def run_optimize(
             if data.get("fitness") != settings.fitness.to_dict():
                 raise BadInput(f"{settings.checkpoint}: it was made with other fitness settings "
                                f"({data.get('fitness')})")
-            opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate)
+            opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure)
             baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
         else:
             named = baseline_hierarchies(world, settings.seed)
-            evaluations = pool.evaluate([Baseline(name, settings.seed) for name in BASELINE_NAMES])
-            baselines = dict(zip(BASELINE_NAMES, evaluations))
+            evaluations = pool.evaluate([Baseline(name, settings.seed) for name in named])
+            baselines = dict(zip(named, evaluations))
             initial = []
             if settings.seed_baselines:
-                initial = [individual_from_parent_maps(ground, named[n].parent_maps()) for n in ("flat", "rooms", "community")]
-            opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial)
+                initial = [individual_from_parent_maps(ground, h.parent_maps()) for h in named.values()]
+            opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial,
+                                   remeasure=pool.remeasure)
 
         def after(record: GenerationRecord) -> bool:
             if settings.checkpoint is not None:
@@ -177,7 +178,8 @@ def plot_costs(result: OptimizeResult, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
     ax.plot(gens, [r.best_cost for r in result.records], label="GA best", color="tab:blue", lw=2)
     ax.plot(gens, [r.mean_cost for r in result.records], label="GA mean", color="tab:blue", ls="--", alpha=0.6)
-    colours = {"flat": "tab:red", "rooms": "tab:green", "community": "tab:orange"}
+    colours = {"flat": "tab:red", "rooms": "tab:green", "groups": "tab:purple", "site": "tab:brown",
+               "community": "tab:orange"}
     for name, ev in result.baselines.items():
         ax.axhline(ev.cost, color=colours.get(name, "grey"), ls=":", label=f"{name} baseline")
     ax.set_xlabel("generation")

@@ -35,6 +35,7 @@ from elvira_pddl.hierarchy.ga.records import (
     rng_from_json,
     rng_state_to_json,
 )
+from elvira_pddl.hierarchy.ga.remeasure import median_evaluation
 from elvira_pddl.hierarchy.ga.selection import roulette_select, tournament_select
 
 Evaluate = Callable[[list[Individual]], list[Evaluation]]
@@ -56,6 +57,8 @@ class GAConfig:
     max_ratio: float = 1 / 2
     add_prob: float = 0.5
     new_level_prob: float = 0.0
+    #: extra measurements of the head of each generation before it can be the run's best (``remeasure.py``)
+    remeasure: int = 0
 
     def __post_init__(self) -> None:
         if self.population_size < 2:
@@ -67,6 +70,8 @@ class GAConfig:
         for name in ("pc", "pm", "add_prob", "new_level_prob"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be a probability")
+        if self.remeasure < 0:
+            raise ValueError("remeasure must be >= 0")
 
 
 def ground_fingerprint(ground: IndexedGraph) -> str:
@@ -84,10 +89,15 @@ class GeneticOptimizer:
         rng: np.random.Generator,
         config: GAConfig | None = None,
         initial: Sequence[Individual] = (),
+        remeasure: Evaluate | None = None,
     ) -> None:
-        """``initial`` individuals (e.g. a rooms hierarchy) are injected before the random ones."""
+        """``initial`` individuals (e.g. a rooms hierarchy) are injected before the random ones; ``remeasure``
+        measures individuals anew (no cached result), needed when ``config.remeasure`` > 0."""
         self.config = config or GAConfig()
+        if self.config.remeasure and remeasure is None:
+            raise ValueError("config.remeasure > 0 needs a remeasure callback")
         self.evaluate = evaluate
+        self.remeasure = remeasure
         self.rng = rng
         self._set_ground_graph(ground)
         cfg = self.config
@@ -96,6 +106,7 @@ class GeneticOptimizer:
             max_levels=cfg.max_levels, min_ratio=cfg.min_ratio, max_ratio=cfg.max_ratio,
         )
         self.cache: dict[IndividualKey, Evaluation] = {}
+        self.measurements: dict[IndividualKey, list[Evaluation]] = {}
         self.generation = 0
         self.evaluations = 0
         self.history: list[GenerationRecord] = []
@@ -108,6 +119,7 @@ class GeneticOptimizer:
     def invalidate(self) -> None:
         """Forget every cached evaluation and the best so far (the tasks or the world changed)."""
         self.cache.clear()
+        self.measurements.clear()
         self.best = None
 
     def set_ground(self, ground: nx.Graph | IndexedGraph) -> None:
@@ -128,7 +140,36 @@ class GeneticOptimizer:
                 raise ValueError(f"evaluate returned {len(results)} evaluations for {len(batch)} individuals")
             for ind, ev in zip(batch, results):
                 self.cache[ind.key()] = ev
+                self.measurements[ind.key()] = [ev]
             self.evaluations += len(batch)
+        return [self.cache[ind.key()] for ind in self.population]
+
+    def _confirmed(self, key: IndividualKey) -> bool:
+        return len(self.measurements.get(key, ())) > self.config.remeasure
+
+    def _confirm_head(self) -> list[Evaluation]:
+        """Measure the distinct ``elite`` best individuals again until each is confirmed (``remeasure.py``);
+        the population's evaluations afterwards."""
+        cfg = self.config
+        for _ in range(cfg.remeasure * (cfg.elite + 2)):
+            ranked = sorted(range(len(self.population)),
+                            key=lambda j: (self.cache[self.population[j].key()].rank_cost, j))
+            head: dict[IndividualKey, Individual] = {}
+            for j in ranked:
+                if len(head) == cfg.elite:
+                    break
+                head.setdefault(self.population[j].key(), self.population[j])
+            pending = [ind for key, ind in head.items() if not self._confirmed(key)]
+            if not pending:
+                break
+            assert self.remeasure is not None
+            results = list(self.remeasure(pending))
+            if len(results) != len(pending):
+                raise ValueError(f"remeasure returned {len(results)} evaluations for {len(pending)} individuals")
+            for ind, ev in zip(pending, results):
+                self.measurements[ind.key()].append(ev)
+                self.cache[ind.key()] = median_evaluation(self.measurements[ind.key()])
+            self.evaluations += len(pending)
         return [self.cache[ind.key()] for ind in self.population]
 
     def _select(self, costs: list[float], n: int) -> list[int]:
@@ -171,10 +212,15 @@ class GeneticOptimizer:
         before = self.evaluations
         try:
             evaluations = self._evaluations()
+            if self.config.remeasure:
+                evaluations = self._confirm_head()
             costs = [ev.rank_cost for ev in evaluations]
             b = min(range(len(costs)), key=lambda j: (costs[j], j))
-            if self.best is None or costs[b] < self.best[1].rank_cost:
-                self.best = (self.population[b], evaluations[b])
+            candidates = [j for j in range(len(costs)) if self._confirmed(self.population[j].key())]
+            if candidates:
+                c = min(candidates, key=lambda j: (costs[j], j))
+                if self.best is None or costs[c] < self.best[1].rank_cost:
+                    self.best = (self.population[c], evaluations[c])
             finite = [c for c in costs if math.isfinite(c)]
             best_ev = evaluations[b]
             record = GenerationRecord(
@@ -248,6 +294,8 @@ class GeneticOptimizer:
             "evaluations": self.evaluations,
             "population": [ind.to_obj() for ind in self.population],
             "cache": [[Individual(key).to_obj(), ev.to_obj()] for key, ev in self.cache.items()],
+            "measurements": [[Individual(key).to_obj(), [ev.to_obj() for ev in evs]]
+                             for key, evs in self.measurements.items() if len(evs) > 1],
             "best": None if self.best is None else [self.best[0].to_obj(), self.best[1].to_obj()],
             "history": [r.to_obj() for r in self.history],
             "rng": rng_state_to_json(self.rng),
@@ -255,7 +303,8 @@ class GeneticOptimizer:
 
     @classmethod
     def from_state(
-        cls, state: dict[str, Any], ground: nx.Graph | IndexedGraph, evaluate: Evaluate
+        cls, state: dict[str, Any], ground: nx.Graph | IndexedGraph, evaluate: Evaluate,
+        remeasure: Evaluate | None = None,
     ) -> GeneticOptimizer:
         """Resume from ``to_state``; if ``ground`` is not the checkpoint's graph, the population is repaired
         against it and the cache and best are dropped."""
@@ -267,7 +316,13 @@ class GeneticOptimizer:
         opt.rng = rng_from_json(state["rng"])
         opt._set_ground_graph(ground)
         opt.population = [Individual.from_obj(x) for x in state["population"]]
+        opt.remeasure = remeasure
+        if opt.config.remeasure and remeasure is None:
+            raise ValueError("config.remeasure > 0 needs a remeasure callback")
         opt.cache = {Individual.from_obj(k).key(): Evaluation.from_obj(ev) for k, ev in state["cache"]}
+        opt.measurements = {key: [ev] for key, ev in opt.cache.items()}
+        for k, evs in state.get("measurements", []):
+            opt.measurements[Individual.from_obj(k).key()] = [Evaluation.from_obj(ev) for ev in evs]
         opt.generation = int(state["generation"])
         opt.evaluations = int(state["evaluations"])
         opt.history = [GenerationRecord.from_obj(r) for r in state["history"]]

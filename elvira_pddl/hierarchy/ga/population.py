@@ -18,6 +18,7 @@ from elvira_pddl.hierarchy.ga.encoding import Individual
 
 EXACT_CENTRE_LIMIT = 100  # blocks up to this size get exact eccentricities, larger ones estimated ones
 LANDMARKS = 8  # BFS sources of the estimate
+MAX_TRIALS = 64  # alternative seeds tried per level when seeding a given partition
 
 
 def random_individual(
@@ -100,14 +101,17 @@ def _central_nodes(adj: Sequence[Sequence[int]], block: list[int], count: int) -
     return sorted(part, key=lambda u: (ecc[u], u))[:count]
 
 
-def _agreement(adj: Sequence[Sequence[int]], seeds: list[int], block_of: list[int]) -> int:
-    """Nodes that Fig. 4 puts in the cluster of their own block's seed (seed j is block j's)."""
-    _, owner = cluster_indices(adj, seeds)
-    return sum(1 for u, o in enumerate(owner) if o == block_of[u])
+def _owners(adj: Sequence[Sequence[int]], seeds: list[int]) -> list[int]:
+    return cluster_indices(adj, seeds)[1]
 
 
 def _partition_seeds(adj: Sequence[Sequence[int]], labels: list[Hashable], candidates: int) -> list[int]:
-    """One seed per block (blocks ordered by first node), chosen among central nodes to maximise agreement."""
+    """One seed per block (blocks ordered by first node), chosen among central nodes to maximise agreement
+    (nodes that Fig. 4 puts in the cluster of their own block's seed).
+
+    Only the blocks where some node disagrees try their alternative seeds, at most ``MAX_TRIALS`` trials in
+    all (each trial clusters the whole level): a partition Fig. 4 reproduces at once costs one clustering.
+    """
     blocks: dict[Hashable, list[int]] = {}
     for u, label in enumerate(labels):
         blocks.setdefault(label, []).append(u)
@@ -117,13 +121,17 @@ def _partition_seeds(adj: Sequence[Sequence[int]], labels: list[Hashable], candi
             block_of[u] = j
     options = [_central_nodes(adj, members, candidates) for members in blocks.values()]
     seeds = [o[0] for o in options]
-    best = _agreement(adj, seeds, block_of)
-    for j, alternatives in enumerate(options):
-        for alt in alternatives[1:]:
-            if best == len(labels):
+    owner = _owners(adj, seeds)
+    best = sum(1 for u, o in enumerate(owner) if o == block_of[u])
+    unhappy = sorted({block_of[u] for u, o in enumerate(owner) if o != block_of[u]})
+    trials = 0
+    for j in unhappy:
+        for alt in options[j][1:]:
+            if best == len(labels) or trials >= MAX_TRIALS:
                 return seeds
+            trials += 1
             trial = seeds[:j] + [alt] + seeds[j + 1:]
-            score = _agreement(adj, trial, block_of)
+            score = sum(1 for u, o in enumerate(_owners(adj, trial)) if o == block_of[u])
             if score > best:
                 seeds, best = trial, score
     return seeds

@@ -1,0 +1,140 @@
+"""Making a valid plan cheaper without planning again: shortest routes and action elimination.
+
+Greedy searches solve the large multi-box problems fast but drive detours (unit-cost greedy does not look at
+lengths) and sometimes carry a box back and forth. ``improve_plan`` repeats two steps that keep a plan valid and
+never make it dearer, until neither helps:
+
+* **routes**: every maximal run of moves between two manipulations is replaced by a shortest path between its
+  ends (moves change nothing but the robot's place, so any path between the same ends does);
+* **elimination** (greedy action elimination, Nakhost and Müller 2010): a manipulation is dropped together with
+  every later action that is no longer applicable without it, when the rest still reaches the goal and costs
+  less.
+
+Costs are the problem's own (edge costs for moves with action costs, else one per action).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from collections.abc import Sequence
+
+from elvira_pddl.domains.problem import MANIPULATION_COST, Action, Atom, PlanningProblem
+from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
+
+#: Rounds of (routes, elimination) at most.
+MAX_ROUNDS = 4
+
+
+def _costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
+    unit = not problem.use_costs
+    costs: dict[tuple[str, str], int] = {}
+    for a, b, c in problem.edges:
+        costs[(a, b)] = costs[(b, a)] = 1 if unit else c
+    return costs
+
+
+def metric_cost(problem: PlanningProblem, plan: Sequence[Action], costs: dict[tuple[str, str], int] | None = None
+              ) -> int:
+    """The plan's cost under the problem's metric."""
+    costs = _costs(problem) if costs is None else costs
+    manipulation = MANIPULATION_COST if problem.use_costs else 1
+    return sum(costs[(s[1], s[2])] if s[0] == "move" else manipulation for s in plan)
+
+
+def _shortest(adjacency: dict[str, list[tuple[str, int]]], source: str, target: str) -> list[str] | None:
+    """The locations of a shortest path from ``source`` to ``target`` (both included), or None."""
+    dist = {source: 0}
+    back: dict[str, str] = {}
+    heap = [(0, source)]
+    while heap:
+        d, u = heapq.heappop(heap)
+        if u == target:
+            path = [u]
+            while path[-1] != source:
+                path.append(back[path[-1]])
+            return path[::-1]
+        if d > dist[u]:
+            continue
+        for v, w in adjacency.get(u, ()):
+            nd = d + w
+            if nd < dist.get(v, nd + 1):
+                dist[v], back[v] = nd, u
+                heapq.heappush(heap, (nd, v))
+    return None
+
+
+def shorten_routes(problem: PlanningProblem, plan: Sequence[Action],
+                   costs: dict[tuple[str, str], int] | None = None) -> list[Action]:
+    """``plan`` with each run of moves replaced by a shortest path between its ends (when that is cheaper)."""
+    costs = _costs(problem) if costs is None else costs
+    adjacency: dict[str, list[tuple[str, int]]] = {}
+    for (a, b), c in costs.items():
+        adjacency.setdefault(a, []).append((b, c))
+    result: list[Action] = []
+    i = 0
+    while i < len(plan):
+        if plan[i][0] != "move":
+            result.append(plan[i])
+            i += 1
+            continue
+        j = i
+        while j < len(plan) and plan[j][0] == "move":
+            j += 1
+        run = plan[i:j]
+        start, end = run[0][1], run[-1][2]
+        path = [start] if start == end else _shortest(adjacency, start, end)
+        steps = [("move", a, b) for a, b in itertools.pairwise(path)] if path is not None else run
+        if metric_cost(problem, steps, costs) < metric_cost(problem, run, costs):
+            result.extend(steps)
+        else:
+            result.extend(run)
+        i = j
+    return result
+
+
+def _goal_holds(atoms: set[Atom], goal: Sequence[Atom]) -> bool:
+    return all(a in atoms for a in goal)
+
+
+def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
+                      costs: dict[tuple[str, str], int] | None = None) -> list[Action]:
+    """Greedy action elimination of manipulations (see the module docstring)."""
+    costs = _costs(problem) if costs is None else costs
+    edges = set(costs)
+    current = list(plan)
+    best = metric_cost(problem, current, costs)
+    i = 0
+    while i < len(current):
+        if current[i][0] == "move":
+            i += 1
+            continue
+        state = State.initial(problem).atoms
+        for step in current[:i]:
+            apply_step(edges, state, step)
+        kept = current[:i]
+        for step in current[i + 1:]:
+            try:
+                apply_step(edges, state, step)
+            except InvalidPlan:
+                continue
+            kept.append(step)
+        if _goal_holds(state, problem.goal) and metric_cost(problem, kept, costs) < best:
+            current, best = kept, metric_cost(problem, kept, costs)
+        else:
+            i += 1
+    return current
+
+
+def improve_plan(problem: PlanningProblem, plan: Sequence[Action]) -> list[Action]:
+    """A plan for ``problem`` at most as costly as ``plan`` (a valid plan), by routes and elimination."""
+    costs = _costs(problem)
+    current = list(plan)
+    cost = metric_cost(problem, current, costs)
+    for _ in range(MAX_ROUNDS):
+        better = eliminate_actions(problem, shorten_routes(problem, current, costs), costs)
+        new = metric_cost(problem, better, costs)
+        if new >= cost:
+            break
+        current, cost = better, new
+    return current

@@ -1,0 +1,26 @@
+"""Honest selection under noisy fitness: the elite is measured again before it can be the run's best.
+
+A measured planning time is noisy, and the minimum over many noisy measurements is biased low (the winner's
+curse): an individual that was merely measured at a lucky moment would win the run. So when the GA is told to
+(``GAConfig.remeasure`` > 0), the individuals at the head of each generation are measured again until each has
+``1 + remeasure`` measurements; an individual's cost is then the median of its measurements, and only such
+confirmed individuals can become the run's best. ``median_evaluation`` is that aggregate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from elvira_pddl.hierarchy.ga.records import Evaluation
+
+
+def median_evaluation(measurements: Sequence[Evaluation]) -> Evaluation:
+    """The measurement with the median cost (the lower of the two middle ones for an even count), with every
+    measured cost in ``extra["measurements"]``; a single measurement is returned unchanged."""
+    if len(measurements) == 1:
+        return measurements[0]
+    ranked = sorted(measurements, key=lambda ev: ev.rank_cost)
+    middle = ranked[(len(ranked) - 1) // 2]
+    extra = dict(middle.extra)
+    extra["measurements"] = [ev.cost for ev in measurements]
+    return Evaluation(middle.cost, middle.planning_s, middle.execution_s, extra)

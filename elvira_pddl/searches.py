@@ -1,0 +1,157 @@
+"""Search configurations above the engines: a name is one engine search, or a portfolio of several.
+
+``make_engine(engine, search)`` is how the commands, HPWA's callers and the optimizer get an engine: a search
+name of the engine itself ("wastar", "lama-first", ...) gives that engine; a portfolio name (``PORTFOLIOS``)
+gives a ``PortfolioEngine`` that runs its stages on the same engine one after the other, each within its own
+budget, and answers with the first stage that solves the problem or proves it unsolvable.
+
+The default, ``auto``, is chosen by measurement (bench/RESULTS.md, "Search for multi-box tasks"): lazy weighted
+A* first, which finds the cheapest plans on one-box subproblems within a fraction of a second; when it has not
+finished within ``WASTAR_BUDGET_S``, greedy searches (lazy greedy on FF, and lama-first), which solve the large
+multi-box top-level problems that weighted A* cannot, each plan made cheaper by ``domains.improve`` and the
+cheaper one kept.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from elvira_pddl.domains.improve import improve_plan, metric_cost
+from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.errors import UsageError
+from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
+from elvira_pddl.planner.registry import get_engine
+
+#: The seconds the first stage of ``auto`` (weighted A*) may take before the greedy stage takes over.
+WASTAR_BUDGET_S = 0.25
+#: Fast Downward's lazy greedy search on FF with unit costs: the "greedy" of engines that do not name it.
+GREEDY_FD = ("let(hff,eval_modify_costs(ff(),cost_type=one),"
+             "lazy_greedy([hff],preferred=[hff],cost_type=one,reopen_closed=false))")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """Searches run one after the other on the same problem, each within ``budget_s`` seconds (None: whatever
+    time is left); the cheapest plan found wins, improved by ``domains.improve`` when ``improve``."""
+
+    searches: tuple[str, ...]
+    budget_s: float | None = None
+    improve: bool = False
+
+
+#: Portfolio name -> its stages, in order.
+PORTFOLIOS: dict[str, tuple[Stage, ...]] = {
+    "auto": (Stage(("wastar",), WASTAR_BUDGET_S), Stage(("greedy", "lama-first"), None, improve=True)),
+}
+#: The search every command uses unless told otherwise.
+DEFAULT_SEARCH = "auto"
+
+
+@dataclass
+class _Tally:
+    """Time and effort of the calls a portfolio made so far."""
+
+    wall: float = 0.0
+    cpu: float = 0.0
+    process: float = 0.0
+    expanded: float = 0.0
+    measured: bool = True
+
+    def add(self, result: PlanResult) -> None:
+        self.wall += result.planning_time_s
+        self.cpu += result.cpu_s
+        self.expanded += result.stats.get("expanded", 0.0)
+        if result.cpu_time_s is None or "process_cpu_s" not in result.stats:
+            self.measured = False
+        else:
+            self.process += result.stats["process_cpu_s"]
+
+
+@dataclass
+class PortfolioEngine:
+    """``Engine`` running ``stages`` on engines of one kind until a stage solves or proves unsolvable.
+
+    ``engines[i][j]`` runs search j of stage i. The result is the answering stage's cheapest plan, with the
+    time, CPU time and effort of every call made added up, ``stats["stage"]`` (0-based) telling which stage
+    answered and ``stats["improved"]`` by how much the improvement lowered the plan's cost. A stage whose calls
+    all time out or fail hands on to the next; when none answers, the last call's outcome is returned.
+    """
+
+    engines: tuple[tuple[Engine, ...], ...]
+    stages: tuple[Stage, ...]
+    search: str
+    name: str = field(init=False)
+
+    def __post_init__(self) -> None:
+        if not self.stages or len(self.stages) != len(self.engines) or not all(self.engines):
+            raise ValueError("a portfolio needs at least one stage, and engines for every search of each stage")
+        self.name = self.engines[0][0].name
+
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
+        start = time.perf_counter()
+        tally = _Tally()
+        last = PlanResult(PlanStatus.TIMEOUT, message="no stage ran")
+        for index, (stage, engines) in enumerate(zip(self.stages, self.engines)):
+            solved: list[PlanResult] = []
+            for engine in engines:
+                left = None if timeout is None else timeout - (time.perf_counter() - start)
+                if left is not None and left <= 0.0:
+                    break
+                limit = left if stage.budget_s is None else (stage.budget_s if left is None
+                                                             else min(stage.budget_s, left))
+                last = engine.solve(problem, limit)
+                tally.add(last)
+                if last.status is PlanStatus.SOLVED:
+                    solved.append(last)
+                elif last.status is PlanStatus.UNSOLVABLE:
+                    return self._answer(last, tally, index, 0.0)
+            if solved:
+                return self._best(problem, solved, stage, tally, index)
+        return self._answer(last, tally, len(self.stages) - 1, 0.0)
+
+    def _best(self, problem: PlanningProblem, solved: list[PlanResult], stage: Stage, tally: _Tally,
+              index: int) -> PlanResult:
+        begin, cpu_begin = time.perf_counter(), time.thread_time()
+        options = []
+        for result in solved:
+            plan = improve_plan(problem, result.plan) if stage.improve else list(result.plan)
+            options.append((metric_cost(problem, plan), plan, result))
+        cost, plan, result = min(options, key=lambda o: o[0])
+        before = min(metric_cost(problem, r.plan) for r in solved)
+        tally.wall += time.perf_counter() - begin
+        tally.cpu += time.thread_time() - cpu_begin
+        best = PlanResult(PlanStatus.SOLVED, plan, cost, 0.0, dict(result.stats), result.message)
+        return self._answer(best, tally, index, float(before - cost))
+
+    @staticmethod
+    def _answer(result: PlanResult, tally: _Tally, stage: int, improved: float) -> PlanResult:
+        stats = dict(result.stats)
+        stats.update(expanded=tally.expanded, stage=float(stage), improved=improved)
+        if tally.measured:
+            stats["process_cpu_s"] = tally.process
+        else:
+            stats.pop("process_cpu_s", None)
+        return PlanResult(result.status, result.plan, result.planner_cost, tally.wall, stats, result.message,
+                          tally.cpu if tally.measured else None)
+
+
+def _stage_engine(engine: str, search: str) -> Engine:
+    """``search`` on ``engine``; "greedy" is Fast Downward's lazy greedy string where the engine has no
+    search of that name."""
+    try:
+        return get_engine(engine, search)
+    except UsageError:
+        if search != "greedy":
+            raise
+        return get_engine(engine, GREEDY_FD)
+
+
+def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
+    """The engine called ``engine`` running ``search``: a portfolio of ``PORTFOLIOS`` or one of the engine's own
+    searches (``UsageError`` for unknown names, from the engine registry)."""
+    stages = PORTFOLIOS.get(search)
+    if stages is None:
+        return get_engine(engine, search)
+    return PortfolioEngine(tuple(tuple(_stage_engine(engine, s) for s in stage.searches) for stage in stages),
+                           stages, search)
