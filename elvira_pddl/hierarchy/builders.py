@@ -3,6 +3,7 @@ and hierarchy files."""
 
 from __future__ import annotations
 
+import heapq
 import math
 from pathlib import Path
 
@@ -46,30 +47,49 @@ def group_nodes(graph: nx.Graph, positions: dict[str, tuple[float, float]], size
     """Partition a level's graph into connected groups of about ``size`` nodes.
 
     Seeds are spread by farthest-point sampling on the graph distance; every node joins its nearest seed
-    (a graph Voronoi partition, so each group is connected within its component).
+    (a graph Voronoi partition, so each group is connected within its component). Each new seed's search
+    stops where it no longer brings a node closer to the seeds (only its own Voronoi cell is explored) and the
+    farthest node comes from a heap, so the whole is near-linear in the level's size.
     """
     nodes = sorted(graph.nodes)
+    order = {n: i for i, n in enumerate(nodes)}
     count = max(1, math.ceil(len(nodes) / size))
     start = min(nodes, key=lambda n: (positions[n][0] + positions[n][1], n))
     seeds = [start]
-    dist = dict(nx.single_source_dijkstra_path_length(graph, start, weight="length"))
+    chosen = {start}
+    dist: dict[str, float] = {}
+    owner: dict[str, str] = {}
+    farthest: list[tuple[float, int]] = [(-math.inf, -order[n]) for n in nodes]
+    heapq.heapify(farthest)
+
+    def settle(seed: str) -> None:
+        heap = [(0.0, order[seed], seed)]
+        while heap:
+            d, _, u = heapq.heappop(heap)
+            if d >= dist.get(u, math.inf):
+                continue
+            dist[u], owner[u] = d, seed
+            heapq.heappush(farthest, (-d, -order[u]))
+            for v, data in graph.adj[u].items():
+                nd = d + data.get("length", 0.0)
+                if nd < dist.get(v, math.inf):
+                    heapq.heappush(heap, (nd, order[v], v))
+
+    settle(start)
     while len(seeds) < count:
-        far = max(nodes, key=lambda n: (dist.get(n, math.inf), n))
-        if far in seeds:
+        while True:  # the farthest node, dropping stale heap entries
+            d, neg = farthest[0]
+            node = nodes[-neg]
+            if -d == dist.get(node, math.inf):
+                break
+            heapq.heappop(farthest)
+        if node in chosen:
             break
-        seeds.append(far)
-        for n, d in nx.single_source_dijkstra_path_length(graph, far, weight="length").items():
-            if d < dist.get(n, math.inf):
-                dist[n] = d
-    _, paths = nx.multi_source_dijkstra(graph, set(seeds), weight="length")
+        seeds.append(node)
+        chosen.add(node)
+        settle(node)
     seed_name = {s: f"{prefix}{i}" for i, s in enumerate(seeds)}
-    parent = {}
-    for n in nodes:
-        if n in paths:
-            parent[n] = seed_name[paths[n][0]]
-        else:  # not reachable from any seed: a group of its own component
-            parent[n] = f"{prefix}x-{n}"
-    return parent
+    return {n: seed_name[owner[n]] if n in owner else f"{prefix}x-{n}" for n in nodes}
 
 
 def groups_hierarchy(world: World, size: int = 5) -> Hierarchy:
