@@ -15,6 +15,13 @@ class UsageError(ElviraError):
     exit_code = 2
 
 
+class OutputError(ElviraError):
+    """An output the command was asked to write cannot be written there (exit 2): a folder, a device, a link,
+    a read-only folder, a full device."""
+
+    exit_code = 2
+
+
 class BadInput(ElviraError):
     """An input file or value is malformed or inconsistent (exit 3)."""
 

@@ -1,48 +1,141 @@
-"""Atomic file writing: never leave a half-written file behind."""
+"""Files in and out: the one JSON reader, atomic writes and appends that never leave a half-written file behind.
+
+Output rules, the same for every command:
+
+- missing parent folders are created;
+- an existing target must be a regular file: a folder, a device, a FIFO, a socket or a symbolic link is refused
+  (``OutputError``), so a write never replaces ``/dev/full`` with a file nor follows a link somewhere else;
+- a whole file is written to a temporary file in the same folder and renamed over the target (``os.replace``);
+  on any failure (full device, read-only folder) the temporary file is removed and the target is untouched;
+- an append adds one whole record and ``fsync``s it; a target that is a link is refused (``O_NOFOLLOW``).
+"""
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import stat
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from elvira_pddl.errors import BadInput, OutputError
 
-def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
-    write_bytes_atomic(path, text.encode("utf-8"))
+PathLike = str | os.PathLike[str]
 
 
-def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
+def _reason(exc: OSError) -> str:
+    if exc.errno == errno.ENOSPC:
+        return "no space left on the device"
+    return exc.strerror or str(exc)
+
+
+def check_output_target(path: PathLike) -> Path:
+    """``path`` if a file may be written there (absent, or an existing regular file), else ``OutputError``."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        mode = os.lstat(target).st_mode
+    except FileNotFoundError:
+        return target
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot write ({_reason(exc)})") from None
+    if stat.S_ISLNK(mode):
+        raise OutputError(f"{target}: is a symbolic link; refusing to write through it")
+    if stat.S_ISDIR(mode):
+        raise OutputError(f"{target}: is a folder, not a file")
+    if not stat.S_ISREG(mode):
+        raise OutputError(f"{target}: is not a regular file (a device, FIFO or socket); refusing to write over it")
+    return target
+
+
+def make_folder(path: PathLike) -> Path:
+    """Create ``path`` and its parents if missing; ``OutputError`` when it exists as something else or cannot be made."""
+    folder = Path(path)
+    if folder.is_symlink() and not folder.is_dir():
+        raise OutputError(f"{folder}: is a broken symbolic link, not a folder")
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"{folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{folder}: cannot create the folder ({_reason(exc)})") from None
+    return folder
+
+
+def write_bytes_atomic(path: PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
+    target = check_output_target(path)
+    make_folder(target.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot write in {target.parent} ({_reason(exc)})") from None
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
     try:
+        os.chmod(tmp, 0o666 & ~umask)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)
+    except OSError as exc:
+        _remove(tmp)
+        raise OutputError(f"{target}: cannot write ({_reason(exc)})") from None
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        _remove(tmp)
         raise
 
 
-def write_json_atomic(path: str | os.PathLike[str], data: Any, indent: int | None = 1) -> None:
+def _remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def write_text_atomic(path: PathLike, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def write_json_atomic(path: PathLike, data: Any, indent: int | None = 1) -> None:
     """Serialise ``data`` as JSON and write it atomically."""
     write_text_atomic(path, json.dumps(data, indent=indent) + "\n")
 
 
-def read_text(path: str | os.PathLike[str]) -> str:
-    """A UTF-8 text file's content; ``BadInput`` with a one-line reason when it cannot be read."""
-    from elvira_pddl.errors import BadInput
+def append_line(path: PathLike, line: bytes) -> None:
+    """Append one newline-terminated record to ``path`` (created with its folders if missing), fsynced.
 
+    A previous truncated line (no newline at the end of the file) is closed off first, so one bad write never
+    spoils the next record. A symbolic link or a file that is not regular is refused.
+    """
+    target = check_output_target(path)
+    make_folder(target.parent)
+    try:
+        fd = os.open(target, os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot append ({_reason(exc)})") from None
+    try:
+        size = os.fstat(fd).st_size
+        data = line
+        if size and os.pread(fd, 1, size - 1) != b"\n":
+            data = b"\n" + data
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fsync(fd)
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot append ({_reason(exc)})") from None
+    finally:
+        os.close(fd)
+
+
+def read_text(path: PathLike) -> str:
+    """A UTF-8 text file's content; ``BadInput`` with a one-line reason when it cannot be read."""
     source = str(path)
     try:
         return Path(path).read_text(encoding="utf-8")
@@ -54,18 +147,49 @@ def read_text(path: str | os.PathLike[str]) -> str:
         raise BadInput(f"{source}: not a UTF-8 text file") from None
 
 
-def parse_json(text: str, source: str) -> Any:
+def parse_json(text: str | bytes, source: str) -> Any:
     """Parse JSON text; ``BadInput`` naming ``source`` (and the line) when it is not valid JSON."""
-    from elvira_pddl.errors import BadInput
-
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise BadInput(f"{source}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
     except RecursionError:
         raise BadInput(f"{source}: JSON nested too deeply") from None
+    except UnicodeDecodeError:
+        raise BadInput(f"{source}: not UTF-8 text") from None
 
 
-def read_json(path: str | os.PathLike[str]) -> Any:
+def check_format(data: Any, source: str, fmt: str, supported: tuple[int, ...], required: bool = False) -> None:
+    """``BadInput`` unless ``data`` is an object of format ``fmt`` in a supported ``format_version``.
+
+    A missing ``format`` is accepted unless ``required``; a missing ``format_version`` means the newest.
+    """
+    if not isinstance(data, dict):
+        raise BadInput(f"{source}: expected a JSON object of format {fmt!r}")
+    if data.get("format", None if required else fmt) != fmt:
+        raise BadInput(f"{source}: format is {data.get('format')!r}, expected {fmt!r}")
+    version = data.get("format_version", supported[-1])
+    if isinstance(version, bool) or version not in supported:
+        raise BadInput(f"{source}: format_version {version!r} is not supported "
+                       f"(supported: {', '.join(map(str, supported))})")
+
+
+def read_json(path: PathLike) -> Any:
     """Read and parse a JSON file; ``BadInput`` with a one-line reason when it is unreadable or not JSON."""
     return parse_json(read_text(path), str(path))
+
+
+@contextmanager
+def structure_of(source: str, what: str) -> Iterator[None]:
+    """Report a missing key or a value of the wrong shape met while reading ``source`` as one ``BadInput`` line.
+
+    For nested files read by code that indexes them directly (checkpoints): ``data["ga"]["population"]``.
+    """
+    try:
+        yield
+    except BadInput:
+        raise
+    except KeyError as exc:
+        raise BadInput(f"{source}: not a usable {what} (missing key {exc})") from None
+    except (TypeError, ValueError, AttributeError, IndexError) as exc:
+        raise BadInput(f"{source}: not a usable {what} ({type(exc).__name__}: {exc})"[:400]) from None

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -17,7 +16,7 @@ from typing import Any
 
 from elvira_pddl.atoms import ACTION_SIGNATURES, Action, Atom
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_text_atomic
+from elvira_pddl.fileio import append_line, write_text_atomic
 from elvira_pddl.tasks import GoalKey, format_atom, goal_key, split_atom
 
 OUTCOMES = ("success", "failure", "aborted")
@@ -172,6 +171,9 @@ def _parse_line(raw: bytes, number: int, problems: list[tuple[int, str]]) -> His
         reason = "truncated line (no newline at the end of the file)" if truncated else "bad JSON"
         problems.append((number, f"{reason}: {exc.msg} at column {exc.colno}"))
         return None
+    except RecursionError:
+        problems.append((number, "JSON nested too deeply"))
+        return None
     try:
         return HistoryRecord.from_dict(data)
     except BadInput as exc:
@@ -185,18 +187,7 @@ def _line(record: HistoryRecord) -> str:
 
 def append_record(path: str | Path, record: HistoryRecord) -> None:
     """Append one record as one line, flushed and fsynced (a previous truncated line is closed off first)."""
-    data = _line(record).encode("utf-8")
-    fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
-    try:
-        size = os.fstat(fd).st_size
-        if size and os.pread(fd, 1, size - 1) != b"\n":
-            data = b"\n" + data
-        view = memoryview(data)
-        while view:
-            view = view[os.write(fd, view):]
-        os.fsync(fd)
-    finally:
-        os.close(fd)
+    append_line(path, _line(record).encode("utf-8"))
 
 
 def write_history(path: str | Path, records: Iterable[HistoryRecord]) -> None:

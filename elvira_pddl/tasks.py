@@ -19,7 +19,7 @@ import numpy as np
 
 from elvira_pddl.atoms import GOAL_SIGNATURES, Atom
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import read_json, write_json_atomic
+from elvira_pddl.fileio import check_format, read_json, write_json_atomic
 from elvira_pddl.names import sanitise
 from elvira_pddl.world import World
 
@@ -144,6 +144,7 @@ def load_tasks(path: str | Path, world: World) -> list[Task]:
     data = read_json(path)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise BadInput(f"{source}: not a task file (expected an object with \"format\": \"{FORMAT}\")")
+    check_format(data, source, FORMAT, (FORMAT_VERSION,), required=True)
     entries = data.get("tasks")
     if not isinstance(entries, list):
         raise BadInput(f"{source}: 'tasks' must be a list")

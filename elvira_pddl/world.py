@@ -15,12 +15,18 @@ from typing import Any
 import networkx as nx
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import read_json, write_json_atomic
+from elvira_pddl.fileio import check_format, read_json, write_json_atomic
 from elvira_pddl.names import build_name_map
 
 FORMAT = "elvira-world"
 FORMAT_VERSION = 1
+#: format versions this loader reads
+SUPPORTED_FORMAT_VERSIONS = (1,)
 PLACE_KINDS = ("room-centre", "door", "place")
+#: bounds that keep every derived number meaningful (centimetre integer costs, float coordinates)
+MAX_LENGTH_M = 1.0e6
+MAX_COORDINATE_M = 1.0e7
+MAX_TEXT = 256
 
 
 @dataclass(frozen=True)
@@ -169,28 +175,42 @@ def _need(entry: Any, key: str, kinds: type | tuple[type, ...], where: str) -> A
     return value
 
 
+def check_text(value: str, what: str) -> str:
+    """``value`` if it is printable text of at most ``MAX_TEXT`` characters (no control characters: they would
+    forge lines in text output and cannot be written in XML), else ``BadInput``."""
+    if len(value) > MAX_TEXT:
+        raise BadInput(f"{what} is longer than {MAX_TEXT} characters")
+    if any(ord(c) < 32 or 127 <= ord(c) < 160 for c in value):
+        raise BadInput(f"{what} {value!r} contains control characters")
+    return value
+
+
 def _ident(entry: Any, key: str, where: str) -> str:
     value = _need(entry, key, str, where)
     if not value.strip():
         raise BadInput(f"{where}: {key!r} is empty")
+    return check_text(value, f"{where}: {key!r}")
+
+
+def _number(entry: Any, key: str, where: str, bound: float) -> float:
+    value = float(_need(entry, key, (int, float), where))
+    if not math.isfinite(value) or abs(value) > bound:
+        raise BadInput(f"{where}: {key!r} must be a finite number of at most {bound:g} in size, got {value!r}")
     return value
 
 
 def _parse_world(data: Any, source: str) -> World:
     if not isinstance(data, dict):
         raise BadInput(f"{source}: a world file holds one JSON object")
-    if data.get("format", FORMAT) != FORMAT:
-        raise BadInput(f"{source}: format is {data.get('format')!r}, expected {FORMAT!r}")
+    check_format(data, source, FORMAT, SUPPORTED_FORMAT_VERSIONS)
     places: dict[str, Place] = {}
     for i, entry in enumerate(_need(data, "places", list, source)):
         where = f"{source}: places[{i}]"
         pid = _ident(entry, "id", where)
         if pid in places:
             raise BadInput(f"{where}: duplicate place id {pid!r}")
-        x = float(_need(entry, "x", (int, float), where))
-        y = float(_need(entry, "y", (int, float), where))
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise BadInput(f"{where}: coordinates of {pid!r} are not finite")
+        x = _number(entry, "x", where, MAX_COORDINATE_M)
+        y = _number(entry, "y", where, MAX_COORDINATE_M)
         room = _ident(entry, "room", where)
         kind = entry.get("kind", "place")
         if kind not in PLACE_KINDS:
@@ -214,23 +234,30 @@ def _parse_world(data: Any, source: str) -> World:
             raise BadInput(f"{where}: duplicate connection {a!r}-{b!r}")
         seen_edges.add(key)
         if "length" in entry:
-            length = float(_need(entry, "length", (int, float), where))
+            length = _number(entry, "length", where, MAX_LENGTH_M)
         else:
             length = math.dist((places[a].x, places[a].y), (places[b].x, places[b].y))
-        if not math.isfinite(length) or length < 0:
-            raise BadInput(f"{where}: length {length!r} must be a finite number >= 0")
+        if not 0 <= length <= MAX_LENGTH_M:
+            raise BadInput(f"{where}: length {length!r} must be a number from 0 to {MAX_LENGTH_M:g} metres")
         connections.append(Connection(a, b, length))
 
     boxes: dict[str, Box] = {}
-    for i, entry in enumerate(data.get("boxes", [])):
+    box_entries = data.get("boxes", [])
+    if not isinstance(box_entries, list):
+        raise BadInput(f"{source}: 'boxes' must be a list, got {type(box_entries).__name__}")
+    for i, entry in enumerate(box_entries):
         where = f"{source}: boxes[{i}]"
         bid = _ident(entry, "id", where)
         if bid in boxes:
             raise BadInput(f"{where}: duplicate box id {bid!r}")
         if bid in places:
             raise BadInput(f"{where}: box id {bid!r} is also a place id")
-        colour = _need(entry, "colour", str, where) if "colour" in entry else "unknown"
+        colour = check_text(_need(entry, "colour", str, where), f"{where}: 'colour'") if "colour" in entry \
+            else "unknown"
         at, on = entry.get("at"), entry.get("on")
+        for field_name, value in (("at", at), ("on", on)):
+            if value is not None and not isinstance(value, str):
+                raise BadInput(f"{where}: {field_name!r} must be an id (a string), got {type(value).__name__}")
         if (at is None) == (on is None):
             raise BadInput(f"{where}: box {bid!r} needs exactly one of 'at' (a place) or 'on' (a box)")
         if at is not None and at not in places:
@@ -243,13 +270,20 @@ def _parse_world(data: Any, source: str) -> World:
     robot = _ident(data, "robot", source)
     if robot not in places:
         raise BadInput(f"{source}: robot is at unknown place {robot!r}")
+    name = data.get("name", "world")
+    if not isinstance(name, str):
+        raise BadInput(f"{source}: 'name' must be a string, got {type(name).__name__}")
+    check_text(name, f"{source}: 'name'")
+    version = data.get("version", 0)
+    if isinstance(version, bool) or not isinstance(version, int) or version < 0:
+        raise BadInput(f"{source}: 'version' must be an integer >= 0, got {version!r}")
     world = World(
-        name=str(data.get("name", "world")),
+        name=name,
         places=places,
         connections=connections,
         boxes=boxes,
         robot=robot,
-        version=int(data.get("version", 0)),
+        version=version,
     )
     if len(places) > 1 and world.graph().degree(robot) == 0:
         raise BadInput(f"{source}: robot place {robot!r} has no connection to any other place")

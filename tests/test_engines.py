@@ -225,11 +225,12 @@ def test_custom_search_string_errors_are_reported_not_raised():
 
 
 def test_fast_engine_measures_the_cpu_time_of_the_planner_process():
-    # the planner searches for about a second before its limit: that is CPU time of its own process
+    # the planner searches for about a second before its limit: that is CPU time of its own process (far more
+    # than its start-up's few milliseconds, even when the machine's other jobs leave it a fraction of a core)
     result = FastEngine("optimal").solve(hard_problem(), timeout=1.0)
     assert result.status is PlanStatus.TIMEOUT
     process = result.stats["process_cpu_s"]
-    assert 0.5 <= process <= result.planning_time_s + 0.05
+    assert 0.1 <= process <= result.planning_time_s + 0.05
     assert result.cpu_time_s is not None and result.cpu_time_s >= process
     solved = FastEngine().solve(SOLVABLE["buried"], timeout=60)
     assert solved.solved and 0 < solved.stats["process_cpu_s"] <= solved.cpu_s

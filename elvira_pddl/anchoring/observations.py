@@ -25,6 +25,7 @@ import yaml
 
 from elvira_pddl.anchoring.boxes import DEFAULT_COLOURS, Camera, Colour
 from elvira_pddl.errors import BadInput
+from elvira_pddl.fileio import read_text
 
 
 @dataclass(frozen=True)
@@ -50,12 +51,7 @@ class BoxConfig:
 def read_observations(path: str | Path) -> tuple[list[Frame], list[str]]:
     """The frames of an observation file and one message per bad line (``FILE:LINE: reason``)."""
     source = Path(path)
-    try:
-        lines = source.read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise BadInput(f"{source}: cannot read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise BadInput(f"{source}: not a UTF-8 text file") from None
+    lines = read_text(source).splitlines()
     frames, problems = [], []
     for number, text in enumerate(lines, start=1):
         if not text.strip():
@@ -72,6 +68,8 @@ def _frame(text: str, folder: Path, number: int) -> Frame:
         entry = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ValueError(f"not valid JSON ({exc.msg})") from None
+    except RecursionError:
+        raise ValueError("JSON nested too deeply") from None
     if not isinstance(entry, dict):
         raise ValueError("expected a JSON object")  # noqa: TRY004 - reported as a bad line, not a type bug
     for key in ("t", "pose", "image"):

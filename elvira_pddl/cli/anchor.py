@@ -11,7 +11,9 @@ from pathlib import Path
 
 import click
 
-PathArg = click.Path(path_type=Path, dir_okay=False)
+from elvira_pddl.cli.types import RESOLUTION
+
+PathArg = click.Path(path_type=Path)
 
 
 @click.group("anchor")
@@ -21,7 +23,7 @@ def anchor() -> None:
 
 @anchor.command("map")
 @click.argument("map_path", metavar="MAP", type=PathArg)
-@click.option("--resolution", type=float, help="Metres per pixel of a bare PNG/PGM map.")
+@click.option("--resolution", type=RESOLUTION, help="Metres per pixel of a bare PNG/PGM map.")
 @click.option("--out", required=True, type=PathArg, help="World file to write.")
 @click.option("--render", type=PathArg, help="PNG picture of rooms, places and connections.")
 @click.option("--labels", type=PathArg, help="16-bit PNG of the segmentation (room k = value k, 0 = none).")
@@ -68,7 +70,7 @@ def map_command(
 @click.option("--out", required=True, type=PathArg, help="World file to write.")
 @click.option("--config", type=PathArg, help="YAML with camera, colours, same_box, min_pixels.")
 @click.option("--map", "map_path", type=PathArg, help="The world's map, to find each box's room exactly.")
-@click.option("--resolution", type=float, help="Metres per pixel when --map is a bare image.")
+@click.option("--resolution", type=RESOLUTION, help="Metres per pixel when --map is a bare image.")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON summary instead of a text line.")
 def boxes_command(
     world_path: Path,

@@ -2,12 +2,16 @@
 
 ``LazyGroup`` imports a command's module the first time the command is asked for, and turns every failure into
 one line on stderr with the documented exit code: our errors (``ElviraError``) with their own code, click's usage
-errors with 2, anything else with 5 ("internal error").
+errors with 2, input that cannot be read or is nested too deeply with 3, a closed standard output (``| head``)
+with 2, SIGTERM and Ctrl-C with 143 and 130 after the command has cleaned up (worker processes stopped, temporary
+folders removed), anything else with 5 ("internal error", with a hint to report it).
 """
 
 from __future__ import annotations
 
 import importlib
+import os
+import signal
 import sys
 from typing import Any, NoReturn
 
@@ -15,11 +19,37 @@ import click
 
 from elvira_pddl.errors import ElviraError, PlannerFailure, UsageError
 
+#: exit codes of the signals the CLI stops on (128 + the signal number, as shells report them)
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived: unwind like Ctrl-C so that every ``finally`` and ``with`` cleans up."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
+
 
 def fail(message: str, code: int) -> NoReturn:
-    """Print ``elvira-pddl: error: message`` on stderr and exit with ``code``."""
-    click.echo(f"elvira-pddl: error: {message}", err=True)
+    """Print ``elvira-pddl: error: message`` (one line) on stderr and exit with ``code``."""
+    line = " ".join(message.split())
+    try:
+        click.echo(f"elvira-pddl: error: {line}", err=True)
+    except OSError:
+        pass
     sys.exit(code)
+
+
+def _stdout_closed() -> NoReturn:
+    """Standard output went away (``elvira-pddl plan ... | head -1``): say so once, exit without a traceback."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the interpreter's last flush must not fail again
+    except (OSError, ValueError):
+        pass
+    fail("standard output was closed before the output was written", UsageError.exit_code)
 
 
 def _version(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
@@ -29,6 +59,13 @@ def _version(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
 
     click.echo(f"elvira-pddl, version {version('elvira-pddl')}")
     ctx.exit()
+
+
+def threading_main() -> bool:
+    """True in the main thread (the only one that may set signal handlers)."""
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 class LazyGroup(click.Group):
@@ -52,26 +89,44 @@ class LazyGroup(click.Group):
     def main(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
         """Run without click's multi-line usage messages: every error is one line."""
         kwargs["standalone_mode"] = False
+        previous = None
+        if threading_main():
+            previous = signal.signal(signal.SIGTERM, _on_sigterm)
         try:
             return super().main(*args, **kwargs)
         except click.exceptions.UsageError as exc:
             hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
             fail(f"{exc.format_message()}{hint}", UsageError.exit_code)
         except click.exceptions.Abort:
-            fail("aborted", 130)
+            fail("aborted", EXIT_INTERRUPTED)
         except click.ClickException as exc:
             fail(exc.format_message(), exc.exit_code)
+        except BrokenPipeError:
+            _stdout_closed()
+        except Terminated:
+            fail("terminated", EXIT_TERMINATED)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except ElviraError as exc:
             fail(str(exc), exc.exit_code)
-        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException, SystemExit):
+        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException, SystemExit, Terminated):
             raise
+        except BrokenPipeError:
+            _stdout_closed()
         except KeyboardInterrupt:
-            fail("interrupted", 130)
+            fail("interrupted", EXIT_INTERRUPTED)
         except MemoryError:
             fail("out of memory", PlannerFailure.exit_code)
+        except RecursionError:
+            fail("input nested too deeply", 3)
+        except OSError as exc:
+            where = f"{exc.filename}: " if exc.filename else ""
+            fail(f"{where}{exc.strerror or exc}", 3)
         except Exception as exc:  # noqa: BLE001 - the promise is: never a traceback
-            fail(f"internal error: {type(exc).__name__}: {exc}", PlannerFailure.exit_code)
+            fail(f"internal error: {type(exc).__name__}: {exc} (please report it, with the command line, "
+                 f"to the elvira-pddl developers)", PlannerFailure.exit_code)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from elvira_pddl.cli.types import SEED
 from elvira_pddl.errors import UsageError
 
 
@@ -20,7 +21,7 @@ def history() -> None:
 @click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
 @click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
 @click.option("--runs", required=True, type=click.IntRange(1))
-@click.option("--seed", required=True, type=int)
+@click.option("--seed", required=True, type=SEED)
 @click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
 @click.option("--truth", "truth_file", type=click.Path(), default=None,
               help="Write (or, if it exists, read) the simulator's hidden true durations here.")

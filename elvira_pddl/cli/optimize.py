@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from elvira_pddl.cli.types import SECONDS, SEED
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement
@@ -31,7 +32,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--history", "history_file", required=True, type=click.Path(), help="Task history (JSON Lines).")
 @click.option("--generations", type=click.IntRange(0), default=None, help="Stop after N generations (default 30"
               " when no --time-budget).")
-@click.option("--time-budget", type=click.FloatRange(min=0), default=None, help="Stop after S seconds.")
+@click.option("--time-budget", type=SECONDS, default=None, help="Stop after S seconds.")
 @click.option("--population", default=15, show_default=True, type=click.IntRange(2))
 @click.option("--selection", type=click.Choice(["roulette", "tournament"]), default="roulette", show_default=True)
 @click.option("--cost", type=click.Choice([k.value for k in CostKind]), default="time", show_default=True,
@@ -41,10 +42,10 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
-@click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--decay", "decay_half_life", type=SECONDS, default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
 @click.option("--no-seed-baselines", is_flag=True, help="Start from random individuals only.")
-@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--seed", default=0, show_default=True, type=SEED)
 @click.option("--out", default="hierarchy.json", show_default=True, type=click.Path(),
               help="Best hierarchy (loadable by plan --hierarchy).")
 @click.option("--checkpoint", type=click.Path(), default=None, help="Checkpoint file (default: OUT.ckpt.json).")

@@ -10,6 +10,7 @@ from pathlib import Path
 import click
 
 from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
+from elvira_pddl.cli.types import FiniteFloat
 from elvira_pddl.errors import UsageError
 from elvira_pddl.plans.records import PlanMethod, Refinement
 
@@ -32,7 +33,7 @@ _PLAIN = re.compile(r"^[^\s()]+$")
 @click.option("--window", default=2, show_default=True, type=click.IntRange(1), help="Abstract moves per chunk.")
 @click.option("--no-prune", is_flag=True, help="Keep every box in the problems (no relevance pruning).")
 @click.option("--no-costs", is_flag=True, help="Unit action costs instead of distances.")
-@click.option("--timeout", default=300.0, show_default=True, type=click.FloatRange(min=0.01), help="Seconds.")
+@click.option("--timeout", default=300.0, show_default=True, type=FiniteFloat(0.01, 1.0e7), help="Seconds.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,
          hierarchy: str, method: str, engine_name: str, search: str, refinement: str, window: int,

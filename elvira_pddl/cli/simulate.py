@@ -9,6 +9,7 @@ from typing import Any
 
 import click
 
+from elvira_pddl.cli.types import SEED, FiniteFloat
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 
@@ -33,11 +34,11 @@ def _progress(info: dict[str, Any]) -> None:
 @click.command()
 @click.option("--scenario", "scenario_name", default=None, help="elvira (the paper's 8-hour experiment) or small "
               "(default: elvira, or the scenario of the checkpoint in --out).")
-@click.option("--hours", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--hours", type=FiniteFloat(0.0, 1.0e5, low_open=True), default=None,
               help="Simulated hours (default: the scenario's, 8 for elvira); may be raised when resuming.")
-@click.option("--speedup", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--speedup", type=FiniteFloat(0.0, 1.0e9, low_open=True), default=None,
               help="Run in real time at X simulated seconds per wall second (default: as fast as possible).")
-@click.option("--seed", type=int, default=None, help="Scenario seed (default 0).")
+@click.option("--seed", type=SEED, default=None, help="Scenario seed (default 0).")
 @click.option("--cost", type=click.Choice([k.value for k in CostKind]), default=None,
               help="Fitness cost kind (default time: measured planning + estimated execution).")
 @click.option("--population", type=click.IntRange(2), default=None, help="GA population (default 15).")
@@ -45,7 +46,7 @@ def _progress(info: dict[str, Any]) -> None:
               help="Evaluation processes (default: cores + 1, which keeps the cores busy while planners start).")
 @click.option("--resume", is_flag=True, help="Require a checkpoint in --out (one there is always continued).")
 @click.option("--quiet", is_flag=True, help="No progress lines on stderr.")
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
+@click.option("--out", "out_dir", required=True, type=click.Path(),
               help="Folder for steps.csv, the figures, history, events, summary and the checkpoint.")
 def simulate(scenario_name: str | None, hours: float | None, speedup: float | None, seed: int | None,
              cost: str | None, population: int | None, workers: int | None, resume: bool, quiet: bool,

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from elvira_pddl.cli.types import SEED
+
 
 @click.group()
 def world() -> None:
@@ -14,7 +16,7 @@ def world() -> None:
 
 @world.command("generate")
 @click.option("--rooms", required=True, type=click.IntRange(1), help="Number of rooms (offices and corridors).")
-@click.option("--seed", required=True, type=int)
+@click.option("--seed", required=True, type=SEED)
 @click.option("--places", type=click.IntRange(1), help="Target number of places (default: 4-10 per room).")
 @click.option("--boxes", default=5, show_default=True, type=click.IntRange(0))
 @click.option("--name", help="The world's name.")

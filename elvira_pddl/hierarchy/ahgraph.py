@@ -16,9 +16,11 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.fileio import check_format
 from elvira_pddl.world import World
 
 UNIVERSE = "universe"
+HIERARCHY_FORMAT = "elvira-hierarchy"
 
 
 @dataclass
@@ -68,7 +70,7 @@ class Hierarchy:
 
     def to_dict(self) -> dict:
         """The JSON hierarchy file form."""
-        return {"format": "elvira-hierarchy", "name": self.name, "levels": self.parent_maps()}
+        return {"format": HIERARCHY_FORMAT, "format_version": 1, "name": self.name, "levels": self.parent_maps()}
 
     def summary(self) -> list[dict[str, int]]:
         """Per level: nodes and edges."""
@@ -199,6 +201,7 @@ def load_parent_maps(data: object, source: str) -> list[dict[str, str]]:
     """Parent maps from a hierarchy file's JSON content (``{"levels": [{node: parent}, ...]}``)."""
     if not isinstance(data, dict) or not isinstance(data.get("levels"), list):
         raise BadInput(f"{source}: a hierarchy file is an object with a 'levels' list of parent maps")
+    check_format(data, source, HIERARCHY_FORMAT, (1,))
     maps = []
     for k, entry in enumerate(data["levels"]):
         if not isinstance(entry, dict) or not all(

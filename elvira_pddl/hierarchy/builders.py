@@ -90,8 +90,12 @@ def load_hierarchy(world: World, path: str | Path) -> Hierarchy:
     """Load a hierarchy file (``{"format": "elvira-hierarchy", "levels": [...]}``) for ``world``."""
     source = str(path)
     data = read_json(path)
+    maps = load_parent_maps(data, source)
+    name = data.get("name", Path(path).stem)
+    if not isinstance(name, str):
+        raise BadInput(f"{source}: 'name' must be a string")
     try:
-        return build_hierarchy(world, load_parent_maps(data, source), name=str(data.get("name", Path(path).stem)))
+        return build_hierarchy(world, maps, name=name)
     except BadInput as exc:
         raise BadInput(f"{source}: {exc}") from None
 

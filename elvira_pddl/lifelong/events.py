@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import write_text_atomic
+from elvira_pddl.fileio import append_line, read_text, write_text_atomic
 from elvira_pddl.world import PLACE_KINDS, Box, Connection, Place, World
 
 
@@ -216,20 +216,19 @@ def append_logged(path: str | Path, entries: Iterable[LoggedEvent]) -> None:
     """Append entries to a JSON Lines event log."""
     text = "".join(json.dumps(e.to_dict()) + "\n" for e in entries)
     if text:
-        with open(path, "a", encoding="utf-8") as handle:
-            handle.write(text)
+        append_line(path, text.encode("utf-8"))
 
 
 def read_event_log(path: str | Path) -> list[LoggedEvent]:
     """Every entry of an event log; ``BadInput`` naming the line of a malformed one."""
     entries = []
-    for number, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+    for number, line in enumerate(read_text(path).splitlines(), 1):
         if not line.strip():
             continue
         try:
             entries.append(LoggedEvent.from_dict(json.loads(line)))
-        except (ValueError, KeyError, TypeError, BadInput) as exc:
-            raise BadInput(f"{path}:{number}: bad event log line ({exc})") from None
+        except (ValueError, KeyError, TypeError, RecursionError, BadInput) as exc:
+            raise BadInput(f"{path}:{number}: bad event log line ({type(exc).__name__}: {exc})"[:300]) from None
     return entries
 
 

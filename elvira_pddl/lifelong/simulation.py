@@ -31,7 +31,7 @@ import numpy as np
 from elvira_pddl.atoms import Action, Atom
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import read_json, write_json_atomic
+from elvira_pddl.fileio import make_folder, read_json, structure_of, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.builders import rooms_hierarchy
 from elvira_pddl.hierarchy.ga.clustering import as_indexed
@@ -98,7 +98,7 @@ class Simulation:
     """One scenario run writing its outputs into ``out``; make it with ``fresh`` or ``resumed``."""
 
     def __init__(self, scenario: Scenario, out: Path, options: RunOptions) -> None:
-        self.scenario, self.out, self.options = scenario, out, options
+        self.scenario, self.out, self.options = scenario, make_folder(out), options
         cfg = scenario.config
         self.world = World.from_dict(scenario.initial.to_dict(), "initial world")
         self.scene = self.world
@@ -124,7 +124,6 @@ class Simulation:
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
         self.plan_cache = SubproblemCache(keep_across_versions=True)
-        out.mkdir(parents=True, exist_ok=True)
 
     @classmethod
     def fresh(cls, scenario: Scenario, out: Path, options: RunOptions) -> Simulation:
@@ -256,6 +255,7 @@ class Simulation:
         handlers = {"anchoring": self._anchoring, "tasks": self._tasks, "optimizer": self._optimizer,
                     "robot": self._robot}
         steps = 0
+        finished = False
         try:
             while (t := self.scheduler.peek_time()) is not None and t < end:
                 entry = self.scheduler.pop()
@@ -263,10 +263,13 @@ class Simulation:
                 if entry.name == "optimizer":
                     steps += 1
                     if self.options.stop_after_steps is not None and steps >= self.options.stop_after_steps:
+                        finished = True
                         return None
-            return self._finish()
+            summary = self._finish()
+            finished = True
+            return summary
         finally:
-            self.evaluator.close()
+            self.evaluator.close(abandon=not finished)
 
     def _wall(self) -> float:
         return self.wall_s + time.perf_counter() - self._session
@@ -306,6 +309,10 @@ class Simulation:
 
     def load(self, data: dict[str, Any]) -> None:
         """Continue from checkpoint ``data``: state restored, history and event log cut back to it."""
+        with structure_of(str(self.path("checkpoint")), "life-long checkpoint"):
+            self._load(data)
+
+    def _load(self, data: dict[str, Any]) -> None:
         self.world = World.from_dict(data["world"], "checkpoint world")
         self.scene = World.from_dict(data["scene"], "checkpoint scene")
         self.scheduler.load_state(data["scheduler"])
@@ -340,4 +347,5 @@ def read_checkpoint(out: Path) -> dict[str, Any] | None:
 
 def checkpoint_config(data: dict[str, Any]) -> ScenarioConfig:
     """The scenario config a checkpoint was made with."""
-    return ScenarioConfig.from_dict(data["config"])
+    with structure_of("checkpoint", "life-long checkpoint"):
+        return ScenarioConfig.from_dict(data["config"])

@@ -19,8 +19,8 @@ frequencies, so when only those change a known hierarchy is re-scored from its p
 planning. Scores are reused as they are within one context. Planning times travel with the plans, so a
 re-scored hierarchy keeps the planning time it was measured with.
 
-The workers are forked when the pool is made, before the caller starts any thread; a worker whose parent was
-killed exits by itself.
+The workers are forked when the pool is made, before the caller starts any thread; the kernel kills a worker
+whose parent dies (``lifetime.die_with_parent``), and an error or a signal unwinding the run kills them at once.
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ import shutil
 import signal
 import tempfile
 import threading
-import time
 from collections.abc import Hashable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -48,6 +47,7 @@ from elvira_pddl.hierarchy.ga.decode import decode_hierarchy, decode_world
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
+from elvira_pddl.lifetime import die_with_parent
 from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
 from elvira_pddl.planner.registry import get_engine
@@ -121,17 +121,11 @@ class _Worker:
 _WORKER: _Worker | None = None
 
 
-def _exit_with(parent: int) -> None:
-    """Leave when the parent is gone (killed: nobody will send jobs or shut the pool down)."""
-    while os.getppid() == parent:
-        time.sleep(1.0)
-    os._exit(1)
-
-
 def _init(config: FitnessConfig, parent: int) -> None:
     global _WORKER
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
-    threading.Thread(target=_exit_with, args=(parent,), daemon=True).start()
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent(parent)
     _WORKER = _Worker(config)
 
 
@@ -231,9 +225,13 @@ class EvaluationPool:
                 self._running.pop(i, None)
         return [self._scores[i] for i in ids]
 
-    def close(self) -> None:
-        """Stop the workers and delete the context files."""
+    def close(self, abandon: bool = False) -> None:
+        """Stop the workers and delete the context files; with ``abandon`` (an error or a signal is unwinding
+        the run) the workers are killed at once instead of finishing their jobs."""
         if self._executor is not None:
+            if abandon:
+                for process in list(getattr(self._executor, "_processes", {}).values()):
+                    process.kill()
             self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
         shutil.rmtree(self._dir, ignore_errors=True)
@@ -241,5 +239,5 @@ class EvaluationPool:
     def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        self.close(abandon=exc_type is not None)

@@ -17,7 +17,7 @@ import numpy as np
 
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import read_json, write_json_atomic
+from elvira_pddl.fileio import read_json, structure_of, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.baselines import BASELINE_NAMES, baseline_hierarchies
 from elvira_pddl.hierarchy.ga.decode import decode_world
@@ -135,8 +135,9 @@ def run_optimize(
             if data.get("fitness") != settings.fitness.to_dict():
                 raise BadInput(f"{settings.checkpoint}: it was made with other fitness settings "
                                f"({data.get('fitness')})")
-            opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate)
-            baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
+            with structure_of(str(settings.checkpoint), "optimize checkpoint"):
+                opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate)
+                baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
         else:
             named = baseline_hierarchies(world, settings.seed)
             evaluations = pool.evaluate([Baseline(name, settings.seed) for name in BASELINE_NAMES])
@@ -146,9 +147,15 @@ def run_optimize(
                 initial = [individual_from_parent_maps(ground, named[n].parent_maps()) for n in ("flat", "rooms", "community")]
             opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial)
 
-        def after(record: GenerationRecord) -> bool:
+        def save_checkpoint() -> None:
             if settings.checkpoint is not None:
                 write_json_atomic(settings.checkpoint, _checkpoint_data(opt, baselines, settings, world), indent=None)
+
+        if not resumed:
+            save_checkpoint()  # the baselines and the first population: a kill in generation 1 loses no more
+
+        def after(record: GenerationRecord) -> bool:
+            save_checkpoint()
             if settings.out is not None and opt.best is not None:
                 write_json_atomic(settings.out, hierarchy_of(world, opt.best[0]).to_dict())
             if on_generation is not None:

@@ -66,7 +66,7 @@ def test_map_from_yaml_uses_its_origin(tmp_path: Path, office_png: Path) -> None
     [
         (["map", "{dir}/absent.yaml", "--out", "{dir}/w.json"], 3, "cannot read"),
         (["map", "{png}", "--out", "{dir}/w.json"], 2, "--resolution"),
-        (["map", "{png}", "--resolution", "-1", "--out", "{dir}/w.json"], 3, "positive"),
+        (["map", "{png}", "--resolution", "-1", "--out", "{dir}/w.json"], 2, "not in the range"),
         (["map", "{dir}/bad.yaml", "--out", "{dir}/w.json"], 3, "missing key 'resolution'"),
         (["map", "{dir}/bad.yaml", "--resolution", "0.05", "--out", "{dir}/w.json"], 2, "only for bare images"),
         (["map", "{png}"], 2, "--out"),

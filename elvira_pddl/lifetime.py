@@ -1,0 +1,47 @@
+"""Child processes that never outlive the process that started them.
+
+``die_with_parent`` asks the Linux kernel to send SIGKILL to the calling process when its parent dies
+(``prctl(PR_SET_PDEATHSIG)``): worker processes and planner processes call it right after they start, so a
+``kill -9`` of the command leaves nothing running. Elsewhere it falls back to a watch thread.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import sys
+import threading
+import time
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _prctl_pdeathsig() -> bool:
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def die_with_parent(parent: int) -> None:
+    """Make this process end when process ``parent`` (its parent now) ends; exit at once if it already has."""
+    if not _prctl_pdeathsig():
+        threading.Thread(target=_watch, args=(parent,), daemon=True).start()
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
+
+def _watch(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)
+
+
+def preexec_die_with_parent() -> None:
+    """For ``subprocess.Popen(preexec_fn=...)``: the child gets SIGKILL when the thread that started it ends
+    (Linux ties PDEATHSIG to the parent thread; our planner calls wait in the thread that started them)."""
+    _prctl_pdeathsig()
