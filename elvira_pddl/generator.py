@@ -107,6 +107,23 @@ def _door_point(a: _Room, b: _Room) -> tuple[tuple[float, float], tuple[float, f
     return (xa, y), (xb, y)
 
 
+#: what a generated world may hold: beyond this, memory (about 2 kB per place while generating and planning) and
+#: time become unreasonable on a robot's computer
+MAX_PLACES = 1_000_000
+MAX_BOXES = 100_000
+#: the most places the generator puts in one room by default
+MAX_PLACES_PER_ROOM = 10
+
+
+def check_size(places: int, boxes: int) -> None:
+    """``UsageError`` up front, with the estimate, when a world of this size is too large to generate."""
+    if places > MAX_PLACES:
+        raise UsageError(f"a world of up to {places:,} places is too large (at most {MAX_PLACES:,}; "
+                         f"about {places * 2 / 1e6:,.0f} GB of memory)")
+    if boxes > MAX_BOXES:
+        raise UsageError(f"{boxes:,} boxes are too many (at most {MAX_BOXES:,})")
+
+
 def generate_world(
     n_rooms: int,
     seed: int,
@@ -119,6 +136,7 @@ def generate_world(
         raise UsageError("--rooms must be at least 1")
     if n_boxes < 0:
         raise UsageError("--boxes must be >= 0")
+    check_size(max(n_rooms, n_places) if n_places is not None else MAX_PLACES_PER_ROOM * n_rooms, n_boxes)
     rng = np.random.default_rng(seed)
     rooms, doors = _layout(n_rooms, rng)
     by_id = {r.id: r for r in rooms}

@@ -15,7 +15,7 @@ from typing import Any
 import networkx as nx
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import check_format, read_json, write_json_atomic
+from elvira_pddl.fileio import check_format, read_json, write_json_atomic, write_text_atomic
 from elvira_pddl.names import build_name_map
 
 FORMAT = "elvira-world"
@@ -160,7 +160,7 @@ class World:
             g.nodes[node]["boxes"] = " ".join(b for b in sorted(self.boxes) if self.box_place(b) == node)
         g.graph["robot"] = self.robot
         g.graph["name"] = self.name
-        nx.write_graphml(g, str(path))
+        write_text_atomic(path, "\n".join(nx.generate_graphml(g)) + "\n")
 
 
 # --------------------------------------------------------------------- parsing and checks

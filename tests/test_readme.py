@@ -55,7 +55,8 @@ def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     argv = shlex.split(command)
     assert argv[0] == "elvira-pddl"
     executable = Path(sys.executable).with_name("elvira-pddl")
-    return subprocess.run([str(executable), *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600)
+    return subprocess.run([str(executable), *argv[1:]], check=False, cwd=cwd, capture_output=True, text=True,
+                          timeout=600)
 
 
 @pytest.fixture

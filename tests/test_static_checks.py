@@ -17,11 +17,11 @@ def _tool(name: str) -> str:
 
 
 def test_layer_contracts_are_kept() -> None:
-    run = subprocess.run([_tool("lint-imports")], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    run = subprocess.run([_tool("lint-imports")], check=False, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-1000:]
     assert "0 broken" in run.stdout
 
 
 def test_mypy_finds_no_error() -> None:
-    run = subprocess.run([_tool("mypy")], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([_tool("mypy")], check=False, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-1000:]

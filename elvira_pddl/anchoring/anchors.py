@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from elvira_pddl.anchoring.boxes import BoxTracker, Camera
+from elvira_pddl.names import sanitise
 from elvira_pddl.world import Box, World
 
 FIND, TRACK, REACQUIRE = "find", "track", "reacquire"
@@ -109,20 +110,36 @@ class BoxAnchoring:
         return self.store.update(t, seen)
 
 
+def box_ids(world: World, anchors: dict[str, Anchor]) -> dict[str, str]:
+    """Anchor id -> the id of its box in ``world``: the anchor's, prefixed with ``box-`` while a place has that
+    id or PDDL name."""
+    taken = set(world.places) | {sanitise(p) for p in world.places}
+    result = {}
+    for anchor_id in anchors:
+        box_id = anchor_id
+        while box_id in taken or sanitise(box_id) in taken:
+            box_id = f"box-{box_id}"
+        result[anchor_id] = box_id
+    return result
+
+
 def boxes_in_world(world: World, anchors: dict[str, Anchor], room_of: dict[str, str] | None = None) -> World:
     """The world with its boxes replaced by the anchors, each at the nearest place of the room it is in.
 
     ``room_of`` gives the room of an anchor when known (from the segmentation); otherwise the room is that
-    of the nearest room centre or distinctive place (door places sit on room borders and are skipped).
+    of the nearest room centre or distinctive place (door places sit on room borders and are skipped). A box
+    takes its anchor's id, prefixed with ``box-`` when a place already has that id or PDDL name.
     """
     places = list(world.places.values())
     inner = [p for p in places if p.kind != "door"] or places
+    ids = box_ids(world, anchors)
     boxes = {}
     for anchor in sorted(anchors.values(), key=lambda a: int(a.id[1:])):
+        box_id = ids[anchor.id]
         room = (room_of or {}).get(anchor.id)
         if room is None:
             room = min(inner, key=lambda p: math.hypot(p.x - anchor.x, p.y - anchor.y)).room
         candidates = [p for p in places if p.room == room] or places
         at = min(candidates, key=lambda p: (math.hypot(p.x - anchor.x, p.y - anchor.y), p.id))
-        boxes[anchor.id] = Box(anchor.id, anchor.colour, at=at.id)
+        boxes[box_id] = Box(box_id, anchor.colour, at=at.id)
     return world.with_changes(boxes=boxes)

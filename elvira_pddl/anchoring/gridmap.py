@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 import yaml
 
+from elvira_pddl.anchoring.imageio import read_image
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_text
 
@@ -138,9 +139,7 @@ def _read_grey(path: Path) -> np.ndarray:
     """The image as 8-bit grey (colour channels averaged, alpha ignored), as map_server reads it."""
     if not path.is_file():
         raise BadInput(f"{path}: no such image file")
-    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if raw is None or raw.size == 0:
-        raise BadInput(f"{path}: cannot read the image (not a PNG/PGM file?)")
+    raw = read_image(path, cv2.IMREAD_UNCHANGED)
     if raw.dtype == np.uint16:
         raw = (raw // 257).astype(np.uint8)
     if raw.dtype != np.uint8:

@@ -84,10 +84,12 @@ def boxes_command(
     """Anchor the boxes seen in the observation frames and write WORLD with them."""
     import cv2
 
-    from elvira_pddl.anchoring.anchors import AnchorStore, BoxAnchoring, boxes_in_world
+    from elvira_pddl.anchoring.anchors import AnchorStore, BoxAnchoring, box_ids, boxes_in_world
     from elvira_pddl.anchoring.boxes import BoxTracker
+    from elvira_pddl.anchoring.imageio import read_image
     from elvira_pddl.anchoring.mapfile import anchor_map_file, room_near
     from elvira_pddl.anchoring.observations import load_box_config, read_observations
+    from elvira_pddl.errors import BadInput
     from elvira_pddl.world import load_world, save_world
 
     world = load_world(world_path)
@@ -98,9 +100,10 @@ def boxes_command(
     )
     events = []
     for frame in frames:
-        image = cv2.imread(str(frame.image), cv2.IMREAD_COLOR) if frame.image.is_file() else None
-        if image is None:
-            problems.append(f"{observations}:{frame.line}: cannot read image {frame.image}; line skipped")
+        try:
+            image = read_image(frame.image, cv2.IMREAD_COLOR)
+        except BadInput as exc:
+            problems.append(f"{observations}:{frame.line}: {exc}; line skipped")
             continue
         events.extend(pipeline.observe(frame.t, frame.pose, image))
     for problem in problems:
@@ -116,13 +119,14 @@ def boxes_command(
             if room:
                 room_of[anchor_id] = f"r{room}"
     result = boxes_in_world(world, anchors, room_of)
+    anchor_of = {box: anchor_id for anchor_id, box in box_ids(world, anchors).items()}
     save_world(result, out)
     summary = {
         "world": str(out),
         "frames": len(frames),
         "skipped": len(problems),
         "boxes": {
-            b.id: {"colour": b.colour, "at": b.at, "sightings": anchors[b.id].sightings}
+            b.id: {"colour": b.colour, "at": b.at, "sightings": anchors[anchor_of[b.id]].sightings}
             for b in result.boxes.values()
         },
         "events": {kind: sum(e.kind == kind for e in events) for kind in ("find", "track", "reacquire")},

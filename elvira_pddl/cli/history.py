@@ -32,7 +32,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     import numpy as np
 
     from elvira_pddl.execution.history_gen import generate_history
-    from elvira_pddl.execution.truth import TrueDurations, load_truth, save_truth
+    from elvira_pddl.execution.truth import TrueDurations, check_truth_fits, load_truth, save_truth
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import get_engine
@@ -47,6 +47,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     tasks = load_tasks(tasks_file, world) if tasks_file else draw_tasks(world, random_tasks or 0, rng)
     if truth_file and Path(truth_file).exists():
         truth = load_truth(truth_file)
+        check_truth_fits(truth, world, truth_file)
     else:
         truth = TrueDurations.random(world, rng)
         if truth_file:

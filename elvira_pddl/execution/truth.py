@@ -105,6 +105,15 @@ def _positive(value: Any, what: str, source: str) -> float:
     return float(value)
 
 
+def check_truth_fits(truth: TrueDurations, world: World, source: str) -> None:
+    """``BadInput`` unless every edge ``truth`` has a speed factor for is a connection of ``world`` (a truth file
+    made for another world would silently drive at default speeds)."""
+    edges = {edge_key(c.a, c.b) for c in world.connections}
+    for a, b in truth.edge_factors:
+        if (a, b) not in edges:
+            raise BadInput(f"{source}: made for another world: {a}-{b} is not a connection of {world.name!r}")
+
+
 def save_truth(truth: TrueDurations, path: str | Path) -> None:
     """Write the truth file atomically."""
     write_json_atomic(path, truth.to_dict())

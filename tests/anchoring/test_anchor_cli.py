@@ -109,7 +109,7 @@ def test_boxes_puts_the_seen_box_in_its_room(tmp_path: Path, office_png: Path, c
     assert code == 0
     captured = capsys.readouterr()
     assert f"{obs}:3: missing key 'image'" in captured.err
-    assert f"{obs}:8: cannot read image" in captured.err
+    assert f"{obs}:8: " in captured.err and "cannot read" in captured.err.split(f"{obs}:8: ")[1].splitlines()[0]
     summary = json.loads(captured.out)
     assert summary["skipped"] == 2 and summary["events"]["find"] == 1
     world = load_world(out)

@@ -105,7 +105,7 @@ def test_missing_and_unreadable_files(tmp_path: Path) -> None:
         load_map(tmp_path / "absent.yaml")
     broken = tmp_path / "broken.png"
     broken.write_bytes(b"not a png at all")
-    with pytest.raises(BadInput, match="cannot read the image"):
+    with pytest.raises(BadInput, match="cannot decode the image"):
         load_map(broken, resolution=0.05)
     with pytest.raises(BadInput, match="no such image"):
         load_map(tmp_path / "absent.png", resolution=0.05)
