@@ -25,6 +25,7 @@ from elvira_pddl.capacity import check_fits
 from elvira_pddl.errors import UsageError
 from elvira_pddl.generator import (
     RoomRect,
+    check_size,
     door_points,
     office_layout,
     place_boxes,
@@ -140,6 +141,7 @@ def generate_campus(buildings: int, floors: int, rooms: int, seed: int, n_boxes:
     if n_boxes < 0:
         raise UsageError("--boxes must be >= 0")
     size = CampusSize(buildings, floors, rooms, n_boxes)
+    check_size(size.estimated_places(), n_boxes)
     check_fits(f"a campus of {buildings} x {floors} x {rooms} rooms (about {size.estimated_places():,} places)",
                size.estimated_bytes(), UsageError)
     rng = np.random.default_rng(seed)

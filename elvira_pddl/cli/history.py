@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from elvira_pddl.cli.types import SEED
 from elvira_pddl.errors import UsageError
 
 
@@ -22,7 +23,7 @@ def history() -> None:
 @click.option("--max-boxes", default=1, show_default=True, type=click.IntRange(1, 10),
               help="With --random-tasks: up to this many boxes a task (2 or more adds multi-box tasks).")
 @click.option("--runs", required=True, type=click.IntRange(1))
-@click.option("--seed", required=True, type=int)
+@click.option("--seed", required=True, type=SEED)
 @click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
 @click.option("--truth", "truth_file", type=click.Path(), default=None,
               help="Write (or, if it exists, read) the simulator's hidden true durations here.")
@@ -33,7 +34,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     import numpy as np
 
     from elvira_pddl.execution.history_gen import generate_history
-    from elvira_pddl.execution.truth import TrueDurations, load_truth, save_truth
+    from elvira_pddl.execution.truth import TrueDurations, check_truth_fits, load_truth, save_truth
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.searches import make_engine
@@ -51,6 +52,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
         tasks = draw_tasks(world, random_tasks or 0, rng, max_boxes=max_boxes)
     if truth_file and Path(truth_file).exists():
         truth = load_truth(truth_file)
+        check_truth_fits(truth, world, truth_file)
     else:
         truth = TrueDurations.random(world, rng)
         if truth_file:

@@ -6,6 +6,7 @@ import json
 
 import click
 
+from elvira_pddl.cli.types import SEED
 from elvira_pddl.errors import UsageError
 
 
@@ -17,7 +18,7 @@ def world() -> None:
 @world.command("generate")
 @click.option("--rooms", required=True, type=click.IntRange(1),
               help="Number of rooms (offices and corridors); with --campus, rooms a floor.")
-@click.option("--seed", required=True, type=int)
+@click.option("--seed", required=True, type=SEED)
 @click.option("--places", type=click.IntRange(1), help="Target number of places (default: 4-10 per room).")
 @click.option("--boxes", default=5, show_default=True, type=click.IntRange(0))
 @click.option("--campus", is_flag=True, help="A campus: buildings of several floors, stairs, lifts, outdoor paths.")

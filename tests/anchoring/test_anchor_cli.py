@@ -66,7 +66,7 @@ def test_map_from_yaml_uses_its_origin(tmp_path: Path, office_png: Path) -> None
     [
         (["map", "{dir}/absent.yaml", "--out", "{dir}/w.json"], 3, "cannot read"),
         (["map", "{png}", "--out", "{dir}/w.json"], 2, "--resolution"),
-        (["map", "{png}", "--resolution", "-1", "--out", "{dir}/w.json"], 3, "positive"),
+        (["map", "{png}", "--resolution", "-1", "--out", "{dir}/w.json"], 2, "not in the range"),
         (["map", "{dir}/bad.yaml", "--out", "{dir}/w.json"], 3, "missing key 'resolution'"),
         (["map", "{dir}/bad.yaml", "--resolution", "0.05", "--out", "{dir}/w.json"], 2, "only for bare images"),
         (["map", "{png}"], 2, "--out"),
@@ -109,7 +109,7 @@ def test_boxes_puts_the_seen_box_in_its_room(tmp_path: Path, office_png: Path, c
     assert code == 0
     captured = capsys.readouterr()
     assert f"{obs}:3: missing key 'image'" in captured.err
-    assert f"{obs}:8: cannot read image" in captured.err
+    assert f"{obs}:8: " in captured.err and "cannot read" in captured.err.split(f"{obs}:8: ")[1].splitlines()[0]
     summary = json.loads(captured.out)
     assert summary["skipped"] == 2 and summary["events"]["find"] == 1
     world = load_world(out)
