@@ -136,22 +136,30 @@ class PortfolioEngine:
                           tally.cpu if tally.measured else None)
 
 
-def _stage_engine(engine: str, search: str) -> Engine:
-    """``search`` on ``engine``; "greedy" is Fast Downward's lazy greedy string where the engine has no
-    search of that name."""
-    try:
-        return get_engine(engine, search)
-    except UsageError:
-        if search != "greedy":
-            raise
-        return get_engine(engine, GREEDY_FD)
+def _stage_engine(engine: str, search: str) -> Engine | None:
+    """``search`` on ``engine``, or None when the engine does not run it; "greedy" is Fast Downward's lazy greedy
+    string where the engine has no search of that name but takes search strings."""
+    for name in (search, GREEDY_FD) if search == "greedy" else (search,):
+        try:
+            return get_engine(engine, name)
+        except UsageError:
+            continue
+    return None
 
 
 def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
-    """The engine called ``engine`` running ``search``: a portfolio of ``PORTFOLIOS`` or one of the engine's own
-    searches (``UsageError`` for unknown names, from the engine registry)."""
+    """The engine called ``engine`` running ``search``: a portfolio of ``PORTFOLIOS`` (each stage keeping the
+    searches the engine runs) or one of the engine's own searches (``UsageError`` for unknown names, from the
+    engine registry)."""
     stages = PORTFOLIOS.get(search)
     if stages is None:
         return get_engine(engine, search)
-    return PortfolioEngine(tuple(tuple(_stage_engine(engine, s) for s in stage.searches) for stage in stages),
-                           stages, search)
+    kept: list[tuple[Stage, tuple[Engine, ...]]] = []
+    for stage in stages:
+        engines = tuple(e for e in (_stage_engine(engine, s) for s in stage.searches) if e is not None)
+        if engines:
+            kept.append((stage, engines))
+    if not kept:
+        get_engine(engine)  # an unknown engine name: the registry's error
+        raise UsageError(f"engine {engine!r} runs none of the searches of {search!r}")
+    return PortfolioEngine(tuple(e for _, e in kept), tuple(s for s, _ in kept), search)
