@@ -81,6 +81,7 @@ def random_tasks(world: World, n: int, rng: np.random.Generator, max_boxes: int 
         if attempts > 50 * n + 100:
             raise BadInput(f"world {world.name!r} allows only {len(tasks)} distinct random tasks, {n} asked")
         kind = TaskKind(_pick([k.value for k in drawn], rng))
+        made: tuple[str, tuple[Atom, ...]] | None
         if kind in SINGLE_KINDS:
             made = chooser.make(kind, rng)
         else:

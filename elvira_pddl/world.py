@@ -10,7 +10,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import networkx as nx
 
@@ -304,7 +304,7 @@ def _parse_places(entries: list[Any], source: str) -> dict[str, Place]:
                     and type(kind) is str and kind in kinds and pid not in places and _plain(pid) and _plain(room)
                     and ((building is None and floor is None and "building" not in entry and "floor" not in entry)
                          or (type(building) is str and type(floor) is int and _plain(building)))):
-                fx, fy = float(x), float(y)
+                fx, fy = float(cast(float, x)), float(cast(float, y))
                 if abs(fx) <= MAX_COORDINATE_M and abs(fy) <= MAX_COORDINATE_M:
                     places[pid] = Place(pid, fx, fy, room, kind, building, floor)
                     continue
@@ -336,7 +336,7 @@ def _parse_connections(entries: list[Any], places: dict[str, Place], source: str
             a, b, length = entry.get("a"), entry.get("b"), entry.get("length")
             if type(a) is str and type(b) is str and type(length) in _NUMBERS and a in places and b in places:
                 key = (a, b) if a < b else (b, a)
-                value = float(length)
+                value = float(cast(float, length))
                 if a != b and key not in seen and 0 <= value <= MAX_LENGTH_M:
                     seen.add(key)
                     connections.append(Connection(a, b, value))

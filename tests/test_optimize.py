@@ -192,3 +192,34 @@ def test_history_generate_cli(tmp_path, setting):
     bad = CliRunner().invoke(main, ["history", "generate", str(folder / "w.json"), "--runs", "1", "--seed", "1",
                                     "--out", str(out)])
     assert bad.exit_code == 2
+
+
+def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting):
+    from elvira_pddl.optimize.context import FitnessContext
+    from elvira_pddl.optimize.pool import Baseline, EvaluationPool
+
+    world, records, _ = setting
+    tasks = tuple(tasks_from_history(records))
+    model = ExecutionCostModel.learn(records, world)
+    config = FitnessConfig(cost="planning")
+    with EvaluationPool(config, workers=1) as pool:
+        pool.set_context(FitnessContext.make(world, tasks, model, config.plan_costs))
+        first = pool.evaluate([Baseline("rooms")])[0]
+        assert pool.evaluate([Baseline("rooms")])[0] is first and pool.reused == 1
+        assert pool._local is not None
+        warm = len(pool._local.cache)
+        hits = pool._local.cache.hits
+        again = pool.remeasure([Baseline("rooms"), Baseline("flat")])
+        assert len(again) == 2 and pool.jobs == 3
+        assert again[0] is not first and again[0].planning_s > 0
+        assert [t["plan_length"] for t in again[0].extra["tasks"]] == [t["plan_length"] for t in first.extra["tasks"]]
+        assert len(pool._local.cache) == warm and pool._local.cache.hits == hits  # measured on a cache of its own
+
+
+def test_optimize_remeasures_the_best_it_reports(setting, tmp_path):
+    world, records, _ = setting
+    settings = OptimizeSettings(generations=3, seed=2, workers=1, ga=GAConfig(population_size=6, remeasure=2),
+                                fitness=FitnessConfig(cost="planning"))
+    result = run_optimize(world, records, settings)
+    assert len(result.best_evaluation.extra["measurements"]) == 3
+    assert set(result.baselines) == {"flat", "rooms", "groups", "community"}

@@ -111,7 +111,8 @@ def groups_hierarchy(world: World, size: int = 5) -> Hierarchy:
 
 def site_parent_maps(world: World) -> list[dict[str, str]]:
     """Parent maps of places -> rooms -> floors -> buildings (outdoor rooms go to ``OUTDOORS`` twice); a level
-    with as many nodes as the one below is left out (e.g. the floor level when every building has one floor)."""
+    with as many nodes as the one below is left out (e.g. the floor level when every building has one floor: the
+    rooms' parents are then the buildings)."""
     if all(p.building is None for p in world.places.values()):
         raise BadInput(f"world {world.name!r} has no buildings: the site hierarchy needs places with 'building' "
                        f"and 'floor' (a campus world)")
@@ -143,6 +144,8 @@ def site_parent_maps(world: World) -> list[dict[str, str]]:
             carry, size = None, above
         else:
             carry = composed
+    if carry is not None and maps:  # the top levels copied the last one: its nodes take their names
+        maps[-1] = {node: carry[parent] for node, parent in maps[-1].items()}
     return maps
 
 

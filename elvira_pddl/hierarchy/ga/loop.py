@@ -148,15 +148,16 @@ class GeneticOptimizer:
         return len(self.measurements.get(key, ())) > self.config.remeasure
 
     def _confirm_head(self) -> list[Evaluation]:
-        """Measure the distinct ``elite`` best individuals again until each is confirmed (``remeasure.py``);
-        the population's evaluations afterwards."""
+        """Measure the distinct ``elite + 1`` best individuals again until each is confirmed (``remeasure.py``;
+        one more than the elite, so that the runner-up is measured in parallel); the population's evaluations
+        afterwards."""
         cfg = self.config
-        for _ in range(cfg.remeasure * (cfg.elite + 2)):
+        for _ in range(cfg.remeasure * len(self.population)):
             ranked = sorted(range(len(self.population)),
                             key=lambda j: (self.cache[self.population[j].key()].rank_cost, j))
             head: dict[IndividualKey, Individual] = {}
             for j in ranked:
-                if len(head) == cfg.elite:
+                if len(head) == cfg.elite + 1:
                     break
                 head.setdefault(self.population[j].key(), self.population[j])
             pending = [ind for key, ind in head.items() if not self._confirmed(key)]

@@ -15,12 +15,13 @@ from elvira_pddl.hierarchy.ga.records import Evaluation
 
 
 def median_evaluation(measurements: Sequence[Evaluation]) -> Evaluation:
-    """The measurement with the median cost (the lower of the two middle ones for an even count), with every
-    measured cost in ``extra["measurements"]``; a single measurement is returned unchanged."""
+    """The measurement with the median cost (the higher of the two middle ones for an even count: a lucky
+    measurement must be outvoted, not kept), with every measured cost in ``extra["measurements"]``; a single
+    measurement is returned unchanged."""
     if len(measurements) == 1:
         return measurements[0]
     ranked = sorted(measurements, key=lambda ev: ev.rank_cost)
-    middle = ranked[(len(ranked) - 1) // 2]
+    middle = ranked[len(ranked) // 2]
     extra = dict(middle.extra)
     extra["measurements"] = [ev.cost for ev in measurements]
     return Evaluation(middle.cost, middle.planning_s, middle.execution_s, extra)

@@ -1,0 +1,98 @@
+"""Honest selection under noise: the head of each generation is measured again before it can be the best."""
+
+from __future__ import annotations
+
+import json
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from elvira_pddl.hierarchy.ga import (
+    Evaluation,
+    GAConfig,
+    GeneticOptimizer,
+    IndexedGraph,
+    Individual,
+    decode_hierarchy,
+)
+from elvira_pddl.hierarchy.ga.remeasure import median_evaluation
+
+
+def grid(w: int = 8, h: int = 8) -> IndexedGraph:
+    g = nx.grid_2d_graph(w, h)
+    return IndexedGraph.from_graph(nx.relabel_nodes(g, {v: f"p{v[0]}-{v[1]}" for v in g}))
+
+
+class Noisy:
+    """True cost: level-1 size + levels. The first measurement of every individual is lucky with probability
+    ``p`` (a tenth of its cost), like a planning time measured at a quiet moment; later ones are true."""
+
+    def __init__(self, ground: IndexedGraph, p: float, seed: int) -> None:
+        self.ground, self.p = ground, p
+        self.rng = np.random.default_rng(seed)
+        self.measured: dict[tuple, int] = {}
+
+    def true_cost(self, ind: Individual) -> float:
+        sizes = decode_hierarchy(ind, self.ground).sizes()
+        return float(sizes[1] + len(sizes))
+
+    def __call__(self, batch: list[Individual]) -> list[Evaluation]:
+        out = []
+        for ind in batch:
+            n = self.measured.get(ind.key(), 0)
+            self.measured[ind.key()] = n + 1
+            cost = self.true_cost(ind)
+            if n == 0 and self.rng.random() < self.p:
+                cost /= 10
+            out.append(Evaluation(cost, planning_s=cost))
+        return out
+
+
+def test_median_evaluation() -> None:
+    evs = [Evaluation(3.0, 3.0, 1.0), Evaluation(1.0, 1.0, 2.0), Evaluation(2.0, 2.0, 3.0)]
+    m = median_evaluation(evs)
+    assert (m.cost, m.execution_s) == (2.0, 3.0) and m.extra["measurements"] == [3.0, 1.0, 2.0]
+    assert median_evaluation(evs[:2]).cost == 3.0  # the higher middle of an even count
+    assert median_evaluation(evs[:1]) is evs[0]
+
+
+def test_without_remeasuring_a_lucky_measurement_wins_with_it_the_best_is_true() -> None:
+    ig = grid()
+    lucky = Noisy(ig, 0.3, seed=1)
+    naive = GeneticOptimizer(ig, lucky, np.random.default_rng(2), GAConfig(pm=0.6))
+    ind, ev = naive.run(generations=12)
+    assert ev.cost < lucky.true_cost(ind) - 1e-9  # the winner's curse
+
+    honest_noise = Noisy(ig, 0.3, seed=1)
+    honest = GeneticOptimizer(ig, honest_noise, np.random.default_rng(2), GAConfig(pm=0.6, remeasure=2),
+                              remeasure=honest_noise)
+    ind, ev = honest.run(generations=12)
+    assert ev.cost == pytest.approx(honest_noise.true_cost(ind))
+    assert len(honest.measurements[ind.key()]) == 3 and len(ev.extra["measurements"]) == 3
+    for record in honest.history:  # every generation's best was confirmed before it was recorded
+        key = record.best_individual.key()
+        assert len(honest.measurements[key]) >= 3
+
+
+def test_remeasure_needs_its_callback_and_survives_a_checkpoint() -> None:
+    ig = grid(6, 6)
+    with pytest.raises(ValueError, match="remeasure callback"):
+        GeneticOptimizer(ig, Noisy(ig, 0.0, 0), np.random.default_rng(0), GAConfig(remeasure=1))
+    with pytest.raises(ValueError, match="remeasure must be >= 0"):
+        GAConfig(remeasure=-1)
+
+    def run(split: bool) -> tuple[list, dict]:
+        noise = Noisy(ig, 0.3, seed=5)
+        opt = GeneticOptimizer(ig, noise, np.random.default_rng(3), GAConfig(remeasure=2), remeasure=noise)
+        opt.run(generations=3)
+        if split:
+            state = json.loads(json.dumps(opt.to_state()))
+            opt = GeneticOptimizer.from_state(state, ig, noise, remeasure=noise)
+        opt.run(generations=3)
+        return [r.to_obj() for r in opt.history], {k: len(v) for k, v in opt.measurements.items()}
+
+    whole, split = run(False), run(True)
+    for a, b in zip(whole[0], split[0]):
+        a.pop("seconds"), b.pop("seconds")
+    assert whole == split

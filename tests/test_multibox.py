@@ -1,0 +1,242 @@
+"""Multi-box tasks: drawing them, the search portfolio that solves them, plan improvement, stacking pairs.
+
+Plans are checked independently: a direct simulation in world ids from the world JSON (``independent.py``) and
+unified-planning's validator, never only with our own simulator.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from elvira_pddl.campus import generate_campus
+from elvira_pddl.cli import main
+from elvira_pddl.domains.compile import (
+    LevelState,
+    compile_ground,
+    compile_level,
+    relevant_boxes,
+    stacking_pairs,
+)
+from elvira_pddl.domains.improve import eliminate_actions, improve_plan, metric_cost, shorten_routes
+from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.domains.semantics import simulate
+from elvira_pddl.domains.validate import validate_with_up
+from elvira_pddl.errors import BadInput, UsageError
+from elvira_pddl.generator import generate_world
+from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
+from elvira_pddl.history import read_history
+from elvira_pddl.methods import plan_task
+from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.plans.records import PlanMethod
+from elvira_pddl.searches import PortfolioEngine, Stage, make_engine
+from elvira_pddl.taskgen import TaskKind, random_tasks
+from elvira_pddl.tasks import goal_holds, load_tasks
+from elvira_pddl.world import World, save_world
+
+if str(Path(__file__).parent) not in sys.path:
+    sys.path.insert(0, str(Path(__file__).parent))
+import independent as ind
+
+OFFICE = generate_world(12, seed=21, n_boxes=16)
+
+
+# --------------------------------------------------------------------- random multi-box tasks
+def test_multi_box_tasks_are_seeded_and_well_formed() -> None:
+    tasks = random_tasks(OFFICE, 20, np.random.default_rng(4), max_boxes=6, kinds=list(TaskKind))
+    assert tasks == random_tasks(OFFICE, 20, np.random.default_rng(4), max_boxes=6, kinds=list(TaskKind))
+    kinds = {t.name.split("-")[1].rstrip("0123456789") for t in tasks}
+    assert {"move", "tower"} <= kinds
+    room = {p.id: p.room for p in OFFICE.places.values()}
+    for t in tasks:
+        assert not goal_holds(OFFICE, t.goal)
+        kind = t.name.split("-")[1]
+        if kind.startswith("move"):
+            boxes = [a[1] for a in t.goal]
+            assert all(a[0] == "box-at" for a in t.goal) and 2 <= len(set(boxes)) == len(boxes) <= 6
+            assert all(room[a[2]] != room[OFFICE.box_place(a[1])] for a in t.goal)
+        elif kind.startswith("tower"):
+            assert all(a[0] == "on" for a in t.goal) and 1 <= len(t.goal) <= 5
+            assert all(up[2] == down[1] for down, up in zip(t.goal, t.goal[1:]))  # a chain: each on the last
+        elif kind.startswith("clear"):
+            source = {room[OFFICE.box_place(a[1])] for a in t.goal}
+            target = {room[a[2]] for a in t.goal}
+            inside = [b for b in OFFICE.boxes if room[OFFICE.box_place(b)] in source]
+            assert len(source) == 1 and len(target) == 1 and source != target
+            assert sorted(inside) == sorted(a[1] for a in t.goal)
+
+
+def test_exactly_k_boxes_and_only_one_box_kinds_by_default() -> None:
+    tasks = random_tasks(OFFICE, 6, np.random.default_rng(1), max_boxes=5, min_boxes=5, kinds=[TaskKind.MOVE])
+    assert all(len(t.goal) == 5 for t in tasks)
+    single = random_tasks(OFFICE, 12, np.random.default_rng(1))
+    assert all(len(t.goal) == 1 for t in single)
+    with pytest.raises(BadInput, match="max boxes must be in 1..10"):
+        random_tasks(OFFICE, 1, np.random.default_rng(1), max_boxes=11)
+
+
+def test_tasks_generate_and_history_max_boxes(tmp_path: Path) -> None:
+    world = tmp_path / "w.json"
+    save_world(OFFICE, world)
+    out = tmp_path / "t.json"
+    result = CliRunner().invoke(main, ["tasks", "generate", str(world), "--random", "4", "--max-boxes", "3",
+                                       "--kind", "move", "--seed", "2", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    tasks = load_tasks(out, OFFICE)
+    assert len(tasks) == 4 and all(2 <= len(t.goal) <= 3 for t in tasks)
+    history = tmp_path / "h.jsonl"
+    result = CliRunner().invoke(main, ["history", "generate", str(world), "--random-tasks", "4", "--max-boxes", "4",
+                                       "--runs", "6", "--seed", "3", "--out", str(history)])
+    assert result.exit_code == 0, result.output
+    records = read_history(history).records
+    assert len(records) == 6 and max(len(r.goal) for r in records) >= 2
+    assert all(r.outcome == "success" for r in records)
+
+
+# --------------------------------------------------------------------- plan improvement
+def _corridor() -> PlanningProblem:
+    """Locations a-b-c-d in a row (100 each) and a shortcut a-d (150); box x at b, goal: x at d."""
+    return PlanningProblem(
+        name="corridor", locations=("a", "b", "c", "d"),
+        edges=(("a", "b", 100), ("b", "c", 100), ("c", "d", 100), ("a", "d", 150)),
+        boxes=("x", "y"), robot="a", on_floor=(("x", "b"), ("y", "c")), on=(), goal=(("box-at", "x", "d"),),
+    )
+
+
+def test_routes_become_shortest_and_useless_manipulations_go() -> None:
+    problem = _corridor()
+    plan = [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "c"), ("put-down", "x", "c"),
+            ("pick-up", "y", "c"), ("put-down", "y", "c"), ("pick-up", "x", "c"), ("move", "c", "b"),
+            ("move", "b", "a"), ("move", "a", "d"), ("put-down", "x", "d")]
+    simulate(problem, plan)
+    better = improve_plan(problem, plan)
+    simulate(problem, better)
+    validate_with_up(problem, better)
+    assert better == [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "c"), ("move", "c", "d"),
+                      ("put-down", "x", "d")]
+    assert metric_cost(problem, better) < metric_cost(problem, plan)
+    routes = shorten_routes(problem, [("move", "a", "b"), ("move", "b", "c"), ("move", "c", "d")])
+    assert routes == [("move", "a", "d")]
+    assert eliminate_actions(problem, better) == better  # nothing left to drop
+
+
+def test_improvement_never_makes_a_plan_dearer_on_real_subproblems() -> None:
+    rng = np.random.default_rng(9)
+    engine = make_engine("fast", "lama-first")  # it ignores action costs: its routes leave room to improve
+    before = after = 0
+    for task in random_tasks(OFFICE, 4, rng, max_boxes=4, kinds=[TaskKind.MOVE, TaskKind.TOWER]):
+        problem = compile_ground(OFFICE, task.goal, boxes=relevant_boxes(OFFICE, task.goal), prune_sites=True).problem
+        result = engine.solve(problem, 60)
+        assert result.solved
+        better = improve_plan(problem, result.plan)
+        validate_with_up(problem, better)
+        assert metric_cost(problem, better) <= metric_cost(problem, result.plan)
+        before, after = before + metric_cost(problem, result.plan), after + metric_cost(problem, better)
+    assert after < before
+
+
+# --------------------------------------------------------------------- the portfolio
+@dataclass
+class _Scripted:
+    """An engine that answers from a script and records the time limits it was given."""
+
+    answers: list[PlanResult]
+    name: str = "scripted"
+    search: str = "x"
+    limits: list[float | None] = field(default_factory=list)
+
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
+        self.limits.append(timeout)
+        return self.answers.pop(0)
+
+
+def _result(status: PlanStatus, plan=(), cpu: float = 0.1) -> PlanResult:
+    return PlanResult(status, list(plan), None, 0.2, {"expanded": 5.0, "process_cpu_s": cpu / 2}, "", cpu)
+
+
+def test_a_stage_that_does_not_finish_hands_on_and_the_cheaper_plan_wins() -> None:
+    problem = _corridor()
+    long = [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "c"), ("move", "c", "d"), ("put-down", "x", "d")]
+    first = _Scripted([_result(PlanStatus.TIMEOUT)])
+    second = _Scripted([_result(PlanStatus.SOLVED, long)])
+    third = _Scripted([_result(PlanStatus.SOLVED, long[:3] + [("put-down", "x", "c"), ("pick-up", "x", "c")]
+                               + long[3:])])
+    portfolio = PortfolioEngine(((first,), (second, third)), (Stage(("a",), 0.5), Stage(("b", "c"), None, True)),
+                                "test")
+    result = portfolio.solve(problem, 10.0)
+    assert result.solved and result.plan == long
+    assert result.stats["stage"] == 1.0 and result.stats["expanded"] == 15.0
+    assert result.cpu_time_s == pytest.approx(0.3, abs=0.05)
+    assert result.stats["process_cpu_s"] == pytest.approx(0.15)
+    assert first.limits == [0.5] and second.limits[0] is not None and second.limits[0] <= 10.0
+    assert result.planning_time_s >= 0.6
+
+
+def test_unsolvable_is_final_and_a_portfolio_names_its_engine() -> None:
+    stage1 = _Scripted([_result(PlanStatus.UNSOLVABLE)])
+    later = _Scripted([])
+    portfolio = PortfolioEngine(((stage1,), (later,)), (Stage(("a",), 1.0), Stage(("b",))), "test")
+    assert portfolio.solve(_corridor(), None).status is PlanStatus.UNSOLVABLE
+    assert later.limits == [] and portfolio.name == "scripted"
+
+
+def test_make_engine_names() -> None:
+    auto = make_engine("fast")
+    assert isinstance(auto, PortfolioEngine) and auto.search == "auto"
+    assert [len(e) for e in auto.engines] == [1, 2]
+    up = make_engine("up", "auto")
+    assert isinstance(up, PortfolioEngine) and [len(e) for e in up.engines] == [1, 1]  # up runs no greedy string
+    assert not isinstance(make_engine("fast", "wastar"), PortfolioEngine)
+    with pytest.raises(UsageError):
+        make_engine("fast", "nonsense")
+
+
+# --------------------------------------------------------------------- stacking pairs
+def test_stacking_pairs_are_the_stacks_and_the_goal() -> None:
+    state = LevelState(0, "p", {"a": "p", "c": "q"}, {"b": "a"})
+    goal = (("on", "c", "b"), ("box-at", "a", "q"))
+    assert stacking_pairs(state, goal, ["a", "b", "c"]) == {("b", "a"), ("c", "b")}
+    assert stacking_pairs(state, goal, ["a", "c"]) == set()
+    compiled = compile_ground(OFFICE, (("on", "b1", "b2"),), prune_sites=True)
+    pairs = compiled.problem.stack_pairs
+    assert pairs is not None and ("b1", "b2") in pairs
+    assert compile_ground(OFFICE, (("on", "b1", "b2"),)).problem.stack_pairs is None
+    full = replace(compiled.problem, stack_pairs=None)
+    assert compiled.problem.ground_action_count() < full.ground_action_count()
+    assert compiled.problem.key() != full.key()
+
+
+# --------------------------------------------------------------------- HPWA on multi-box tasks
+@pytest.mark.parametrize("kind", [TaskKind.MOVE, TaskKind.TOWER, TaskKind.CLEAR])
+def test_hpwa_solves_multi_box_tasks_with_the_default_search(kind: TaskKind, tmp_path: Path) -> None:
+    world = generate_campus(2, 2, 6, seed=8, n_boxes=24)
+    tasks = random_tasks(world, 1, np.random.default_rng(3), max_boxes=5, min_boxes=4, kinds=[kind])
+    engine = make_engine("fast")
+    for hierarchy in (site_hierarchy(world), rooms_hierarchy(world)):
+        result = plan_task(world, tasks[0].goal, engine, hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
+        assert result.solved, result.message
+        assert result.stats["validated"] == 1.0
+        ind.simulate_world_plan(json.loads(json.dumps(world.to_dict())), result.plan, tasks[0].goal)
+
+
+def test_the_default_search_solves_five_boxes_where_weighted_a_star_alone_does_not() -> None:
+    """The top level of a 5-box task on a 53-room office: weighted A* does not finish in its budget, the
+    portfolio's greedy stage does, and HPWA refines that into a valid ground plan."""
+    world = World.from_dict(json.loads((Path(__file__).parents[1] / "problems" / "elvira-end.json").read_text()))
+    task = random_tasks(world, 1, np.random.default_rng(11), max_boxes=5, min_boxes=5, kinds=[TaskKind.MOVE])[0]
+    hierarchy = rooms_hierarchy(world)
+    top = compile_level(world, hierarchy, hierarchy.top - 1, task.goal, boxes=relevant_boxes(world, task.goal),
+                        prune_sites=True).problem
+    assert make_engine("fast", "wastar").solve(top, 1.0).status is PlanStatus.TIMEOUT
+    answer = make_engine("fast").solve(top, 60.0)
+    assert answer.solved and answer.stats["stage"] == 1.0
+    simulate(top, answer.plan)
+    result = plan_task(world, task.goal, make_engine("fast"), hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
+    assert result.solved, result.message
+    ind.simulate_world_plan(world.to_dict(), result.plan, task.goal)
