@@ -1,12 +1,14 @@
 """The GA optimizer against the baseline hierarchies, in one run, in the units of eq. 11.
 
 Prints the cost (the eq. 11 denominator, with its planning p and execution h parts) of every baseline (flat,
-rooms, community), then the GA's best and mean after each generation with the seconds it took. Then the GA's best
-and the baselines are measured again **side by side**: ``--remeasure`` rounds (default 5), each planning every
-task on every one of them in a rotating order with an empty subproblem cache, in this one process; the median of
-the rounds is what the ``RESULT`` line compares. (The GA's own figure is the minimum over every noisy measurement
-it made, the baselines' one measurement each: comparing those flatters the GA.) The last line is the ``RESULT``
-line (see bench/RESULTS.md for recorded runs).
+rooms, groups, site on a campus, community), then the GA's best and mean after each generation with the seconds
+it took. The GA measures the head of every generation ``--ga-remeasure`` more times (default 2) and reports as its
+best the best median of such repeated measurements: its *in-run best*. Then the GA's best and the baselines are
+measured again **side by side**: ``--remeasure`` rounds (default 5), each planning every task on every one of them
+in a rotating order with an empty subproblem cache, in this one process; the median of the rounds is what the
+``RESULT`` line compares, with the in-run best beside its re-measured cost (``inrun_ratio``). Finally the rank
+correlation (Spearman) between the measured planning time and the deterministic effort (``--cost effort``'s
+stand-in) over every hierarchy the run scored. The last line is the ``RESULT`` line (bench/RESULTS.md).
 
     python bench/optimize.py --world problems/elvira-end.json --history problems/elvira-end-history.jsonl \\
         --generations 30 --seed 1 --cost planning
@@ -15,8 +17,11 @@ line (see bench/RESULTS.md for recorded runs).
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
+
+from scipy.stats import spearmanr
 
 from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.hierarchy.baselines import baseline_hierarchies
@@ -59,14 +64,20 @@ def main() -> int:
     ap.add_argument("--plan-costs", choices=["learned", "distance"], default="learned")
     ap.add_argument("--no-seed-baselines", action="store_true")
     ap.add_argument("--remeasure", type=int, default=5, help="side-by-side rounds for the RESULT line (default 5)")
+    ap.add_argument("--ga-remeasure", type=int, default=2, help="extra measurements of each generation's head")
+    ap.add_argument("--search", default="auto")
+    ap.add_argument("--engine", default="fast")
     args = ap.parse_args()
     world = load_world(args.world)
     history = read_history(args.history)
     for line, reason in history.problems:
         print(f"warning: {args.history}:{line}: skipped: {reason}", file=sys.stderr)
     settings = OptimizeSettings(
-        generations=args.generations, seed=args.seed, ga=GAConfig(population_size=args.population),
-        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs), workers=args.workers,
+        generations=args.generations, seed=args.seed,
+        ga=GAConfig(population_size=args.population, remeasure=0 if args.cost == "effort" else args.ga_remeasure),
+        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs,
+                              search=args.search, engine=args.engine),
+        workers=args.workers,
         seed_baselines=not args.no_seed_baselines,
     )
     print(f"world {world.name}: {len(world.places)} places; {len(history.records)} history records; "
@@ -93,8 +104,17 @@ def main() -> int:
           + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
     best, rooms = medians.pop("best"), medians["rooms"]
     base = min(medians.values())
+    inrun = result.best_evaluation.cost
+    scored = [ev for ev in result.evaluations if math.isfinite(ev.cost) and "effort_s" in ev.extra]
+    rho = spearmanr([ev.planning_s for ev in scored], [ev.extra["effort_s"] for ev in scored]).statistic \
+        if len(scored) > 2 else math.nan
+    print(f"in-run best {inrun:.6g} ({len(result.best_evaluation.extra.get('measurements', [inrun]))} measurements), "
+          f"re-measured {best:.6g}: ratio {inrun / best:.4f}; planning time vs effort over {len(scored)} "
+          f"hierarchies: Spearman {rho:.3f}")
     print(f"RESULT seconds_per_generation={seconds:.3f} best_cost={best:.6g} best_baseline_cost={base:.6g} "
-          f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f}")
+          f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f} inrun_best={inrun:.6g} "
+          f"inrun_ratio={inrun / best:.4f} effort_spearman={rho:.3f} ga_ratio={best / base:.4f} "
+          f"ga_s_per_gen={seconds:.3f}")
     return 0
 
 

@@ -8,8 +8,9 @@ budget, and answers with the first stage that solves the problem or proves it un
 The default, ``auto``, is chosen by measurement (bench/RESULTS.md, "Search for multi-box tasks"): lazy weighted
 A* first, which finds the cheapest plans on one-box subproblems within a fraction of a second; when it has not
 finished within ``WASTAR_BUDGET_S``, greedy searches (lazy greedy on FF, and lama-first), which solve the large
-multi-box top-level problems that weighted A* cannot, each plan made cheaper by ``domains.improve`` and the
-cheaper one kept.
+multi-box problems that weighted A* cannot, each within ``GREEDY_BUDGET_S``, each plan made cheaper by
+``domains.improve`` and the cheaper one kept; when neither finishes in time (greedy search can stray into a
+plateau that lama-first's landmarks avoid, and the other way round), both again, sharing the time left.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from elvira_pddl.planner.registry import get_engine
 
 #: The seconds the first stage of ``auto`` (weighted A*) may take before the greedy stage takes over.
 WASTAR_BUDGET_S = 0.25
+#: The seconds each greedy search of the second stage may take; the third stage shares what is left.
+GREEDY_BUDGET_S = 2.0
 #: Fast Downward's lazy greedy search on FF with unit costs: the "greedy" of engines that do not name it.
 GREEDY_FD = ("let(hff,eval_modify_costs(ff(),cost_type=one),"
              "lazy_greedy([hff],preferred=[hff],cost_type=one,reopen_closed=false))")
@@ -32,8 +35,9 @@ GREEDY_FD = ("let(hff,eval_modify_costs(ff(),cost_type=one),"
 
 @dataclass(frozen=True)
 class Stage:
-    """Searches run one after the other on the same problem, each within ``budget_s`` seconds (None: whatever
-    time is left); the cheapest plan found wins, improved by ``domains.improve`` when ``improve``."""
+    """Searches run one after the other on the same problem, each within ``budget_s`` seconds (None: an equal
+    share of the time left, among this stage's searches still to run); the cheapest plan found wins, improved by
+    ``domains.improve`` when ``improve``."""
 
     searches: tuple[str, ...]
     budget_s: float | None = None
@@ -42,7 +46,11 @@ class Stage:
 
 #: Portfolio name -> its stages, in order.
 PORTFOLIOS: dict[str, tuple[Stage, ...]] = {
-    "auto": (Stage(("wastar",), WASTAR_BUDGET_S), Stage(("greedy", "lama-first"), None, improve=True)),
+    "auto": (
+        Stage(("wastar",), WASTAR_BUDGET_S),
+        Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True),
+        Stage(("lama-first", "greedy"), None, improve=True),
+    ),
 }
 #: The search every command uses unless told otherwise.
 DEFAULT_SEARCH = "auto"
@@ -94,12 +102,14 @@ class PortfolioEngine:
         last = PlanResult(PlanStatus.TIMEOUT, message="no stage ran")
         for index, (stage, engines) in enumerate(zip(self.stages, self.engines)):
             solved: list[PlanResult] = []
-            for engine in engines:
+            for position, engine in enumerate(engines):
                 left = None if timeout is None else timeout - (time.perf_counter() - start)
                 if left is not None and left <= 0.0:
                     break
-                limit = left if stage.budget_s is None else (stage.budget_s if left is None
-                                                             else min(stage.budget_s, left))
+                if stage.budget_s is None:
+                    limit = None if left is None else left / (len(engines) - position)
+                else:
+                    limit = stage.budget_s if left is None else min(stage.budget_s, left)
                 last = engine.solve(problem, limit)
                 tally.add(last)
                 if last.status is PlanStatus.SOLVED:

@@ -178,6 +178,18 @@ def test_a_stage_that_does_not_finish_hands_on_and_the_cheaper_plan_wins() -> No
     assert result.planning_time_s >= 0.6
 
 
+def test_a_stage_without_a_budget_shares_the_time_left() -> None:
+    slow, fast = _Scripted([_result(PlanStatus.TIMEOUT)]), _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
+    portfolio = PortfolioEngine(((slow, fast),), (Stage(("a", "b")),), "test")
+    assert portfolio.solve(_corridor(), 8.0).solved
+    assert slow.limits == [pytest.approx(4.0, abs=0.05)]
+    assert fast.limits[0] == pytest.approx(8.0, abs=0.1)  # the last search of the stage gets all that is left
+
+
+def _corridor_plan() -> list[tuple[str, ...]]:
+    return [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "a"), ("move", "a", "d"), ("put-down", "x", "d")]
+
+
 def test_unsolvable_is_final_and_a_portfolio_names_its_engine() -> None:
     stage1 = _Scripted([_result(PlanStatus.UNSOLVABLE)])
     later = _Scripted([])
@@ -189,9 +201,9 @@ def test_unsolvable_is_final_and_a_portfolio_names_its_engine() -> None:
 def test_make_engine_names() -> None:
     auto = make_engine("fast")
     assert isinstance(auto, PortfolioEngine) and auto.search == "auto"
-    assert [len(e) for e in auto.engines] == [1, 2]
+    assert [len(e) for e in auto.engines] == [1, 2, 2]
     up = make_engine("up", "auto")
-    assert isinstance(up, PortfolioEngine) and [len(e) for e in up.engines] == [1, 1]  # up runs no greedy string
+    assert isinstance(up, PortfolioEngine) and [len(e) for e in up.engines] == [1, 1, 1]  # up runs no greedy
     assert not isinstance(make_engine("fast", "wastar"), PortfolioEngine)
     with pytest.raises(UsageError):
         make_engine("fast", "nonsense")

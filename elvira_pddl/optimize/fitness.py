@@ -118,12 +118,14 @@ class HierarchyEvaluator:
 
     def evaluate(self, hierarchy: Hierarchy) -> Evaluation:
         """The eq. 11 denominator for ``hierarchy`` (built with ``self.hierarchy``) with its p and h parts."""
-        planning = execution = 0.0
+        planning = execution = effort = 0.0
         per_task = []
         failures = 0
         for task in self.tasks:
             result = self.plan(hierarchy, task)
-            p = effort_seconds(result) if self.config.cost is CostKind.EFFORT else planning_seconds(result)
+            e = effort_seconds(result)
+            p = e if self.config.cost is CostKind.EFFORT else planning_seconds(result)
+            effort += task.frequency * e
             if result.solved:
                 h = self.cost_model.estimate(result.plan)
             else:
@@ -142,6 +144,6 @@ class HierarchyEvaluator:
         if not math.isfinite(cost):
             cost = math.inf
         return Evaluation(cost, planning, execution, {
-            "tasks": per_task, "failures": failures, "levels": hierarchy.depth,
+            "tasks": per_task, "failures": failures, "levels": hierarchy.depth, "effort_s": effort,
             "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
         })

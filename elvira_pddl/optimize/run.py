@@ -71,6 +71,8 @@ class OptimizeResult:
     records: list[GenerationRecord]
     tasks: list[Task]
     seconds: float
+    #: every distinct hierarchy the run scored, with its (median, when measured again) evaluation
+    evaluations: list[Evaluation] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -171,7 +173,7 @@ def run_optimize(
         raise BadInput("no generation finished: nothing to report")
     best_ind, best_eval = opt.best
     return OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
-                          time.perf_counter() - start)
+                          time.perf_counter() - start, list(opt.cache.values()))
 
 
 def plot_costs(result: OptimizeResult, path: Path) -> None:
