@@ -24,8 +24,8 @@ import sys
 from scipy.stats import spearmanr
 
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.hierarchy.baselines import baseline_hierarchies
-from elvira_pddl.hierarchy.ga.decode import decode
+from elvira_pddl.hierarchy.baselines import baseline_hierarchy, baseline_names
+from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.history import read_history
 from elvira_pddl.hpwa.cache import SubproblemCache
@@ -37,17 +37,29 @@ from elvira_pddl.world import World, load_world
 
 def side_by_side(world: World, records: list, result: OptimizeResult, fitness: FitnessConfig, seed: int,
                  rounds: int) -> dict[str, float]:
-    """Median cost of the GA's best and of each baseline over ``rounds`` interleaved, uncached measurements."""
+    """Median cost of the GA's best and of each baseline over ``rounds`` interleaved, uncached measurements.
+
+    With ``fitness.cap_factor`` a measurement stops at that many times the cheapest measurement so far (the GA's
+    best is measured first): such a cost is a lower bound, marked in the output."""
     evaluator = HierarchyEvaluator(world, result.tasks, ExecutionCostModel.learn(records, world), fitness)
-    maps = {"best": decode(result.best_individual, world.graph())}
-    maps.update((name, h.parent_maps()) for name, h in baseline_hierarchies(world, seed).items())
-    hierarchies = {name: evaluator.hierarchy(m, name) for name, m in maps.items()}
+    hierarchies = {"best": evaluator.hierarchy(decode_world(result.best_individual, world.graph()), "best")}
+    hierarchies.update((name, baseline_hierarchy(evaluator.plan_world, name, seed)) for name in baseline_names(world))
     names = list(hierarchies)
     costs: dict[str, list[float]] = {name: [] for name in names}
+    capped: set[str] = set()
+    cheapest = math.inf
     for r in range(rounds):
         for name in names[r % len(names):] + names[:r % len(names)]:
             evaluator.cache = SubproblemCache()
-            costs[name].append(evaluator.evaluate(hierarchies[name]).cost)
+            cap = fitness.cap_factor * cheapest if fitness.cap_factor and math.isfinite(cheapest) else None
+            evaluation = evaluator.evaluate(hierarchies[name], cap)
+            costs[name].append(evaluation.cost)
+            if evaluation.extra.get("capped"):
+                capped.add(name)
+            else:
+                cheapest = min(cheapest, evaluation.cost)
+    if capped:
+        print(f"capped at {fitness.cap_factor:g}x the cheapest (lower bounds): {', '.join(sorted(capped))}")
     return {name: statistics.median(values) for name, values in costs.items()}
 
 
@@ -67,6 +79,7 @@ def main() -> int:
     ap.add_argument("--ga-remeasure", type=int, default=2, help="extra measurements of each generation's head")
     ap.add_argument("--search", default="auto")
     ap.add_argument("--engine", default="fast")
+    ap.add_argument("--cap", type=float, default=4.0, help="cost cap factor of the GA's evaluations (0: none)")
     args = ap.parse_args()
     world = load_world(args.world)
     history = read_history(args.history)
@@ -76,7 +89,7 @@ def main() -> int:
         generations=args.generations, seed=args.seed,
         ga=GAConfig(population_size=args.population, remeasure=0 if args.cost == "effort" else args.ga_remeasure),
         fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs,
-                              search=args.search, engine=args.engine),
+                              search=args.search, engine=args.engine, cap_factor=args.cap or None),
         workers=args.workers,
         seed_baselines=not args.no_seed_baselines,
     )

@@ -223,3 +223,17 @@ def test_optimize_remeasures_the_best_it_reports(setting, tmp_path):
     result = run_optimize(world, records, settings)
     assert len(result.best_evaluation.extra["measurements"]) == 3
     assert set(result.baselines) == {"flat", "rooms", "groups", "community"}
+
+
+def test_a_capped_evaluation_stops_early_at_the_cap(setting):
+    world, records, _ = setting
+    tasks = tasks_from_history(records)
+    model = ExecutionCostModel.learn(records, world)
+    evaluator = HierarchyEvaluator(world, tasks, model, FitnessConfig(cost="planning"))
+    hierarchy = baseline_hierarchies(evaluator.plan_world)["rooms"]
+    full = evaluator.evaluate(hierarchy)
+    assert not full.extra.get("capped") and full.cost > 0
+    assert not evaluator.evaluate(hierarchy, cap=100 * full.cost).extra.get("capped")
+    cut = evaluator.evaluate(hierarchy, cap=full.cost / 1000)
+    assert cut.extra["capped"] and cut.cost == full.cost / 1000
+    assert cut.extra["tasks_planned"] < len(tasks) or len(tasks) == 1

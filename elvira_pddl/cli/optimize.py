@@ -45,6 +45,8 @@ def _read_history(path: str) -> list[HistoryRecord]:
               help="Measure the best individuals of each generation this many more times; the run's best is the "
                    "best median of such repeated measurements (not used with --cost effort, which is exact).")
 @click.option("--search", default="auto", show_default=True, help="Planner search (as for plan --search).")
+@click.option("--cap", "cap_factor", type=click.FloatRange(min=0), default=4.0, show_default=True,
+              help="Stop scoring a hierarchy once it costs this many times the best one so far (0: never).")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
 @click.option("--decay", "decay_half_life", type=SECONDS, default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
@@ -58,7 +60,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--json", "as_json", is_flag=True)
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
              population: int, selection: str, cost: str, refinement: str, plan_costs: str, remeasure: int,
-             search: str, workers: int | None,
+             search: str, cap_factor: float, workers: int | None,
              decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
              resume: bool, plot: str | None, as_json: bool) -> None:
     """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
@@ -80,7 +82,8 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
         ga=GAConfig(population_size=population, selection=selection,
                     remeasure=0 if CostKind(cost) is CostKind.EFFORT else remeasure),
         fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement),
-                              plan_costs=PlanCosts(plan_costs), search=search),
+                              plan_costs=PlanCosts(plan_costs), search=search,
+                              cap_factor=cap_factor if cap_factor > 0 else None),
         workers=workers,
         decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,

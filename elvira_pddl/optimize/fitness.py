@@ -33,7 +33,7 @@ from elvira_pddl.hierarchy.ga.records import Evaluation
 from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
-from elvira_pddl.planner.base import Engine
+from elvira_pddl.planner.base import Engine, PlanStatus
 from elvira_pddl.plans.records import PlanMethod, Refinement, TaskPlan
 from elvira_pddl.searches import DEFAULT_SEARCH, make_engine
 from elvira_pddl.tasks import Task
@@ -45,6 +45,8 @@ EFFORT_ACTION_S = 2.0e-5
 EFFORT_STATE_S = 5.0e-5
 #: What a task that the hierarchy fails to plan costs on top of the time spent (seconds).
 FAILURE_PENALTY_S = 3600.0
+#: The shortest time limit a task gets under a cap.
+MIN_TASK_LIMIT_S = 0.05
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,9 @@ class FitnessConfig:
     engine: str = "fast"
     search: str = DEFAULT_SEARCH
     plan_costs: PlanCosts = PlanCosts.LEARNED
+    #: an evaluation stops once its cost passes this many times the best cost known (None: never; see
+    #: ``HierarchyEvaluator.evaluate``)
+    cap_factor: float | None = None
 
     def __post_init__(self) -> None:
         """Names given as strings become the enums (``ValueError`` for an unknown one)."""
@@ -108,31 +113,52 @@ class HierarchyEvaluator:
         """The AH-graph of parent maps over the world the planner plans on."""
         return build_hierarchy(self.plan_world, parent_maps, name=name)
 
-    def plan(self, hierarchy: Hierarchy, task: Task) -> TaskPlan:
-        """Plan one task with HPWA on ``hierarchy`` (validated by the in-process simulator)."""
+    def plan(self, hierarchy: Hierarchy, task: Task, timeout: float | None = None) -> TaskPlan:
+        """Plan one task with HPWA on ``hierarchy`` (validated by the in-process simulator) within ``timeout``
+        seconds (default: the configuration's)."""
         assert self.engine is not None
         return plan_task(
-            self.plan_world, task.goal, self.engine, hierarchy, PlanMethod.HPWA, timeout=self.config.timeout_s,
+            self.plan_world, task.goal, self.engine, hierarchy, PlanMethod.HPWA,
+            timeout=self.config.timeout_s if timeout is None else timeout,
             validate=False, refinement=self.config.refinement, window=self.config.window, cache=self.cache,
         )
 
-    def evaluate(self, hierarchy: Hierarchy) -> Evaluation:
-        """The eq. 11 denominator for ``hierarchy`` (built with ``self.hierarchy``) with its p and h parts."""
+    def evaluate(self, hierarchy: Hierarchy, cap: float | None = None) -> Evaluation:
+        """The eq. 11 denominator for ``hierarchy`` (built with ``self.hierarchy``) with its p and h parts.
+
+        With a ``cap`` the evaluation stops as soon as the cost passes it (each task's time limit is what the
+        cap leaves, when the cost is measured time): such a hierarchy is worse than the cap, its cost is the cap
+        and ``extra["capped"]`` is set. A bad hierarchy then costs a few times the best one's time to score,
+        not the time limit of every task."""
         planning = execution = effort = 0.0
-        per_task = []
+        per_task: list[dict[str, Any]] = []
         failures = 0
+        measured = self.config.cost is not CostKind.EFFORT
         for task in self.tasks:
-            result = self.plan(hierarchy, task)
+            limit = self.config.timeout_s
+            if cap is not None and measured and task.frequency > 0:
+                spent = planning if self.config.cost is CostKind.PLANNING else planning + execution
+                limit = min(limit, max(MIN_TASK_LIMIT_S, (cap - spent) / task.frequency))
+            result = self.plan(hierarchy, task, limit)
             e = effort_seconds(result)
             p = e if self.config.cost is CostKind.EFFORT else planning_seconds(result)
             effort += task.frequency * e
+            cut = result.status is PlanStatus.TIMEOUT and limit < self.config.timeout_s
             if result.solved:
                 h = self.cost_model.estimate(result.plan)
+            elif cut:
+                h = 0.0
             else:
                 failures += 1
                 h = FAILURE_PENALTY_S
             planning += task.frequency * p
             execution += task.frequency * h
+            so_far = planning if self.config.cost is CostKind.PLANNING else planning + execution
+            if cap is not None and (cut or so_far > cap):
+                return Evaluation(cap, planning, execution, {
+                    "capped": True, "cap": cap, "tasks_planned": len(per_task) + 1, "effort_s": effort,
+                    "levels": hierarchy.depth, "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
+                })
             per_task.append({
                 "task": task.name, "status": result.status.value, "p_s": round(p, 6), "h_s": round(h, 3),
                 "calls": result.calls, "expanded": result.expanded,

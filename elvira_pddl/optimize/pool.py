@@ -28,6 +28,7 @@ whose parent dies (``lifetime.die_with_parent``), and an error or a signal unwin
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 import pickle
@@ -53,6 +54,7 @@ from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.lifetime import die_with_parent
 from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
+from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.plans.records import TaskPlan
 from elvira_pddl.searches import make_engine
 from elvira_pddl.tasks import Task
@@ -71,9 +73,9 @@ class Baseline:
 Scored = Individual | Baseline
 #: Task goal -> the HPWA plan of that task on one hierarchy.
 Plans = dict[tuple[Atom, ...], TaskPlan]
-#: A job: the context's key and file, what to score, the plans already known for it, and whether to measure
-#: afresh (an empty subproblem cache, no known plans: a re-measurement).
-Job = tuple[str, str, Scored, Plans, bool]
+#: A job: the context's key and file, what to score, the plans already known for it, whether to measure afresh
+#: (an empty subproblem cache, no known plans: a re-measurement), and the cost cap (``HierarchyEvaluator.evaluate``).
+Job = tuple[str, str, Scored, Plans, bool, float | None]
 _KEEP = 2  # contexts a worker keeps loaded
 _MEMO_LIMIT = 5000  # hierarchies whose plans are kept
 
@@ -84,10 +86,13 @@ class _MemoEvaluator(HierarchyEvaluator):
 
     known: Plans = field(default_factory=dict)
 
-    def plan(self, hierarchy: Hierarchy, task: Task) -> TaskPlan:
-        if task.goal not in self.known:
-            self.known[task.goal] = super().plan(hierarchy, task)
-        return self.known[task.goal]
+    def plan(self, hierarchy: Hierarchy, task: Task, timeout: float | None = None) -> TaskPlan:
+        if task.goal in self.known:
+            return self.known[task.goal]
+        result = super().plan(hierarchy, task, timeout)
+        if result.status is not PlanStatus.TIMEOUT or timeout is None or timeout >= self.config.timeout_s:
+            self.known[task.goal] = result  # a task cut short by a cap is not what the hierarchy plans
+        return result
 
 
 class _Worker:
@@ -112,7 +117,7 @@ class _Worker:
         return self.loaded[key]
 
     def run(self, job: Job) -> tuple[Evaluation, Plans]:
-        key, path, scored, plans, fresh = job
+        key, path, scored, plans, fresh, cap = job
         evaluator, ground = self.scorer(key, path)
         evaluator.known = {} if fresh else dict(plans)
         if isinstance(scored, Baseline):
@@ -120,11 +125,11 @@ class _Worker:
         else:
             hierarchy = evaluator.hierarchy(decode_world(scored, ground))
         if not fresh:
-            return evaluator.evaluate(hierarchy), evaluator.known
+            return evaluator.evaluate(hierarchy, cap), evaluator.known
         warm = evaluator.cache
         evaluator.cache = SubproblemCache()
         try:
-            return evaluator.evaluate(hierarchy), {}
+            return evaluator.evaluate(hierarchy, cap), {}
         finally:
             evaluator.cache = warm
 
@@ -193,6 +198,13 @@ class EvaluationPool:
         self._scores.clear()
         self.context, self._file = context, str(path)
 
+    def _cap(self) -> float | None:
+        """``cap_factor`` times the best cost scored in this context so far (None: no cap yet, or none wanted)."""
+        if self.config.cap_factor is None:
+            return None
+        costs = [ev.cost for ev in self._scores.values() if not ev.extra.get("capped") and math.isfinite(ev.cost)]
+        return self.config.cap_factor * min(costs) if costs else None
+
     def _identity(self, item: Scored) -> Hashable:
         """What the evaluation depends on besides the context: the decoded levels, or the baseline."""
         assert self.context is not None
@@ -223,7 +235,7 @@ class EvaluationPool:
                 if i in self._scores or i in waiting:
                     continue
                 if i not in self._running:
-                    job = (self.context.key, self._file, item, self._plans.get(i, {}), False)
+                    job = (self.context.key, self._file, item, self._plans.get(i, {}), False, self._cap())
                     self._running[i] = self._submit(job)
                     submitted += 1
                 waiting[i] = self._running[i]
@@ -240,7 +252,7 @@ class EvaluationPool:
         """A new measurement of each item, in order: planned again with an empty subproblem cache and no known
         plans, in parallel; nothing is reused and the results are not kept as the items' scores."""
         assert self.context is not None, "set a context first"
-        futures = [self._submit((self.context.key, self._file, item, {}, True)) for item in items]
+        futures = [self._submit((self.context.key, self._file, item, {}, True, self._cap())) for item in items]
         with self._lock:
             self.jobs += len(items)
         return [future.result()[0] for future in futures]

@@ -33,6 +33,8 @@ from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
 CHECKPOINT_FORMAT = "elvira-optimize-checkpoint"
+#: Baselines scored before the others: they are never far from the best, so they set the cost cap.
+CHEAP_BASELINES = ("rooms", "site")
 
 
 def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | None = None) -> list[Task]:
@@ -142,8 +144,12 @@ def run_optimize(
                 baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
         else:
             named = baseline_hierarchies(world, settings.seed)
-            evaluations = pool.evaluate([Baseline(name, settings.seed) for name in named])
-            baselines = dict(zip(named, evaluations))
+            # the cheap ones first, so that a cost cap (FitnessConfig.cap_factor) already holds for the others
+            first = [n for n in named if n in CHEAP_BASELINES]
+            rest = [n for n in named if n not in CHEAP_BASELINES]
+            evaluations = pool.evaluate([Baseline(n, settings.seed) for n in first])
+            evaluations += pool.evaluate([Baseline(n, settings.seed) for n in rest])
+            baselines = {n: evaluations[(first + rest).index(n)] for n in named}
             initial = []
             if settings.seed_baselines:
                 initial = [individual_from_parent_maps(ground, h.parent_maps()) for h in named.values()]
