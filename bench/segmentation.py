@@ -2,10 +2,18 @@
 
 Usage: python bench/segmentation.py MAPS_DIR [--furnished] [--resolution 0.05]
                                      [--resolution-scale K [--downsample nearest|min]]
+                                     [--robustness [--seed S]]
 
 Scores every ``NAME.png`` that has a ``NAME_gt_segmentation.png`` beside it (with ``--furnished``, the map
 ``NAME_furnitures.png`` against the same ground truth). Prints one line per map, then
-``RESULT maps=<n> precision=<mean %> recall=<mean %> seconds_per_map=<mean>``.
+``RESULT maps=<n> precision=<mean %> recall=<mean %> seconds_per_map=<mean> cpu_per_map=<mean>``: seconds are
+wall-clock, cpu the process's CPU time (all threads), both of the segmentation alone.
+
+``--robustness`` also scores the variants of every map of ``elvira_pddl.anchoring.variants`` (rotations,
+resolutions 0.025-0.1 m, speckle noise, missing wall pixels, furniture clutter; the noise drawn from
+``--seed``), one line per variant with the means over the maps, and ends with
+``RESULT maps=<n> precision=<plain> recall=<plain> robust_precision=<mean over variants and maps>
+robust_recall=<...> variants=<k> seconds_per_map=<...> cpu_per_map=<...>`` (times over all runs).
 
 ``--resolution-scale K`` checks robustness to the map's resolution: the free mask and the ground-truth image
 are both downsampled by the integer factor K (the map then has K times the resolution in metres per pixel).
@@ -20,6 +28,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -33,6 +42,7 @@ from elvira_pddl.anchoring.scoring import (
     read_ground_truth,
     score_segmentation,
 )
+from elvira_pddl.anchoring.variants import Variant, standard_variants
 from elvira_pddl.errors import BadInput, ElviraError
 
 GT_SUFFIX = "_gt_segmentation.png"
@@ -74,6 +84,41 @@ def load_pair(image: Path, gt: Path, resolution: float, factor: int, how: str) -
     return coarse, ground_truth_rooms(rooms.astype(np.uint8) * 255)
 
 
+@dataclass(frozen=True)
+class MapScore:
+    """One segmented map: precision and recall in percent, segment and room counts, wall and CPU seconds."""
+
+    precision: float
+    recall: float
+    segments: int
+    rooms: int
+    seconds: float
+    cpu: float
+
+
+def score_map(grid: OccupancyGrid, truth: np.ndarray) -> MapScore:
+    """Segment ``grid`` and score the labels against the ground-truth room labels ``truth``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    rooms = segment_rooms(grid)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    score = score_segmentation(rooms.labels, truth)
+    return MapScore(100 * score.precision, 100 * score.recall, score.segments, score.rooms, wall, cpu)
+
+
+def variant_pair(grid: OccupancyGrid, gt: Path, variant: Variant, rng: np.random.Generator
+                 ) -> tuple[OccupancyGrid, np.ndarray]:
+    """The map and its ground truth transformed by ``variant``."""
+    grey = cv2.imread(str(gt), cv2.IMREAD_GRAYSCALE)
+    if grey is None:
+        raise BadInput(f"{gt}: cannot read the ground-truth image")
+    free, rooms, res = variant(grid.free, grey > GT_FREE_GREY, grid.resolution, rng)
+    return OccupancyGrid(free, res, grid.origin, grid.source), ground_truth_rooms(rooms.astype(np.uint8) * 255)
+
+
+def mean(values: list[float]) -> float:
+    return sum(values) / len(values)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; exit 0, or 2 when the folder holds no benchmark map, 3 on unreadable files."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -84,35 +129,48 @@ def main(argv: list[str] | None = None) -> int:
                         help="downsample map and ground truth by the integer factor K (default 1)")
     parser.add_argument("--downsample", choices=("nearest", "min"), default="nearest",
                         help="how --resolution-scale reduces the masks (default nearest)")
+    parser.add_argument("--robustness", action="store_true",
+                        help="also score the rotated, rescaled, noisy and cluttered variants of every map")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the noise variants (default 0)")
     args = parser.parse_args(argv)
+    cv2.setNumThreads(1)  # CPU time is the measure on a shared machine: no OpenCV worker threads spinning
     if args.resolution_scale < 1:
         parser.error("--resolution-scale must be at least 1")
     pairs = benchmark_pairs(args.maps_dir, args.furnished)
     if not pairs:
         print(f"error: no NAME.png with NAME{GT_SUFFIX} in {args.maps_dir}", file=sys.stderr)
         return 2
-    precision, recall, seconds = [], [], []
+    plain: list[MapScore] = []
+    robust: dict[str, list[MapScore]] = {}
     try:
         for name, image, gt in pairs:
             grid, truth = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
-            start = time.perf_counter()
-            rooms = segment_rooms(grid)
-            seconds.append(time.perf_counter() - start)
-            score = score_segmentation(rooms.labels, truth)
-            precision.append(100 * score.precision)
-            recall.append(100 * score.recall)
-            print(
-                f"{name:24s} precision={precision[-1]:5.1f} recall={recall[-1]:5.1f} "
-                f"rooms={score.segments}/{score.rooms} seconds={seconds[-1]:.2f}"
-            )
+            plain.append(score_map(grid, truth))
+            s = plain[-1]
+            print(f"{name:24s} precision={s.precision:5.1f} recall={s.recall:5.1f} "
+                  f"rooms={s.segments}/{s.rooms} seconds={s.seconds:.2f} cpu={s.cpu:.2f}")
+        if args.robustness:
+            for v, (vname, variant) in enumerate(standard_variants().items()):
+                runs = robust.setdefault(vname, [])
+                for m, (name, image, gt) in enumerate(pairs):
+                    grid, _ = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
+                    rng = np.random.default_rng([args.seed, v, m])
+                    runs.append(score_map(*variant_pair(grid, gt, variant, rng)))
+                counts = " ".join(f"{r.segments}/{r.rooms}" for r in runs)
+                print(f"variant {vname:16s} precision={mean([r.precision for r in runs]):5.1f} "
+                      f"recall={mean([r.recall for r in runs]):5.1f} rooms={counts} "
+                      f"cpu={mean([r.cpu for r in runs]):.2f}")
     except ElviraError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
-    n = len(pairs)
-    print(
-        f"RESULT maps={n} precision={sum(precision) / n:.1f} recall={sum(recall) / n:.1f} "
-        f"seconds_per_map={sum(seconds) / n:.2f}"
-    )
+    every = plain + [r for runs in robust.values() for r in runs]
+    line = f"RESULT maps={len(plain)} precision={mean([s.precision for s in plain]):.1f} " \
+           f"recall={mean([s.recall for s in plain]):.1f} "
+    if robust:
+        variants = [r for runs in robust.values() for r in runs]
+        line += f"robust_precision={mean([r.precision for r in variants]):.1f} " \
+                f"robust_recall={mean([r.recall for r in variants]):.1f} variants={len(robust)} "
+    print(line + f"seconds_per_map={mean([s.seconds for s in every]):.2f} cpu_per_map={mean([s.cpu for s in every]):.2f}")
     return 0
 
 

@@ -29,6 +29,7 @@ import cv2
 import numpy as np
 
 from elvira_pddl.anchoring.params import SegmentationParams
+from elvira_pddl.anchoring.walls import AlignedFrame, wall_directions
 
 _RING = np.ones((3, 3), np.uint8)
 
@@ -45,31 +46,59 @@ def extent_px(mask: np.ndarray) -> float:
     return float(np.sqrt((diff**2).sum(axis=-1)).max()) + 1.0
 
 
-def side_extent(seed: np.ndarray, side: np.ndarray, offset_px: float) -> float:
+def side_extent(seed: np.ndarray, side: np.ndarray, offset_px: float, dist: np.ndarray | None = None) -> float:
     """Extent (pixels) of the pixels of ``side`` at ``offset_px`` from ``seed`` that ``side`` connects to it.
 
     Only pixels of ``side`` within ``offset_px`` of the seed and reachable from it through such pixels count, so
-    that space behind a thin wall (or another part of the same region) is not seen through the wall.
+    that space behind a thin wall (or another part of the same region) is not seen through the wall. ``dist``
+    is ``seed_distance(seed)`` when the caller has it already.
     """
-    dist = cv2.distanceTransform((~seed).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    if dist is None:
+        dist = seed_distance(seed)
     near = side & (dist <= offset_px)
-    grown = (near | (cv2.dilate(seed.astype(np.uint8), _RING) > 0)).astype(np.uint8)
-    _, parts = cv2.connectedComponents(grown, connectivity=8)
-    touching = np.unique(parts[seed])
-    reach = near & np.isin(parts, touching[touching > 0])
-    return extent_px(reach & (dist > offset_px - 1.5))
+    grown = (near | (dist <= 1.5)).astype(np.uint8)
+    count, parts = cv2.connectedComponents(grown, connectivity=8)
+    touching = np.zeros(count, bool)
+    touching[parts[seed]] = True
+    touching[0] = False
+    return extent_px(near & touching[parts] & (dist > offset_px - 1.5))
+
+
+def seed_distance(seed: np.ndarray) -> np.ndarray:
+    """Distance (pixels) of every pixel of the window to the nearest pixel of ``seed``."""
+    return cv2.distanceTransform((~seed).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
 def _row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
-    """Free pixels lying between two obstacle pixels of their row at most ``max_gap`` free pixels apart."""
-    height, width = obstacle.shape
-    cols = np.broadcast_to(np.arange(width), (height, width))
-    left = np.maximum.accumulate(np.where(obstacle, cols, -1), axis=1)
-    right = np.minimum.accumulate(np.where(obstacle, cols, width)[:, ::-1], axis=1)[:, ::-1]
-    return ~obstacle & (left >= 0) & (right < width) & (right - left - 1 <= max_gap)
+    """Free pixels lying between two obstacle pixels of their row at most ``max_gap`` free pixels apart: the
+    free pixels that a horizontal opening of length ``max_gap + 1`` removes (runs reaching the map's left or
+    right edge are no gaps: the edges are padded with free space)."""
+    free = (~obstacle).astype(np.uint8)
+    pad = max_gap + 1
+    padded = cv2.copyMakeBorder(free, 0, 0, pad, pad, cv2.BORDER_CONSTANT, value=1)
+    opened = cv2.morphologyEx(padded, cv2.MORPH_OPEN, np.ones((1, max_gap + 1), np.uint8))[:, pad:-pad]
+    return (free > 0) & (opened == 0)
 
 
 def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams) -> np.ndarray:
+    """Pixels of ``space`` that close the doorways of its walls: of the walls of every direction that
+    ``wall_directions`` finds, each in the frame where those walls are horizontal and vertical (the walls of
+    the strongest direction first; the doorways found there stay closed for the next)."""
+    lines = np.zeros(space.shape, bool)
+    if params.doorway_max <= 0 or params.jamb_offset <= 0:
+        return lines
+    directions = wall_directions(space, params.jamb_offset / resolution, params.wall_share) or [0.0]
+    for angle in directions:
+        if abs(angle) < params.aligned_angle:
+            lines |= axis_doorway_lines(space & ~lines, resolution, params)
+            continue
+        frame = AlignedFrame.turning(space.shape, angle)
+        turned = axis_doorway_lines(frame.to_canvas(space & ~lines), resolution, params)
+        lines |= frame.from_canvas(turned) & space
+    return lines
+
+
+def axis_doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams) -> np.ndarray:
     """Pixels of ``space`` that close the doorways of horizontal and vertical walls (see the module doc).
 
     Candidates are tested from the shortest up, each with the doorways already found closed: a corridor that
@@ -87,7 +116,7 @@ def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationPara
     pad = math.ceil(offset) + 2
     candidates = []
     for transpose in (False, True):
-        free = space.T if transpose else space
+        free = np.ascontiguousarray(space.T) if transpose else space
         gaps = _row_gaps(~free, max_gap)
         # a wall is thin across: drop the gaps that belong to runs thicker than a wall (a corridor's width)
         across = np.ones((thick + 1, 1), np.uint8)
@@ -117,13 +146,17 @@ def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationPara
         else:
             rows = np.arange(r0, r1)[:, None]
             halves = (rows < y, rows >= y + h)
-        tests.append(((slice(r0, r1), slice(c0, c1)), seed, halves, extent_px(seed) + widen))
+        # the opening's length: the median run across the wall's thickness (a pixel staircase at the jambs of
+        # an oblique or resampled wall makes the outer runs and the diagonal longer)
+        runs = mask.sum(axis=0 if transpose else 1)
+        needed = float(np.median(runs[runs > 0])) + widen
+        tests.append(((slice(r0, r1), slice(c0, c1)), seed, halves, needed, seed_distance(seed)))
     holes = lines.copy()
 
     def is_doorway(test: tuple, closed: np.ndarray) -> bool:
-        window, seed, halves, needed = test
+        window, seed, halves, needed, dist = test
         open_ = space[window] & ~closed[window] & ~seed
-        return all(side_extent(seed, open_ & half, offset) >= needed for half in halves)
+        return all(side_extent(seed, open_ & half, offset, dist) >= needed for half in halves)
 
     accepted = []
     for test in tests:
@@ -186,7 +219,8 @@ def merge_continuations(
             length = extent_px(seed)
             if length < shortest or root(a) == root(b):
                 continue
-            if all(side_extent(seed, window == side, offset) < length + widen for side in (a, b)):
+            dist = seed_distance(seed)
+            if all(side_extent(seed, window == side, offset, dist) < length + widen for side in (a, b)):
                 parent[root(a)] = root(b)
     if (parent == np.arange(len(parent))).all():
         return labels

@@ -66,19 +66,29 @@ def build_levels(dist: np.ndarray, cell: float, params: SegmentationParams) -> l
     """Label every level set of ``dist`` (metres, on a grid of ``cell`` metres) and link parents to children."""
     levels: list[Level] = []
     erode = np.ones((3, 3), np.uint8)
+    windows = []
+    row_peak, col_peak = dist.max(axis=1), dist.max(axis=0)
     for value in level_values(float(dist.max()), params):
-        inside = (dist >= value).astype(np.uint8)
-        count, labels, stats, _ = cv2.connectedComponentsWithStats(inside, connectivity=8, ltype=cv2.CV_32S)
-        rim = inside & (1 - cv2.erode(inside, erode, borderType=cv2.BORDER_CONSTANT, borderValue=0))
-        perimeter = np.bincount(labels[rim > 0], minlength=count) * cell
+        # the level set lies in the rows and columns that reach the level: label only that window
+        rows, cols = np.flatnonzero(row_peak >= value), np.flatnonzero(col_peak >= value)
+        window = (slice(max(0, rows[0] - 1), rows[-1] + 2), slice(max(0, cols[0] - 1), cols[-1] + 2))
+        inside = (dist[window] >= value).astype(np.uint8)
+        count, sub, stats, _ = cv2.connectedComponentsWithStats(inside, connectivity=8, ltype=cv2.CV_32S)
+        rim = (inside > 0) & (cv2.erode(inside, erode, borderType=cv2.BORDER_CONSTANT, borderValue=0) == 0)
+        perimeter = np.bincount(sub[rim], minlength=count) * cell
+        labels = np.zeros(dist.shape, np.int32)
+        labels[window] = sub
+        stats[:, cv2.CC_STAT_LEFT] += window[1].start
+        stats[:, cv2.CC_STAT_TOP] += window[0].start
         area = stats[:, cv2.CC_STAT_AREA] * cell * cell
         # Steiner's formula for the area swept by the discs (exact for convex components).
         opening = area + perimeter * value + math.pi * value * value
         peak = np.full(count, value + params.level_step)
         levels.append(Level(value, labels, stats, area, opening, peak))
-    for lower, upper in itertools.pairwise(levels):
+        windows.append(window)
+    for (lower, upper), window in zip(itertools.pairwise(levels), windows[1:]):
         parent = np.zeros(len(upper.area), np.int64)
-        parent[upper.labels.ravel()] = lower.labels.ravel()
+        parent[upper.labels[window].ravel()] = lower.labels[window].ravel()
         lower.children = [[] for _ in range(len(lower.area))]
         for child in range(1, len(upper.area)):
             lower.children[parent[child]].append(child)

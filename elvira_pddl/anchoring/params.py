@@ -23,10 +23,23 @@ class SegmentationParams:
     #: A room's core at the passage level must cover at least this times the passage half-width squared:
     #: the bulge of a corridor junction covers about a third of it, a room much more.
     core_shape: float = 1.0
+    #: Free space out of reach of every room (cut off by walls, e.g. scanned through a window) is an area of
+    #: its own when it covers at least this (m^2, a robot's footprint); smaller specks join the nearest area.
+    min_area: float = 0.25
     #: Regions smaller than this (m^2) are merged into the neighbour they share the longest border with.
     min_fragment_area: float = 1.5
     #: Obstacles smaller than this (m^2: chairs, bins, pillars, small tables) are ignored when finding rooms.
     furniture_area: float = 0.5
+    #: ... and shorter than this (m, the distance between their two farthest points): chairs, bins, pillars and
+    #: small tables fit in 1 m (a 0.7 m square table's diagonal); a longer thin blob is a piece of wall between
+    #: two gaps (doors, scan holes), and removing it would join the gaps into one wide opening.
+    furniture_extent: float = 1.0
+    #: ... and less than this many times as long as wide: walls are long and thin (a 0.1-0.3 m thick piece of
+    #: wall between two gaps is at least about three times as long), furniture seen from above is compact.
+    wall_elongation: float = 3.0
+    #: Free-standing obstacles thicker than any wall (``wall_thickness``) and smaller than this (m^2) are
+    #: furniture too: tables and desks for up to six people (2.4 x 1 m); a larger block is a room or a core.
+    table_area: float = 2.5
     #: Grid cell (m) of the level analysis; the growing back into free space runs at the map's resolution.
     analysis_cell: float = 0.1
     #: Widest opening (m) in a horizontal or vertical wall that is closed as a doorway before the level
@@ -35,7 +48,7 @@ class SegmentationParams:
     doorway_max: float = 2.2
     #: Thickest wall (m): an opening is only a doorway where the free run across it is at most this long
     #: (inner walls are 0.1-0.3 m, load-bearing ones up to 0.4 m); a corridor's width is much longer.
-    wall_thickness: float = 0.4
+    wall_thickness: float = 0.6
     #: Distance (m) beyond an opening at which the extent of the free space is compared with the opening's
     #: length. A doorway is set in a wall that continues beside it, so there the space reaches about this far
     #: past each end of the opening; across a corridor it keeps the corridor's width. 0 disables doorway
@@ -48,11 +61,18 @@ class SegmentationParams:
     #: Narrowest passage (m) a robot or person uses: narrower gaps in walls are holes and always closed, and
     #: shorter common borders never make two segments one.
     min_passage: float = 0.5
+    #: Doorways are looked for in the walls of every direction (modulo 90 degrees) along which at least this
+    #: share of the straight wall length runs (a wing of the building at another angle), the strongest first.
+    wall_share: float = 0.15
+    #: Walls within this many degrees of the map's rows and columns are scanned as they are; walls of other
+    #: directions in a frame turned to them.
+    aligned_angle: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("door_halfwidth", "level_step", "narrowing", "min_room_area", "analysis_cell"):
+        for name in ("door_halfwidth", "level_step", "narrowing", "min_room_area", "analysis_cell", "min_area"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"segmentation parameter {name} must be positive")
-        for name in ("doorway_max", "wall_thickness", "jamb_offset", "jamb_extent", "min_passage"):
+        for name in ("doorway_max", "wall_thickness", "jamb_offset", "jamb_extent", "min_passage", "furniture_extent",
+                     "wall_elongation"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"segmentation parameter {name} must not be negative")

@@ -1,7 +1,7 @@
 """Room segmentation of an occupancy grid: doorways, distance-transform level tree, cores, growing, clean-up.
 
-1. Obstacles smaller than ``furniture_area`` (chairs, bins, pillars) are ignored, so furniture does not fake
-   narrow passages.
+1. Furniture is ignored (``furniture``): small compact obstacles (chairs, bins, pillars, small tables) and
+   free-standing ones thicker than a wall (tables, desks), so that it does not fake narrow passages.
 2. Doorways in horizontal and vertical walls up to ``doorway_max`` wide are closed (``doorways``): openings at
    most a wall thick beyond which the space widens on both sides.
 3. The distance transform ``d`` of the remaining free space (metres) is analysed on a ``analysis_cell`` grid:
@@ -10,8 +10,10 @@
    growing geodesically inside ``{d >= L}``), so that neighbouring rooms meet at the narrowest point between
    them, then grown geodesically into all free space at the map's resolution (up to the closed doorways first).
 5. Clean-up: every room keeps its largest connected piece (the rest is grown over where a door-wide disc
-   passes first); free space out of reach of every core becomes a room of its own when large enough; regions
-   below ``min_fragment_area`` join the neighbour with which they share the longest border.
+   passes first, then across ignored furniture); free space out of reach of every room is an area of its own
+   when it covers a robot's footprint (``min_area``), smaller specks join the nearest area, so that every free
+   pixel ends in exactly one segment; regions below ``min_fragment_area`` join the neighbour with which they
+   share the longest border.
 6. Rooms whose common border is no doorway on either side (a cut across a corridor) are merged (``doorways``).
 
 Only OpenCV and numpy array operations run per pixel; Python loops run over levels, components, doorway
@@ -27,6 +29,7 @@ import numpy as np
 from scipy import ndimage
 
 from elvira_pddl.anchoring.doorways import doorway_lines, merge_continuations
+from elvira_pddl.anchoring.furniture import furniture
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.leveltree import CoreSelector, build_levels
 from elvira_pddl.anchoring.params import SegmentationParams
@@ -34,6 +37,9 @@ from elvira_pddl.errors import BadInput
 
 _CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
 _MAX_LABEL = 65535
+_RING3 = np.ones((3, 3), np.uint8)
+#: ``grow`` steps over the whole grid before the rest is grown piece by piece.
+_GROW_FULL_STEPS = 8
 
 
 @dataclass
@@ -60,7 +66,7 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
     if not free.any():
         raise BadInput(f"{grid.source}: the map has no free space")
     res = grid.resolution
-    space = free | small_obstacles(free, params.furniture_area / res**2)
+    space = free | furniture(free, res, params)
     open_space = space & ~doorway_lines(space, res, params)
     dist = distance_metres(open_space, res)
     step = max(1, round(params.analysis_cell / res))
@@ -90,19 +96,9 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
     grow(labels, space)  # ... which then join one of them
     labels[~free] = 0
     wide = dist >= params.door_halfwidth
-    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_room_area / res**2, wide)
+    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_area / res**2, wide, space)
     labels = relabel(merge_continuations(labels, border_pairs(labels), res, params))
     return RoomSegmentation(labels.astype(np.int32), int(labels.max()), res)
-
-
-def small_obstacles(free: np.ndarray, max_pixels: float) -> np.ndarray:
-    """Obstacle pixels of 8-connected obstacle blobs smaller than ``max_pixels`` not touching the border."""
-    _, blobs, stats, _ = cv2.connectedComponentsWithStats((~free).astype(np.uint8), connectivity=8)
-    x, y, w, h, area = (stats[:, i] for i in range(5))
-    inner = (x > 0) & (y > 0) & (x + w < free.shape[1]) & (y + h < free.shape[0])
-    small = (area < max_pixels) & inner
-    small[0] = False
-    return small[blobs]
 
 
 def distance_metres(space: np.ndarray, resolution: float) -> np.ndarray:
@@ -112,16 +108,35 @@ def distance_metres(space: np.ndarray, resolution: float) -> np.ndarray:
 
 
 def grow(labels: np.ndarray, mask: np.ndarray) -> None:
-    """Grow non-zero ``labels`` (uint16, in place) geodesically, 8-connected, into the zero pixels of ``mask``."""
+    """Grow non-zero ``labels`` (uint16, in place) geodesically, 8-connected, into the zero pixels of ``mask``.
+
+    Each step labels the open pixels next to labelled ones with the largest neighbouring label. After a few
+    steps over the whole grid, what is left open lies in narrow passages far from every room; each connected
+    piece of it is then grown on its own, in its bounding box only.
+    """
     open_ = mask & (labels == 0)
-    kernel = np.ones((3, 3), np.uint8)
-    while True:
-        spread = cv2.dilate(labels, kernel)
-        new = open_ & (spread > 0)
-        if not new.any():
+    for _ in range(_GROW_FULL_STEPS):
+        if not _grow_step(labels, open_):
             return
-        np.copyto(labels, spread, where=new)
-        open_ &= ~new
+    count, pieces, stats, _ = cv2.connectedComponentsWithStats(open_.astype(np.uint8), connectivity=8)
+    rows, cols = labels.shape
+    for piece in range(1, count):
+        x, y, w, h = (int(v) for v in stats[piece, :4])
+        window = (slice(max(0, y - 1), min(rows, y + h + 1)), slice(max(0, x - 1), min(cols, x + w + 1)))
+        sub, todo = labels[window], pieces[window] == piece
+        while _grow_step(sub, todo):
+            pass
+
+
+def _grow_step(labels: np.ndarray, open_: np.ndarray) -> bool:
+    """One step of ``grow`` (both arrays in place); False when no pixel was labelled."""
+    spread = cv2.dilate(labels, _RING3)
+    new = open_ & (spread > 0)
+    if not new.any():
+        return False
+    np.copyto(labels, spread, where=new)
+    open_ &= ~new
+    return True
 
 
 def border_pairs(labels: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
@@ -150,12 +165,21 @@ def border_pairs(labels: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
 
 
 def tidy(
-    labels: np.ndarray, free: np.ndarray, min_fragment: float, min_room: float, wide: np.ndarray | None = None
+    labels: np.ndarray,
+    free: np.ndarray,
+    min_fragment: float,
+    min_area: float,
+    wide: np.ndarray | None = None,
+    space: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Keep each room's largest piece, label large unreached free space, merge small regions; relabel 1..n.
+    """Keep each room's largest piece, label every free pixel, merge small regions; relabel 1..n.
 
     The pieces given up are grown over by the neighbouring rooms first inside ``wide`` (where a door-wide disc
-    passes, when given), so that a room does not take a piece of corridor through its door.
+    passes, when given), so that a room does not take a piece of corridor through its door, then through all
+    free space, then across the ignored furniture of ``space`` (a piece cut off by a table belongs to the room
+    beyond it). Free space that no room reaches is an area of its own when it covers at least ``min_area``
+    pixels (a robot's footprint); smaller specks join the nearest area. Regions under ``min_fragment`` pixels
+    that border others join the one with which they share the longest border.
     """
     labels = labels.copy()
     for room, window in enumerate(ndimage.find_objects(labels), start=1):
@@ -169,17 +193,33 @@ def tidy(
     if wide is not None:
         grow(labels, free & wide)
     grow(labels, free)
+    if space is not None and (free & (labels == 0)).any():
+        grow(labels, space)
+        labels[~free] = 0
     count, pieces, stats, _ = cv2.connectedComponentsWithStats(
         (free & (labels == 0)).astype(np.uint8), connectivity=8
     )
     next_label = int(labels.max()) + 1
     for piece in range(1, count):
-        if stats[piece, cv2.CC_STAT_AREA] >= min_room and next_label <= _MAX_LABEL:
+        if stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
             x, y, w, h = stats[piece, :4]
             window = (slice(y, y + h), slice(x, x + w))
             labels[window][pieces[window] == piece] = next_label
             next_label += 1
+    specks = free & (labels == 0)
+    if specks.any() and labels.any():
+        labels[specks] = nearest_labels(labels)[specks]
     return relabel(_merge_small(labels, min_fragment))
+
+
+def nearest_labels(labels: np.ndarray) -> np.ndarray:
+    """For every pixel, the label of the nearest labelled pixel (Euclidean)."""
+    _, index = cv2.distanceTransformWithLabels(
+        (labels == 0).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5, labelType=cv2.DIST_LABEL_PIXEL
+    )
+    # DIST_LABEL_PIXEL numbers the labelled pixels from 1 in raster order
+    lut = np.concatenate([[0], labels[labels > 0]]).astype(labels.dtype)
+    return lut[index]
 
 
 def relabel(labels: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ def test_bench_downsamples_map_and_ground_truth(office_folder: Path, segmentatio
     assert segmentation_bench.main([str(office_folder), "--resolution-scale", "2", "--downsample", how]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert re.search(r"rooms=5/5 ", lines[0])
-    match = re.fullmatch(r"RESULT maps=1 precision=([\d.]+) recall=([\d.]+) seconds_per_map=[\d.]+", lines[-1])
+    match = re.fullmatch(r"RESULT maps=1 precision=([\d.]+) recall=([\d.]+) seconds_per_map=[\d.]+ cpu_per_map=[\d.]+", lines[-1])
     assert match and float(match[1]) >= 95.0 and float(match[2]) >= 95.0
 
 

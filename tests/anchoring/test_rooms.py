@@ -8,7 +8,7 @@ import pytest
 
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.params import SegmentationParams
-from elvira_pddl.anchoring.rooms import segment_rooms, small_obstacles, tidy
+from elvira_pddl.anchoring.rooms import segment_rooms, tidy
 from elvira_pddl.errors import BadInput
 
 
@@ -51,15 +51,6 @@ def test_furniture_does_not_split_a_room(office) -> None:
     assert segment_rooms(grid, SegmentationParams(furniture_area=0.0)).count == 6
 
 
-def test_small_obstacles_are_only_inner_small_blobs() -> None:
-    free = np.ones((20, 20), bool)
-    free[0, :] = False  # touches the border: a wall
-    free[5:7, 5:7] = False  # 4 px: small
-    free[10:16, 10:16] = False  # 36 px: large
-    small = small_obstacles(free, max_pixels=10)
-    assert small[5:7, 5:7].all() and small.sum() == 4
-
-
 def test_tidy_merges_fragments_into_the_longest_border() -> None:
     free = np.ones((20, 30), bool)
     labels = np.zeros((20, 30), np.uint16)
@@ -67,7 +58,7 @@ def test_tidy_merges_fragments_into_the_longest_border() -> None:
     labels[:, 12:30] = 2
     labels[0:3, 10:14] = 3  # 12 px fragment between rooms 1 and 2
     labels[5:7, 20:22] = 4  # 4 px island inside room 2
-    out = tidy(labels, free, min_fragment=20, min_room=50)
+    out = tidy(labels, free, min_fragment=20, min_area=50)
     assert out.max() == 2
     assert (out[5:7, 20:22] == out[10, 25]).all()
 
@@ -78,7 +69,7 @@ def test_unreached_free_space_becomes_a_room_when_large() -> None:
     free[15:29, 15:29] = True
     labels = np.zeros((30, 30), np.uint16)
     labels[1:10, 1:10] = 1
-    out = tidy(labels, free, min_fragment=10, min_room=100)
+    out = tidy(labels, free, min_fragment=10, min_area=100)
     assert out.max() == 2 and (out[15:29, 15:29] == 2).all()
 
 
