@@ -16,9 +16,11 @@ exceeds the opening's length by ``jamb_extent``.
   most ``wall_thickness`` thick across; a candidate is kept when the space widens on both sides of it, with
   the doorways found before it closed (shortest first) and, in a second round, with all other doorways
   closed. Gaps narrower than ``min_passage`` are holes in a wall and always closed.
-- ``merge_continuations`` merges two segments along a border (at least ``min_passage`` long) across which the
-  space widens on neither side: the segmentation cut a corridor (or an open space) where no doorway is,
-  typically because the corridor's width changes elsewhere and the level tree made two cores in it.
+- ``merge_continuations`` merges two segments along a border (at least ``min_passage`` long) that is no
+  doorway: the space widens on neither side (the segmentation cut a corridor or an open space where no doorway
+  is, typically because the corridor's width changes elsewhere and the level tree made two cores in it), or it
+  does not widen on one side whose segment leads on to others (a corridor meeting a wider one at a junction or
+  a corner where its width steps). A dead end entered at its full width (a narrow room, a bay) is kept.
 """
 
 from __future__ import annotations
@@ -185,12 +187,22 @@ def axis_doorway_lines(space: np.ndarray, resolution: float, params: Segmentatio
 
 
 def merge_continuations(
-    labels: np.ndarray, borders: dict[tuple[int, int], np.ndarray], resolution: float, params: SegmentationParams
+    labels: np.ndarray,
+    borders: dict[tuple[int, int], np.ndarray],
+    resolution: float,
+    params: SegmentationParams,
+    sides: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Merge segments (``labels`` > 0) along borders across which the space widens on neither side.
+    """Merge segments (``labels`` > 0) along borders across which the space does not widen on both sides: on
+    neither side (a cut across a corridor or an open space), or on one side that leads on to further segments
+    (a corridor's side branch or a change of its width; a dead end that keeps the border's width, a narrow room
+    or a bay entered at full width, stays a segment of its own).
 
     ``borders`` maps (a, b) to the (row, col, row, col) pixel pairs of their common border (``border_pairs``).
+    The space on each side is measured in ``sides`` (``labels`` with the ignored furniture labelled too, so
+    that a chair by a door does not hide the room beyond it), ``labels`` when not given.
     """
+    sides = labels if sides is None else sides
     if params.jamb_offset <= 0:
         return labels
     offset = params.jamb_offset / resolution
@@ -205,12 +217,16 @@ def merge_continuations(
             node = int(parent[node])
         return node
 
+    neighbours: dict[int, set[int]] = {}
+    for a, b in borders:
+        neighbours.setdefault(a, set()).add(b)
+        neighbours.setdefault(b, set()).add(a)
     height, width = labels.shape
     for (a, b), pairs in borders.items():
         points = np.concatenate([pairs[:, :2], pairs[:, 2:]])
         r0, c0 = max(0, int(points[:, 0].min()) - pad), max(0, int(points[:, 1].min()) - pad)
         r1, c1 = min(height, int(points[:, 0].max()) + pad + 1), min(width, int(points[:, 1].max()) + pad + 1)
-        window = labels[r0:r1, c0:c1]
+        window = sides[r0:r1, c0:c1]
         border = np.zeros(window.shape, np.uint8)
         border[points[:, 0] - r0, points[:, 1] - c0] = 1
         count, stretches = cv2.connectedComponents(cv2.dilate(border, _RING), connectivity=8)
@@ -220,7 +236,10 @@ def merge_continuations(
             if length < shortest or root(a) == root(b):
                 continue
             dist = seed_distance(seed)
-            if all(side_extent(seed, window == side, offset, dist) < length + widen for side in (a, b)):
+            narrow = [side_extent(seed, window == side, offset, dist) < length + widen for side in (a, b)]
+            # a side that keeps the border's width continues the space beyond when it leads on to other
+            # segments (a corridor), not when it is a dead end (a narrow room or bay entered at full width)
+            if all(narrow) or any(n and len(neighbours[side]) > 1 for n, side in zip(narrow, (a, b))):
                 parent[root(a)] = root(b)
     if (parent == np.arange(len(parent))).all():
         return labels

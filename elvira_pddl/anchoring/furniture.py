@@ -32,7 +32,7 @@ def furniture(free: np.ndarray, resolution: float, params: SegmentationParams) -
     if small.any():
         length, width = blob_dimensions(blobs, count, area)
         small &= (length < params.furniture_extent / resolution) & (length < params.wall_elongation * width)
-    thick = params.wall_thickness / resolution
+    thick = params.table_thickness / resolution
     for blob in np.flatnonzero(inner & ~small & (area < params.table_area / px2) & (np.minimum(w, h) > thick)):
         window = (slice(y[blob], y[blob] + h[blob]), slice(x[blob], x[blob] + w[blob]))
         mine = np.pad(blobs[window] == blob, 1).astype(np.uint8)

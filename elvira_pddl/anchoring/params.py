@@ -40,6 +40,7 @@ class SegmentationParams:
     #: Free-standing obstacles thicker than any wall (``wall_thickness``) and smaller than this (m^2) are
     #: furniture too: tables and desks for up to six people (2.4 x 1 m); a larger block is a room or a core.
     table_area: float = 2.5
+    table_thickness: float = 0.75
     #: Grid cell (m) of the level analysis; the growing back into free space runs at the map's resolution.
     analysis_cell: float = 0.1
     #: Widest opening (m) in a horizontal or vertical wall that is closed as a doorway before the level

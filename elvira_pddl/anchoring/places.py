@@ -1,6 +1,7 @@
 """Distinctive places and their connections from a room segmentation, as an elvira ``World``.
 
-Per room ``r<k>``: its centre ``r<k>-c`` (the pixel nearest the centroid among the room's most open pixels),
+Every area of the segmentation where the robot fits (a pixel ``min_clearance`` from every obstacle) is a room
+``r<k>`` of the world; slivers and specks where it does not fit get no places. Per room ``r<k>``: its centre ``r<k>-c`` (the pixel nearest the centroid among the room's most open pixels),
 distinctive places ``r<k>-p<i>`` in large rooms (k-means centres of the room's open pixels, one per
 ``area_per_place`` m^2, at most ``max_places`` places with the centre, at least ``spacing`` apart from every other
 place), and per doorway to room ``<j>`` a door place ``d<k>-<j>`` inside room k next to the doorway (``-2``,
@@ -23,6 +24,7 @@ from scipy import ndimage
 from elvira_pddl.anchoring.geodesic import GridGraph
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.rooms import RoomSegmentation, border_pairs, distance_metres
+from elvira_pddl.errors import BadInput
 from elvira_pddl.world import Connection, Place, World
 
 
@@ -34,7 +36,9 @@ class PlaceParams:
     area_per_place: float = 12.0  #: one place (centre included) per this much room area (m^2)
     max_places: int = 6  #: at most this many centre + distinctive places per room (the paper has about six)
     door_offset: float = 0.5  #: a door place lies within this distance of its doorway's centre
-    min_clearance: float = 0.25  #: distinctive places keep this clearance from obstacles (half a robot)
+    #: distinctive places keep this clearance from obstacles (half a robot); an area without a pixel this far from
+    #: every obstacle is too small for the robot and gets no places
+    min_clearance: float = 0.25
     min_doorway: float = 0.5  #: a common border narrower than this is no doorway (no robot passes)
     graph_cell: float = 0.1  #: grid cell (m) of the geodesic computations
 
@@ -83,13 +87,26 @@ def find_doorways(rooms: RoomSegmentation, clearance: np.ndarray, params: PlaceP
     return doorways
 
 
+def places_rooms(rooms: RoomSegmentation, clearance: np.ndarray, params: PlaceParams) -> np.ndarray:
+    """Which areas are large enough to be a room of the world: those where the robot fits, i.e. with a pixel
+    at least ``min_clearance`` from every obstacle (index 0: no room)."""
+    deepest = ndimage.maximum(clearance, rooms.labels, index=np.arange(rooms.count + 1))
+    placed = np.asarray(deepest, dtype=np.float64) >= params.min_clearance
+    placed[0] = False
+    return placed
+
+
 def anchor_places(
     grid: OccupancyGrid, rooms: RoomSegmentation, params: PlaceParams | None = None, name: str | None = None
 ) -> AnchoredMap:
     """Places, connections and a world (robot at the centre of the largest connected room) for ``rooms``."""
     params = params or PlaceParams()
     clearance = distance_metres(grid.free, grid.resolution)
-    doorways = find_doorways(rooms, clearance, params)
+    placed = places_rooms(rooms, clearance, params)
+    if not placed.any():
+        raise BadInput(f"{grid.source}: no free area is large enough for the robot "
+                       f"(none has a point {params.min_clearance} m from every obstacle)")
+    doorways = [d for d in find_doorways(rooms, clearance, params) if placed[d.a] and placed[d.b]]
     result = AnchoredMap(grid, rooms, doorways)
     places: dict[str, Place] = {}
     connections: list[Connection] = []
@@ -109,7 +126,7 @@ def anchor_places(
         connections.append(Connection(pa, pb, math.hypot(ra - rb, ca - cb) * grid.resolution))
     for room in range(1, rooms.count + 1):
         window = windows[room - 1]
-        if window is None:
+        if window is None or not placed[room]:
             continue
         mask = rooms.labels[window] == room
         doors = door_ids.get(room, [])

@@ -97,7 +97,9 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
     labels[~free] = 0
     wide = dist >= params.door_halfwidth
     labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_area / res**2, wide, space)
-    labels = relabel(merge_continuations(labels, border_pairs(labels), res, params))
+    sides = labels.copy()
+    grow(sides, space)
+    labels = relabel(merge_continuations(labels, border_pairs(labels), res, params, sides))
     return RoomSegmentation(labels.astype(np.int32), int(labels.max()), res)
 
 

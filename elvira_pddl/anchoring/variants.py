@@ -12,19 +12,20 @@ the same.
 - ``rescale``: another resolution (0.025-0.1 m per pixel from the benchmark's 0.05);
 - ``speckle``: isolated occupied pixels in free space (false hits, people's legs) and ragged walls (free pixels
   next to a wall turned occupied);
-- ``missing_wall``: short gaps in walls where the laser saw nothing (glass, dark surfaces);
+- ``missing_wall``: short gaps in the walls between spaces where the laser saw nothing (glass, dark surfaces);
 - ``clutter``: furniture: free-standing tables and chairs, and desks and shelves against walls, each leaving a
   person-wide passage around it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
+from elvira_pddl.anchoring.walls import AlignedFrame
 
 Masks = tuple[np.ndarray, np.ndarray, float]
 _FULL = 1.0 - 1e-4
@@ -36,21 +37,10 @@ def _all_covered(values: np.ndarray) -> np.ndarray:
 
 
 def rotate(free: np.ndarray, rooms: np.ndarray, resolution: float, angle: float) -> Masks:
-    """Both masks turned by ``angle`` degrees (counter-clockwise) on a canvas that holds the whole map."""
-    rows, cols = free.shape
-    rad = math.radians(angle)
-    width = math.ceil(abs(cols * math.cos(rad)) + abs(rows * math.sin(rad))) + 2
-    height = math.ceil(abs(cols * math.sin(rad)) + abs(rows * math.cos(rad))) + 2
-    matrix = cv2.getRotationMatrix2D(((cols - 1) / 2, (rows - 1) / 2), angle, 1.0)
-    matrix[0, 2] += (width - cols) / 2
-    matrix[1, 2] += (height - rows) / 2
-
-    def turn(mask: np.ndarray) -> np.ndarray:
-        out = cv2.warpAffine(mask.astype(np.float32), matrix, (width, height), flags=cv2.INTER_LINEAR,
-                             borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
-        return _all_covered(out)
-
-    return turn(free), turn(rooms), resolution
+    """Both masks turned by ``angle`` degrees (counter-clockwise on the screen) on a canvas that holds the
+    whole map (``AlignedFrame.turning``)."""
+    frame = AlignedFrame.turning(free.shape, angle)
+    return frame.to_canvas(free), frame.to_canvas(rooms), resolution
 
 
 def rescale(free: np.ndarray, rooms: np.ndarray, resolution: float, target: float) -> Masks:
@@ -83,12 +73,15 @@ def speckle(free: np.ndarray, rooms: np.ndarray, resolution: float, rng: np.rand
 
 
 def missing_wall(free: np.ndarray, rooms: np.ndarray, resolution: float, rng: np.random.Generator,
-                 per_m: float = 0.25, gap: float = 0.2) -> Masks:
-    """Gaps of about ``gap`` metres cleared in walls at ``per_m`` places per metre of wall face (glass, dark
-    surfaces the laser does not see)."""
+                 per_m: float = 0.25, gap: float = 0.2, thin: float = 0.35) -> Masks:
+    """Gaps of about ``gap`` metres cleared in walls thinner than ``thin`` metres (walls between two spaces,
+    not the unknown outside of the map) at ``per_m`` places per metre of wall face: glass and dark surfaces the
+    laser does not see."""
     out = free.copy()
-    wall = ~free
-    face = wall & (cv2.dilate(free.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0)
+    wall = (~free).astype(np.uint8)
+    size = max(3, round(thin / resolution) | 1)
+    solid = cv2.morphologyEx(wall, cv2.MORPH_OPEN, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
+    face = (wall > 0) & (solid == 0) & (cv2.dilate(free.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0)
     fy, fx = np.nonzero(face)
     count = rng.poisson(per_m * len(fy) * resolution)
     pick = rng.choice(len(fy), size=min(count, len(fy)), replace=False)
@@ -96,7 +89,7 @@ def missing_wall(free: np.ndarray, rooms: np.ndarray, resolution: float, rng: np
     holes = np.zeros(free.shape, np.uint8)
     for y, x in zip(fy[pick], fx[pick]):
         cv2.circle(holes, (int(x), int(y)), radius, 1, -1)
-    out |= holes > 0
+    out |= (holes > 0) & (solid == 0)
     return out, rooms, resolution
 
 

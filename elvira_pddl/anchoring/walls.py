@@ -93,6 +93,11 @@ class AlignedFrame:
         matrix[1, 2] += (height - rows) / 2
         return cls(shape, angle, matrix, (width, height))
 
+    def canvas_point(self, row: float, col: float) -> tuple[float, float]:
+        """The (row, col) on the canvas of the grid point (row, col)."""
+        x, y = self.forward @ np.array([col, row, 1.0])
+        return float(y), float(x)
+
     def to_canvas(self, mask: np.ndarray) -> np.ndarray:
         """``mask`` turned onto the canvas; a canvas pixel is true only when everything it covers is."""
         out = cv2.warpAffine(mask.astype(np.float32), self.forward, self.size, flags=cv2.INTER_LINEAR,

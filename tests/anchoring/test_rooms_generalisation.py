@@ -68,9 +68,9 @@ def test_ring_corridor_is_one_room_where_its_width_changes_gradually(ring) -> No
     assert found["east"][0] not in found["corridor"]
 
 
-@pytest.mark.xfail(strict=True, reason="known weakness: a cut at a corner where the corridor's width steps "
-                   "from 1.5 to 2.5 m widens on one side only, like a corridor's mouth into a room")
 def test_ring_corridor_is_one_room_across_width_steps(ring) -> None:
+    # the cuts at the corners where the width steps from 1.5 to 2.5 m widen on one side only; the narrow side
+    # leads on to the offices, so it is a corridor continuing, not a dead end
     found, _ = room_labels(ring)
     assert len(set(found["corridor"])) == 1
 
@@ -107,8 +107,9 @@ def test_corridor_with_wider_sections_stays_whole_and_offices_keep_out() -> None
     assert_separate(found, offices)  # o5 with 1.8 m double doors included
     corridor = found["corridor"]
     assert not set(corridor) & {found[n][0] for n in offices}
-    # west end, first wide section, the 10 m between the sections and the second section are one corridor
-    assert len(set(corridor[:4])) == 1
+    # west end, first wide section, the 10 m between the sections, the second section and the east end are
+    # one corridor
+    assert len(set(corridor)) == 1
     old, _ = room_labels(building, params=WITHOUT_NEW_RULES)
     assert len(set(old["corridor"][:4])) > 1
 
