@@ -13,7 +13,8 @@ wall-clock, cpu the process's CPU time (all threads), both of the segmentation a
 resolutions 0.025-0.1 m, speckle noise, missing wall pixels, furniture clutter; the noise drawn from
 ``--seed``), one line per variant with the means over the maps, and ends with
 ``RESULT maps=<n> precision=<plain> recall=<plain> robust_precision=<mean over variants and maps>
-robust_recall=<...> variants=<k> seconds_per_map=<...> cpu_per_map=<...>`` (times over all runs).
+robust_recall=<...> variants=<k> seconds_per_map=<...> cpu_per_map=<...>`` (times of the plain maps; each
+variant line gives its own CPU time per map). OpenCV runs on one thread, so that CPU time is the work done.
 
 ``--resolution-scale K`` checks robustness to the map's resolution: the free mask and the ground-truth image
 are both downsampled by the integer factor K (the map then has K times the resolution in metres per pixel).
@@ -163,14 +164,13 @@ def main(argv: list[str] | None = None) -> int:
     except ElviraError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
-    every = plain + [r for runs in robust.values() for r in runs]
     line = f"RESULT maps={len(plain)} precision={mean([s.precision for s in plain]):.1f} " \
            f"recall={mean([s.recall for s in plain]):.1f} "
     if robust:
         variants = [r for runs in robust.values() for r in runs]
         line += f"robust_precision={mean([r.precision for r in variants]):.1f} " \
                 f"robust_recall={mean([r.recall for r in variants]):.1f} variants={len(robust)} "
-    print(line + f"seconds_per_map={mean([s.seconds for s in every]):.2f} cpu_per_map={mean([s.cpu for s in every]):.2f}")
+    print(line + f"seconds_per_map={mean([s.seconds for s in plain]):.2f} cpu_per_map={mean([s.cpu for s in plain]):.2f}")
     return 0
 
 

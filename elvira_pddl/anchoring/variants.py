@@ -112,7 +112,8 @@ _ITEMS = (
 def clutter(free: np.ndarray, rooms: np.ndarray, resolution: float, rng: np.random.Generator,
             share: float = 0.04, passage: float = 0.6) -> Masks:
     """Furniture covering about ``share`` of the free space: axis-parallel rectangles of the ``_ITEMS`` kinds
-    that leave ``passage`` metres free around them (on the room side only for those against a wall)."""
+    that leave ``passage`` metres free around them (on the room side only for those against a wall, which
+    stand against a wall along their whole length, never across a door)."""
     out = free.copy()
     rows, cols = free.shape
     target = share * free.sum()
@@ -145,9 +146,23 @@ def clutter(free: np.ndarray, rooms: np.ndarray, resolution: float, rng: np.rand
             right = c0 + w
         if not out[top:bottom, left:right].all():
             continue
+        if side >= 0 and out[_beyond(r0, c0, h, w, side)].any():
+            continue  # against a wall along its whole length, not across a door
+
         out[r0 : r0 + h, c0 : c0 + w] = False
         covered += h * w
     return out, rooms, resolution
+
+
+def _beyond(r0: int, c0: int, h: int, w: int, side: int) -> tuple[slice, slice]:
+    """The row or column just beyond the rectangle's ``side`` (0 up, 1 down, 2 left, 3 right)."""
+    if side == 0:
+        return slice(r0 - 1, r0), slice(c0, c0 + w)
+    if side == 1:
+        return slice(r0 + h, r0 + h + 1), slice(c0, c0 + w)
+    if side == 2:
+        return slice(r0, r0 + h), slice(c0 - 1, c0)
+    return slice(r0, r0 + h), slice(c0 + w, c0 + w + 1)
 
 
 def _against_wall(free: np.ndarray, r0: int, c0: int, h: int, w: int, side: int) -> tuple[int, int]:

@@ -195,3 +195,25 @@ def wide_section_corridor() -> Building:
         rooms[f"o{i}"] = [((x0 + x1) / 2, 1.5)]
     rooms["corridor"] = [(1.5, 3.8), (6.0, 4.6), (13.0, 3.8), (20.0, 4.6), (30.0, 3.8)]
     return c.building(rooms)
+
+
+def scanned_room_building() -> Building:
+    """A 6 x 5 m room as a laser scan sees it: through its open 0.9 m door in the east wall a wedge of free
+    space fans out outside the building (3 m long, 2.4 m wide at its end); behind the glass of a window in the
+    north wall a wedge of scanned space 1.2 m deep and 3 m² large (cut off from the room by the window's frame line); a
+    0.8 x 1.0 m alcove off the south wall; free specks of a few pixels in the unknown space around."""
+    c = Canvas(14, 12)
+    c.free(2.0, 4.0, 8.0, 9.0)  # the room
+    c.free(3.0, 9.0, 4.0, 9.8)  # the alcove
+    c.free(8.0, 6.05, 8.15, 6.95)  # the door through the 0.15 m east wall: x 8.0-8.15
+    wedge = np.array([[c.px(8.15), c.px(6.05)], [c.px(11.15), c.px(5.3)], [c.px(11.15), c.px(7.7)],
+                      [c.px(8.15), c.px(6.95)]], np.int32)
+    cv2.fillPoly(c.image, [wedge], 255)
+    window = np.array([[c.px(4.0), c.px(3.85)], [c.px(6.0), c.px(3.85)], [c.px(6.5), c.px(2.65)],
+                       [c.px(3.5), c.px(2.65)]], np.int32)
+    cv2.fillPoly(c.image, [window], 255)  # beyond the window line at y 3.85-4.0 (an obstacle)
+    for x, y in ((1.0, 1.0), (12.5, 10.5), (1.2, 10.8), (12.8, 1.5)):
+        c.free(x, y, x + 0.1, y + 0.1)  # 2 x 2 px specks
+    return c.building({"room": [(3.0, 5.0), (7.0, 8.0), (3.5, 9.5)], "door_wedge": [(8.5, 6.5), (10.8, 6.5)],
+                       "window_wedge": [(5.0, 3.3)]})
+

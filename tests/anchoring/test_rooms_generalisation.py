@@ -156,3 +156,17 @@ def test_merge_continuations_joins_a_corridor_cut_but_not_a_doorway() -> None:
     merged = merge_continuations(labels, border_pairs(labels), res, SegmentationParams())
     assert merged[20, 50] == merged[20, 200]
     assert merged[50, 70] != merged[20, 50]
+
+
+def test_merge_continuations_joins_a_side_corridor_but_keeps_a_dead_end_bay() -> None:
+    res = 0.05
+    labels = np.zeros((200, 400), np.uint16)
+    labels[100:180, 10:390] = 1  # a 4 m wide hall
+    labels[10:100, 100:128] = 2  # a 1.4 m corridor off it at its full width ...
+    labels[40:58, 128:131] = 3  # ... with a 0.9 m door (in a 3 px wall) to an office
+    labels[10:90, 131:230] = 3
+    labels[10:100, 300:328] = 4  # a 1.4 m bay off the hall at its full width, leading nowhere
+    merged = merge_continuations(labels, border_pairs(labels), res, SegmentationParams())
+    assert merged[150, 200] == merged[50, 114]  # the corridor leads on: it continues the hall
+    assert merged[50, 314] != merged[150, 200]  # the bay is a dead end: a space of its own
+    assert merged[50, 180] != merged[150, 200]  # the office is behind a doorway
