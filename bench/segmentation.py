@@ -2,7 +2,7 @@
 
 Usage: python bench/segmentation.py MAPS_DIR [--furnished] [--resolution 0.05]
                                      [--resolution-scale K [--downsample nearest|min]]
-                                     [--robustness [--seed S]]
+                                     [--robustness [--seed S]] [--param NAME=VALUE ...]
 
 Scores every ``NAME.png`` that has a ``NAME_gt_segmentation.png`` beside it (with ``--furnished``, the map
 ``NAME_furnitures.png`` against the same ground truth). Prints one line per map, then
@@ -16,6 +16,8 @@ resolutions 0.025-0.1 m, speckle noise, missing wall pixels, furniture clutter; 
 robust_recall=<...> variants=<k> seconds_per_map=<...> cpu_per_map=<...>`` (times of the plain maps; each
 variant line gives its own CPU time per map). OpenCV runs on one thread, so that CPU time is the work done.
 
+``--param NAME=VALUE`` overrides a field of ``SegmentationParams`` (the ablations of docs/anchoring.md).
+
 ``--resolution-scale K`` checks robustness to the map's resolution: the free mask and the ground-truth image
 are both downsampled by the integer factor K (the map then has K times the resolution in metres per pixel).
 ``--downsample nearest`` (the default) takes every K-th pixel (``cv2.INTER_NEAREST``); ``min`` makes a coarse
@@ -27,15 +29,18 @@ drop. The protocol's 100-pixel minimum region size is kept in pixels.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 
 from elvira_pddl.anchoring.gridmap import OccupancyGrid, load_map_image
+from elvira_pddl.anchoring.params import SegmentationParams
 from elvira_pddl.anchoring.rooms import segment_rooms
 from elvira_pddl.anchoring.scoring import (
     GT_FREE_GREY,
@@ -69,7 +74,7 @@ def downsample(mask: np.ndarray, factor: int, how: str) -> np.ndarray:
     if how == "nearest":
         return cv2.resize(mask.astype(np.uint8), (cols, rows), interpolation=cv2.INTER_NEAREST) > 0
     blocks = mask[: rows * factor, : cols * factor].reshape(rows, factor, cols, factor)
-    return blocks.all(axis=(1, 3))
+    return np.asarray(blocks.all(axis=(1, 3)))
 
 
 def load_pair(image: Path, gt: Path, resolution: float, factor: int, how: str) -> tuple[OccupancyGrid, np.ndarray]:
@@ -97,10 +102,30 @@ class MapScore:
     cpu: float
 
 
-def score_map(grid: OccupancyGrid, truth: np.ndarray) -> MapScore:
+def parse_params(overrides: list[str]) -> SegmentationParams:
+    """``SegmentationParams`` with ``NAME=VALUE`` overrides (numbers, or true/false for flags)."""
+    fields = {f.name: f for f in dataclasses.fields(SegmentationParams)}
+    values: dict[str, Any] = {}
+    for item in overrides:
+        name, _, text = item.partition("=")
+        if name not in fields or not text:
+            raise ValueError(f"--param {item!r}: expected NAME=VALUE with NAME one of {', '.join(fields)}")
+        if fields[name].type in (bool, "bool"):
+            if text.lower() not in ("true", "false"):
+                raise ValueError(f"--param {item!r}: {name} is true or false")
+            values[name] = text.lower() == "true"
+        else:
+            try:
+                values[name] = float(text)
+            except ValueError:
+                raise ValueError(f"--param {item!r}: {name} is a number") from None
+    return dataclasses.replace(SegmentationParams(), **values)
+
+
+def score_map(grid: OccupancyGrid, truth: np.ndarray, params: SegmentationParams | None = None) -> MapScore:
     """Segment ``grid`` and score the labels against the ground-truth room labels ``truth``."""
     wall, cpu = time.perf_counter(), time.process_time()
-    rooms = segment_rooms(grid)
+    rooms = segment_rooms(grid, params)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
     score = score_segmentation(rooms.labels, truth)
     return MapScore(100 * score.precision, 100 * score.recall, score.segments, score.rooms, wall, cpu)
@@ -133,8 +158,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--robustness", action="store_true",
                         help="also score the rotated, rescaled, noisy and cluttered variants of every map")
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise variants (default 0)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a SegmentationParams field (repeatable), e.g. table_area=0 for an ablation")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)  # CPU time is the measure on a shared machine: no OpenCV worker threads spinning
+    try:
+        params = parse_params(args.param)
+    except ValueError as exc:
+        parser.error(str(exc))
     if args.resolution_scale < 1:
         parser.error("--resolution-scale must be at least 1")
     pairs = benchmark_pairs(args.maps_dir, args.furnished)
@@ -146,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for name, image, gt in pairs:
             grid, truth = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
-            plain.append(score_map(grid, truth))
+            plain.append(score_map(grid, truth, params))
             s = plain[-1]
             print(f"{name:24s} precision={s.precision:5.1f} recall={s.recall:5.1f} "
                   f"rooms={s.segments}/{s.rooms} seconds={s.seconds:.2f} cpu={s.cpu:.2f}")
@@ -156,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
                 for m, (name, image, gt) in enumerate(pairs):
                     grid, _ = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
                     rng = np.random.default_rng([args.seed, v, m])
-                    runs.append(score_map(*variant_pair(grid, gt, variant, rng)))
+                    runs.append(score_map(*variant_pair(grid, gt, variant, rng), params))
                 counts = " ".join(f"{r.segments}/{r.rooms}" for r in runs)
                 print(f"variant {vname:16s} precision={mean([r.precision for r in runs]):5.1f} "
                       f"recall={mean([r.recall for r in runs]):5.1f} rooms={counts} "

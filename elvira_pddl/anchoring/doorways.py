@@ -239,7 +239,10 @@ def merge_continuations(
             narrow = [side_extent(seed, window == side, offset, dist) < length + widen for side in (a, b)]
             # a side that keeps the border's width continues the space beyond when it leads on to other
             # segments (a corridor), not when it is a dead end (a narrow room or bay entered at full width)
-            if all(narrow) or any(n and len(neighbours[side]) > 1 for n, side in zip(narrow, (a, b))):
+            leads_on = params.join_branches and any(
+                n and len(neighbours[side]) > 1 for n, side in zip(narrow, (a, b))
+            )
+            if all(narrow) or leads_on:
                 parent[root(a)] = root(b)
     if (parent == np.arange(len(parent))).all():
         return labels

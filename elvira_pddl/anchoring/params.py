@@ -62,6 +62,9 @@ class SegmentationParams:
     #: Narrowest passage (m) a robot or person uses: narrower gaps in walls are holes and always closed, and
     #: shorter common borders never make two segments one.
     min_passage: float = 0.5
+    #: Merge two segments across a border that widens on one side only when the other side leads on to further
+    #: segments (a corridor meeting a wider one); off: only borders that widen on neither side merge.
+    join_branches: bool = True
     #: Doorways are looked for in the walls of every direction (modulo 90 degrees) along which at least this
     #: share of the straight wall length runs (a wing of the building at another angle), the strongest first.
     wall_share: float = 0.15

@@ -262,4 +262,4 @@ def _pool_all(mask: np.ndarray, factor: int) -> np.ndarray:
     cols = -(-mask.shape[1] // factor) * factor
     padded = np.zeros((rows, cols), bool)
     padded[: mask.shape[0], : mask.shape[1]] = mask
-    return padded.reshape(rows // factor, factor, cols // factor, factor).all(axis=(1, 3))
+    return np.asarray(padded.reshape(rows // factor, factor, cols // factor, factor).all(axis=(1, 3)))

@@ -6,6 +6,7 @@ import re
 from pathlib import Path
 
 import cv2
+import pytest
 
 
 def test_bench_scores_a_folder_and_ends_with_result(office_folder: Path, office, segmentation_bench, capsys) -> None:
@@ -35,3 +36,11 @@ def test_bench_robustness_reports_every_variant_and_their_mean(office_folder: Pa
     # the drawn office keeps its five rooms under every variant, so the mean stays close to the plain figures
     assert abs(float(match[3]) - float(match[1])) <= 2.0
     assert float(match[2]) - float(match[4]) <= 5.0
+
+
+def test_bench_param_overrides_a_segmentation_parameter(segmentation_bench) -> None:
+    params = segmentation_bench.parse_params(["table_area=0", "join_branches=false"])
+    assert params.table_area == 0.0 and params.join_branches is False
+    for bad in (["nope=1"], ["table_area"], ["table_area=big"], ["join_branches=1"]):
+        with pytest.raises(ValueError, match="--param"):
+            segmentation_bench.parse_params(bad)
