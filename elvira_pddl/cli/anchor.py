@@ -48,7 +48,7 @@ def map_command(
     kinds = [p.kind for p in world.places.values()]
     summary = {
         "world": str(out),
-        "rooms": anchored.rooms.count,
+        "rooms": len(world.rooms()),
         "places": len(kinds),
         "doors": kinds.count("door"),
         "connections": len(world.connections),
