@@ -1,7 +1,8 @@
 """The engine interface and its result type.
 
 The GA, HPWA and the CLI only ever see ``Engine.solve(problem, timeout) -> PlanResult``; which planner runs
-behind it (unified-planning's one-shot planner, or the fast SAS+ engine) is a choice made once, by name.
+behind it (the in-process search, Fast Downward's search binary, or unified-planning's one-shot planner) is a
+choice made once, by name (``planner.registry``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,17 @@ class PlanStatus(str, enum.Enum):
     ERROR = "error"
 
 
+class Fallback(str, enum.Enum):
+    """Why an engine handed a problem to Fast Downward instead of solving it itself."""
+
+    #: more ground actions than the engine's size threshold
+    SIZE = "size"
+    #: a search configuration the engine does not implement (e.g. "optimal", "lama-first", a search string)
+    SEARCH = "search"
+    #: the compiled search is not built on this machine
+    UNAVAILABLE = "unavailable"
+
+
 @dataclass
 class PlanResult:
     """What an engine returns: status, plan (PDDL names), planner's own cost, wall and CPU time, statistics.
@@ -33,6 +45,8 @@ class PlanResult:
     ``stats`` holds at least ``expanded`` (states) and ``search_time_s`` when the planner reported them, and
     may hold ``translate_time_s``, ``generated``, ``evaluated``, ``process_cpu_s`` (the planner process's
     share of ``cpu_time_s``) and more.
+
+    ``fallback`` says why an engine passed the problem on to Fast Downward (None: it solved it itself).
     """
 
     status: PlanStatus
@@ -42,6 +56,7 @@ class PlanResult:
     stats: dict[str, float] = field(default_factory=dict)
     message: str = ""
     cpu_time_s: float | None = None
+    fallback: Fallback | None = None
 
     @property
     def cpu_s(self) -> float:

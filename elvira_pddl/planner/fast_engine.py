@@ -29,9 +29,15 @@ WASTAR = (
     "let(hff,eval_modify_costs(ff(),cost_type=plusone),"
     "lazy_wastar([hff],preferred=[hff],w=3,cost_type=plusone{limit}))"
 )
+#: Lazy greedy best-first search on FF with unit costs and preferred operators: lama-first without its landmark
+#: heuristic (the in-process engine's "greedy", run here as its reference).
+GREEDY = (
+    "let(hff,eval_modify_costs(ff(),cost_type=one),"
+    "lazy_greedy([hff],preferred=[hff],cost_type=one,reopen_closed=false{limit}))"
+)
 #: A* with LM-cut (what up-fast-downward's optimal engine runs), with a slot for the time limit.
 OPTIMAL = "astar(lmcut(){limit})"
-SEARCHES = {"wastar": WASTAR, "lama-first": LAMA_FIRST, "optimal": OPTIMAL}
+SEARCHES = {"wastar": WASTAR, "greedy": GREEDY, "lama-first": LAMA_FIRST, "optimal": OPTIMAL}
 DEFAULT_SEARCH = "wastar"
 #: How long after ``timeout`` a built-in search that did not stop by itself is killed.
 KILL_MARGIN_S = 0.25
@@ -47,7 +53,7 @@ def search_string(search: str, timeout: float | None) -> str:
 
 @dataclass
 class FastEngine:
-    """``Engine`` on Fast Downward's search binary; ``search`` is "wastar", "lama-first", "optimal" or a search string."""
+    """``Engine`` on Fast Downward's search binary; ``search`` is a name of ``SEARCHES`` or a search string."""
 
     search: str = "wastar"
     name: str = "fast"

@@ -1,19 +1,45 @@
-"""Engines by name: the one place where "up" and "fast" are turned into objects."""
+"""Engines by name: the one place where "inprocess", "fast" and "up" are turned into objects.
+
+Each engine's module is imported when the engine is first asked for, so that a command that never plans with
+unified-planning never imports it.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from elvira_pddl.errors import UsageError
 from elvira_pddl.planner.base import Engine
-from elvira_pddl.planner.fast_engine import FastEngine
-from elvira_pddl.planner.up_engine import UpEngine
 
-_ENGINES: dict[str, type[FastEngine | UpEngine]] = {"fast": FastEngine, "up": UpEngine}
+
+def _inprocess(search: str) -> Engine:
+    from elvira_pddl.planner.inprocess_engine import InProcessEngine
+
+    return InProcessEngine(search=search)
+
+
+def _fast(search: str) -> Engine:
+    from elvira_pddl.planner.fast_engine import FastEngine
+
+    return FastEngine(search=search)
+
+
+def _up(search: str) -> Engine:
+    from elvira_pddl.planner.up_engine import UpEngine
+
+    return UpEngine(search=search)
+
+
+_ENGINES: dict[str, Callable[[str], Engine]] = {"inprocess": _inprocess, "fast": _fast, "up": _up}
 ENGINE_NAMES: tuple[str, ...] = tuple(_ENGINES)
+#: The engine commands plan with unless told otherwise.
+DEFAULT_ENGINE = "inprocess"
 
 
-def get_engine(name: str, search: str = "wastar") -> Engine:
-    """The engine called ``name`` ("fast" or "up") running ``search``; ``UsageError`` for unknown names."""
+def get_engine(name: str = DEFAULT_ENGINE, search: str = "wastar") -> Engine:
+    """The engine called ``name`` (one of ``ENGINE_NAMES``) running ``search``; ``UsageError`` for unknown
+    engine or search names."""
     engine = _ENGINES.get(name)
     if engine is None:
         raise UsageError(f"unknown engine {name!r} (engines: {', '.join(ENGINE_NAMES)})")
-    return engine(search=search)
+    return engine(search)

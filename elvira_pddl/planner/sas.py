@@ -1,6 +1,8 @@
-"""Fast Downward's SAS+ task (translator output, version 3) written directly from a ``PlanningProblem``.
+"""The box domain's ``PlanningProblem`` as a SAS+ task (``SasTask``), and its Fast Downward text form.
 
-The boxnav domain is fixed, so the translator is skipped. The variables are the ones Fast Downward's own
+The boxnav domain is fixed, so the translator is skipped: ``sas_task`` builds the task every engine solves (the
+in-process search from its structure, Fast Downward's ``downward`` binary from ``sas_text``, which renders the
+same task as ``sastask.sas_task_text`` would, from cached pieces). The variables are the ones Fast Downward's own
 invariant synthesis finds for this domain:
 
 * ``robot``: one value per location (``robot-at``);
@@ -14,8 +16,9 @@ invariant synthesis finds for this domain:
 On states reachable from a consistent initial state this is the PDDL domain exactly (``box-at`` holds for every
 box of a stack, ``clear``/``on`` on a box exclude each other, a held box is in no stack). Operators are grounded
 only for locations in the robot's connected component and boxes it can reach; operator names are the PDDL
-actions (``move a b``), so ``sas_plan`` lines are the plan. Text that depends only on the map and box set, and
-the operators for a component, are cached.
+actions (``move a b``), so ``sas_plan`` lines are the plan. The variables, mutexes and their text depend only on
+the map and box set, the operators (and their text) on the component, boxes and sites: both are cached, and a
+cached operator set is the same tuple object on every hit (engines may cache their compiled form by identity).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from functools import lru_cache
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
+from elvira_pddl.planner.sastask import SasOperator, SasTask, operator_text
 
 #: variable index of the robot; box ``i`` has ``loc`` at ``1 + 3 i``, ``floor`` at ``2 + 3 i``, ``top`` at ``3 + 3 i``
 ROBOT_VAR = 0
@@ -47,6 +51,10 @@ class SasLayout:
     #: directed move -> cost (the edge's cost with action costs, else 1)
     move_costs: dict[tuple[str, str], int]
     manipulation_cost: int
+    #: the base variables' value names and names (the impossible-goal variable is added per task)
+    variable_values: tuple[tuple[str, ...], ...]
+    variable_names: tuple[str, ...]
+    mutex_groups: tuple[tuple[tuple[int, int], ...], ...]
     header: str
     variables: str
     impossible_variable: str
@@ -85,7 +93,11 @@ class SasLayout:
         return 1 + i - (i > j)
 
 
-def _variable(name: str, values: list[str]) -> str:
+#: name and values of the variable added when some goal atom can never hold
+IMPOSSIBLE_VARIABLE = ("impossible-goal", ("NegatedAtom impossible-goal()", "Atom impossible-goal()"))
+
+
+def _variable(name: str, values: tuple[str, ...]) -> str:
     return f"begin_variable\n{name}\n-1\n{len(values)}\n" + "\n".join(values) + "\nend_variable\n"
 
 
@@ -105,17 +117,21 @@ def _components(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], .
     return {loc: roots.setdefault(find(loc), len(roots)) for loc in locations}
 
 
-def _mutex_text(layout: SasLayout) -> str:
+def _mutex_groups(layout: SasLayout) -> tuple[tuple[tuple[int, int], ...], ...]:
     """The invariants the variables do not capture, as mutex groups (they guide Fast Downward's heuristics)."""
     boxes, held = layout.boxes, layout.held
-    groups: list[list[tuple[int, int]]] = []
+    groups: list[tuple[tuple[int, int], ...]] = []
     for b in boxes:
         # b is held, or clear, or under exactly one box
-        groups.append([(layout.loc_var(b), held)] + [(layout.top_var(b), v) for v in range(len(boxes))])
+        groups.append(((layout.loc_var(b), held),) + tuple((layout.top_var(b), v) for v in range(len(boxes))))
         # b is held, on the floor, or on exactly one box
-        groups.append([(layout.loc_var(b), held), (layout.floor_var(b), TRUE)]
-                      + [(layout.top_var(u), layout.on_value(b, u)) for u in boxes if u != b])
-    groups.append([(layout.hand_var, TRUE)] + [(layout.loc_var(b), held) for b in boxes])
+        groups.append(((layout.loc_var(b), held), (layout.floor_var(b), TRUE))
+                      + tuple((layout.top_var(u), layout.on_value(b, u)) for u in boxes if u != b))
+    groups.append(((layout.hand_var, TRUE),) + tuple((layout.loc_var(b), held) for b in boxes))
+    return tuple(groups)
+
+
+def _mutex_text(groups: tuple[tuple[tuple[int, int], ...], ...]) -> str:
     text = [f"{len(groups)}\n"]
     for group in groups:
         text.append(f"begin_mutex_group\n{len(group)}\n")
@@ -138,14 +154,16 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
     for a, b, cost in edges:
         if a != b:
             move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
-    variables = [_variable("robot", [f"Atom robot-at({loc})" for loc in locations])]
+    names = ["robot"]
+    values = [tuple(f"Atom robot-at({loc})" for loc in locations)]
     for b in boxes:
-        variables.append(_variable(f"loc-{b}", [f"Atom box-at({b}, {loc})" for loc in locations]
-                                   + [f"Atom holding({b})"]))
-        variables.append(_variable(f"floor-{b}", [f"Atom on-floor({b})", f"NegatedAtom on-floor({b})"]))
-        variables.append(_variable(f"top-{b}", [f"Atom clear({b})"]
-                                   + [f"Atom on({x}, {b})" for x in boxes if x != b] + ["<none of those>"]))
-    variables.append(_variable("hand", ["Atom hand-empty()", "NegatedAtom hand-empty()"]))
+        names += [f"loc-{b}", f"floor-{b}", f"top-{b}"]
+        values.append(tuple(f"Atom box-at({b}, {loc})" for loc in locations) + (f"Atom holding({b})",))
+        values.append((f"Atom on-floor({b})", f"NegatedAtom on-floor({b})"))
+        values.append((f"Atom clear({b})",) + tuple(f"Atom on({x}, {b})" for x in boxes if x != b)
+                      + ("<none of those>",))
+    names.append("hand")
+    values.append(("Atom hand-empty()", "NegatedAtom hand-empty()"))
     layout = SasLayout(
         locations=locations,
         boxes=boxes,
@@ -154,13 +172,16 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
         component=_components(locations, edges),
         move_costs=move_costs,
         manipulation_cost=MANIPULATION_COST if use_costs else 1,
+        variable_values=tuple(values),
+        variable_names=tuple(names),
+        mutex_groups=(),
         header=f"begin_version\n3\nend_version\nbegin_metric\n{int(use_costs)}\nend_metric\n",
-        variables="".join(variables),
-        impossible_variable=_variable("impossible-goal", ["NegatedAtom impossible-goal()",
-                                                          "Atom impossible-goal()"]),
+        variables="".join(_variable(name, vals) for name, vals in zip(names, values)),
+        impossible_variable=_variable(*IMPOSSIBLE_VARIABLE),
         mutexes="",
     )
-    return replace(layout, mutexes=_mutex_text(layout))
+    groups = _mutex_groups(layout)
+    return replace(layout, mutex_groups=groups, mutexes=_mutex_text(groups))
 
 
 def layout_for(problem: PlanningProblem) -> SasLayout:
@@ -168,30 +189,34 @@ def layout_for(problem: PlanningProblem) -> SasLayout:
     return _layout(problem.locations, problem.edges, problem.boxes, problem.use_costs)
 
 
-def _operator(name: str, prevail: list[tuple[int, int]], effects: list[tuple[int, int, int]], cost: int) -> str:
-    lines = [f"begin_operator\n{name}\n{len(prevail)}\n"]
-    lines.extend(f"{var} {val}\n" for var, val in prevail)
-    lines.append(f"{len(effects)}\n")
-    lines.extend(f"0 {var} {pre} {post}\n" for var, pre, post in effects)
-    lines.append(f"{cost}\nend_operator\n")
-    return "".join(lines)
-
-
 class DeadlineReached(Exception):
     """Writing the task took longer than the caller's time limit."""
 
 
-_OPERATOR_CACHE: dict[tuple, tuple[int, str]] = {}
+@dataclass(eq=False)
+class OperatorSet:
+    """The operators usable from one component on some boxes (and sites), and their text, rendered once."""
+
+    operators: tuple[SasOperator, ...]
+    _text: str | None = None
+
+    def text(self) -> str:
+        if self._text is None:
+            self._text = "".join(map(operator_text, self.operators))
+        return self._text
+
+
+_OPERATOR_CACHE: dict[tuple, OperatorSet] = {}
 _OPERATOR_CACHE_SIZE = 256
 
 
 def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...],
-                      sites: tuple[str, ...] | None, deadline: float | None) -> tuple[int, str]:
+                      sites: tuple[str, ...] | None, deadline: float | None) -> OperatorSet:
     """``_operators`` with a bounded cache (the deadline is not part of the key)."""
     key = (layout, component, movable, sites)
     hit = _OPERATOR_CACHE.get(key)
     if hit is None:
-        hit = _operators(layout, component, movable, sites, deadline)
+        hit = OperatorSet(_operators(layout, component, movable, sites, deadline))
         if len(_OPERATOR_CACHE) >= _OPERATOR_CACHE_SIZE:
             _OPERATOR_CACHE.clear()
         _OPERATOR_CACHE[key] = hit
@@ -199,42 +224,40 @@ def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...
 
 
 def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
-               sites: tuple[str, ...] | None = None, deadline: float | None = None) -> tuple[int, str]:
-    """(count, text) of the operators usable from ``component`` on the ``movable`` boxes, with manipulation
-    only at ``sites`` when given.
+               sites: tuple[str, ...] | None = None, deadline: float | None = None) -> tuple[SasOperator, ...]:
+    """The operators usable from ``component`` on the ``movable`` boxes, with manipulation only at ``sites``
+    when given.
 
     Raises ``DeadlineReached`` once ``time.perf_counter()`` passes ``deadline`` (checked per location).
     """
-    ops: list[str] = []
+    op = SasOperator
     li = layout.loc_index
-    for (a, b), cost in layout.move_costs.items():
-        if layout.component[a] == component:
-            ops.append(_operator(f"move {a} {b}", [], [(ROBOT_VAR, li[a], li[b])], cost))
+    ops: list[SasOperator] = [op(f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost)
+                              for (a, b), cost in layout.move_costs.items() if layout.component[a] == component]
     allowed = None if sites is None else set(sites)
     places = [loc for loc in layout.locations
               if layout.component[loc] == component and (allowed is None or loc in allowed)]
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
+    box_vars = [(b, layout.loc_var(b), layout.floor_var(b), layout.top_var(b)) for b in movable]
     for loc in places:
         if deadline is not None and time.perf_counter() > deadline:
             raise DeadlineReached
         il = li[loc]
-        at = [(ROBOT_VAR, il)]
-        for b in movable:
-            lv, fv, tv = layout.loc_var(b), layout.floor_var(b), layout.top_var(b)
-            ops.append(_operator(f"pick-up {b} {loc}", at,
-                                 [(lv, il, held), (fv, TRUE, FALSE), (tv, CLEAR, none), (hand, TRUE, FALSE)], m))
-            ops.append(_operator(f"put-down {b} {loc}", at,
-                                 [(lv, held, il), (fv, -1, TRUE), (tv, -1, CLEAR), (hand, -1, TRUE)], m))
-            for u in movable:
+        at = ((ROBOT_VAR, il),)
+        for b, lv, fv, tv in box_vars:
+            ops.append(op(f"pick-up {b} {loc}", at,
+                          ((lv, il, held), (fv, TRUE, FALSE), (tv, CLEAR, none), (hand, TRUE, FALSE)), m))
+            ops.append(op(f"put-down {b} {loc}", at,
+                          ((lv, held, il), (fv, -1, TRUE), (tv, -1, CLEAR), (hand, -1, TRUE)), m))
+            for u, lu, _, tu in box_vars:
                 if u == b:
                     continue
                 on = layout.on_value(b, u)
-                tu = layout.top_var(u)
-                ops.append(_operator(f"stack {b} {u} {loc}", at + [(layout.loc_var(u), il)],
-                                     [(lv, held, il), (tu, CLEAR, on), (tv, -1, CLEAR), (hand, -1, TRUE)], m))
-                ops.append(_operator(f"unstack {b} {u} {loc}", at,
-                                     [(lv, il, held), (tu, on, CLEAR), (tv, CLEAR, none), (hand, TRUE, FALSE)], m))
-    return len(ops), "".join(ops)
+                ops.append(op(f"stack {b} {u} {loc}", at + ((lu, il),),
+                              ((lv, held, il), (tu, CLEAR, on), (tv, -1, CLEAR), (hand, -1, TRUE)), m))
+                ops.append(op(f"unstack {b} {u} {loc}", at,
+                              ((lv, il, held), (tu, on, CLEAR), (tv, CLEAR, none), (hand, TRUE, FALSE)), m))
+    return tuple(ops)
 
 
 def _initial_state(problem: PlanningProblem, layout: SasLayout) -> tuple[list[int], dict[str, str]]:
@@ -285,11 +308,18 @@ def _goal_fact(layout: SasLayout, atom: Atom) -> tuple[int, int] | None:
     raise BadInput(f"bad goal atom {atom!r}")
 
 
-def sas_text(problem: PlanningProblem, deadline: float | None = None) -> str:
-    """The complete SAS+ task for ``problem`` (Fast Downward's ``output.sas`` format, version 3).
+@dataclass(frozen=True)
+class _Parts:
+    """What a task adds to its cached layout and operator set."""
 
-    With a ``deadline`` (a ``time.perf_counter()`` value), raises ``DeadlineReached`` when it passes.
-    """
+    layout: SasLayout
+    values: tuple[int, ...]
+    goal: tuple[tuple[int, int], ...]
+    impossible: bool
+    operators: OperatorSet
+
+
+def _parts(problem: PlanningProblem, deadline: float | None) -> _Parts:
     layout = layout_for(problem)
     if problem.robot not in layout.loc_index:
         raise BadInput(f"robot location {problem.robot} is not a location")
@@ -307,14 +337,45 @@ def sas_text(problem: PlanningProblem, deadline: float | None = None) -> str:
     movable = tuple(b for b in layout.boxes
                     if b == problem.holding or layout.component[location[b]] == component)
     sites = None if problem.sites is None else tuple(sorted(problem.sites))
-    n_ops, ops = _cached_operators(layout, component, movable, sites, deadline)
-    n_vars = 2 + 3 * len(layout.boxes) + impossible
+    operators = _cached_operators(layout, component, movable, sites, deadline)
+    return _Parts(layout, tuple(values), tuple(sorted(goal.items())), impossible, operators)
+
+
+def sas_task(problem: PlanningProblem, deadline: float | None = None) -> SasTask:
+    """The SAS+ task for ``problem`` (its operators a cached tuple shared by tasks on the same component).
+
+    With a ``deadline`` (a ``time.perf_counter()`` value), raises ``DeadlineReached`` when it passes; a malformed
+    problem raises ``BadInput``.
+    """
+    parts = _parts(problem, deadline)
+    layout = parts.layout
+    extra_names, extra_values = ((IMPOSSIBLE_VARIABLE[0],), (IMPOSSIBLE_VARIABLE[1],)) if parts.impossible else ((), ())
+    return SasTask(
+        variables=layout.variable_values + extra_values,
+        initial=parts.values,
+        goal=parts.goal,
+        operators=parts.operators.operators,
+        mutexes=layout.mutex_groups,
+        use_costs=problem.use_costs,
+        variable_names=layout.variable_names + extra_names,
+    )
+
+
+def sas_text(problem: PlanningProblem, deadline: float | None = None) -> str:
+    """The complete SAS+ task for ``problem`` in Fast Downward's ``output.sas`` format (version 3): the text
+    ``sastask.sas_task_text(sas_task(problem))`` gives, from cached pieces.
+
+    With a ``deadline`` (a ``time.perf_counter()`` value), raises ``DeadlineReached`` when it passes.
+    """
+    parts = _parts(problem, deadline)
+    layout = parts.layout
+    n_vars = len(layout.variable_values) + parts.impossible
     return "".join((
         layout.header,
-        f"{n_vars}\n", layout.variables, layout.impossible_variable if impossible else "",
+        f"{n_vars}\n", layout.variables, layout.impossible_variable if parts.impossible else "",
         layout.mutexes,
-        "begin_state\n", "\n".join(map(str, values)), "\nend_state\n",
-        f"begin_goal\n{len(goal)}\n", "".join(f"{var} {val}\n" for var, val in sorted(goal.items())),
+        "begin_state\n", "\n".join(map(str, parts.values)), "\nend_state\n",
+        f"begin_goal\n{len(parts.goal)}\n", "".join(f"{var} {val}\n" for var, val in parts.goal),
         "end_goal\n",
-        f"{n_ops}\n", ops, "0\n",
+        f"{len(parts.operators.operators)}\n", parts.operators.text(), "0\n",
     ))

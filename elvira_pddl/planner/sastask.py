@@ -69,13 +69,12 @@ def _variable_text(name: str, values: tuple[str, ...]) -> str:
     return f"begin_variable\n{name}\n-1\n{len(values)}\n" + "\n".join(values) + "\nend_variable\n"
 
 
-def _operator_text(op: SasOperator) -> str:
-    lines = [f"begin_operator\n{op.name}\n{len(op.prevail)}\n"]
-    lines.extend(f"{var} {val}\n" for var, val in op.prevail)
-    lines.append(f"{len(op.effects)}\n")
-    lines.extend(f"0 {var} {pre} {post}\n" for var, pre, post in op.effects)
-    lines.append(f"{op.cost}\nend_operator\n")
-    return "".join(lines)
+def operator_text(op: SasOperator) -> str:
+    """One operator in the translator's format (``begin_operator`` ... ``end_operator``)."""
+    prevail = "".join([f"{var} {val}\n" for var, val in op.prevail])
+    effects = "".join([f"0 {var} {pre} {post}\n" for var, pre, post in op.effects])
+    return (f"begin_operator\n{op.name}\n{len(op.prevail)}\n{prevail}{len(op.effects)}\n{effects}{op.cost}\n"
+            "end_operator\n")
 
 
 def sas_task_text(task: SasTask) -> str:
@@ -93,6 +92,6 @@ def sas_task_text(task: SasTask) -> str:
     parts.append(f"begin_goal\n{len(task.goal)}\n" + "".join(f"{var} {val}\n" for var, val in task.goal)
                  + "end_goal\n")
     parts.append(f"{len(task.operators)}\n")
-    parts.extend(_operator_text(op) for op in task.operators)
+    parts.extend(map(operator_text, task.operators))
     parts.append("0\n")  # no axioms
     return "".join(parts)

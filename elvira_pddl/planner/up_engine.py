@@ -26,12 +26,13 @@ from elvira_pddl.domains.up_env import UP_LOCK, quiet_environment
 from elvira_pddl.errors import UsageError
 from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
-from elvira_pddl.planner.fast_engine import WASTAR
+from elvira_pddl.planner.fast_engine import GREEDY, WASTAR
 from elvira_pddl.planner.up_fd import register_engines
 
 #: our search name -> UP engine name (see ``up_fd``) and its parameters
 UP_PLANNERS: dict[str, tuple[str, dict[str, str]]] = {
     "wastar": ("elvira-fast-downward", {"fast_downward_search_config": WASTAR.format(limit="")}),
+    "greedy": ("elvira-fast-downward", {"fast_downward_search_config": GREEDY.format(limit="")}),
     "lama-first": ("elvira-fast-downward", {}),
     "optimal": ("elvira-fast-downward-opt", {}),
 }
@@ -50,7 +51,7 @@ _REAP_WAIT_S = 2.0
 
 @dataclass
 class UpEngine:
-    """``Engine`` through unified-planning's one-shot Fast Downward planners ("wastar", "lama-first" or "optimal")."""
+    """``Engine`` through unified-planning's one-shot Fast Downward planners (a name of ``UP_PLANNERS``)."""
 
     search: str = "wastar"
     name: str = "up"

@@ -1,0 +1,1305 @@
+/*
+ * In-process heuristic search over a finite-domain (SAS+) task.
+ *
+ * The module compiles a task's operators once (``Task``), then runs searches from any initial state to any goal
+ * on it (``Task.search``), with the GIL released. The search is the lazy best-first search of Fast Downward's
+ * ``lazy_wastar`` / ``lazy_greedy`` with the FF heuristic and preferred operators: an alternation of a queue
+ * of all successors and a queue of preferred successors (boosted by 1000 on progress), successors queued with
+ * their parent's heuristic value, a successor generator that lists applicable operators in the order of their
+ * sorted preconditions, and FF's best supporters from h^add with the same queue discipline, so that the plans
+ * found are those Fast Downward finds on the same task.
+ *
+ * Bounds: a wall-clock deadline checked inside the search loop, a cap on registered states and on the bytes
+ * the search allocates; each ends the search with its own status. Signals (Ctrl-C) are checked every 50 ms.
+ */
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* ---- statuses and algorithms (mirrored in planner/native.py) ---- */
+enum { ST_SOLVED = 0, ST_UNSOLVABLE = 1, ST_TIMEOUT = 2, ST_LIMIT = 3, ST_ERROR = 4 };
+enum { ALG_WASTAR = 0, ALG_GREEDY = 1 };
+enum { COST_NORMAL = 0, COST_ONE = 1, COST_PLUSONE = 2 };
+
+#define NO_OP (-1)
+#define MAX_COST_VALUE 100000000
+#define BOOST 1000
+#define SIGNAL_CHECK_S 0.05
+#define MAX_SIMPLIFY_PRECONDITIONS 5
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ------------------------------------------------------------------------------------------------------------
+ * Compiled task
+ * ---------------------------------------------------------------------------------------------------------- */
+
+typedef struct {
+    int32_t var, val;
+} Fact;
+
+/* Successor generator node: operators applicable once the tests above hold, then switches on further vars. */
+typedef struct {
+    int32_t leaf_start, leaf_count;
+    int32_t sw_start, sw_count;
+} GenNode;
+
+typedef struct {
+    int32_t var;
+    int32_t dense;       /* 1: table indexed by value; 0: sorted (value, child) pairs */
+    int32_t table_start; /* into gen_table */
+    int32_t count;       /* dense: domain size; sparse: number of pairs */
+} GenSwitch;
+
+/* Unary operators of the relaxation for one cost view (by cost, or unit). The unary operators left of one
+ * operator share its preconditions and have consecutive ids: they form a group, whose preconditions are counted
+ * once (the exploration then enqueues the group's effects in id order, as it would one by one). */
+typedef struct {
+    int built;
+    int32_t n;
+    int32_t *pre_start; /* n + 1 */
+    int32_t *pre;       /* prop ids, sorted, unique */
+    int32_t *eff;       /* prop id */
+    int32_t *opno;      /* operator index */
+    int32_t ngroups;
+    int32_t *group_first;   /* ngroups + 1: unary ops group_first[g] .. group_first[g + 1] - 1 */
+    int32_t *prec_of_start; /* nfacts + 1 */
+    int32_t *prec_of;       /* group ids */
+} Relaxation;
+
+typedef struct {
+    PyObject_HEAD
+    int32_t nvars, nfacts, nops, nwords;
+    int32_t *dom, *offset;
+    int32_t *word, *shift; /* packing */
+    uint64_t *mask;
+    int32_t *pre_start; Fact *pre;   /* sorted preconditions (prevail and effect conditions) */
+    int32_t *eff_start; Fact *eff;   /* (var, post) */
+    int64_t *cost;
+    int unit_cost;
+    /* successor generator */
+    GenNode *gen_nodes; int32_t n_gen_nodes;
+    GenSwitch *gen_sw; int32_t n_gen_sw;
+    int32_t *gen_ops; int32_t n_gen_ops;
+    int32_t *gen_table; int32_t n_gen_table;
+    Relaxation relax[2]; /* 0: by cost, 1: unit */
+} TaskObject;
+
+/* growable int32 buffer */
+typedef struct { int32_t *a; int64_t n, cap; } IVec;
+
+static int ivec_push(IVec *v, int32_t x) {
+    if (v->n == v->cap) {
+        int64_t cap = v->cap ? 2 * v->cap : 64;
+        int32_t *a = realloc(v->a, (size_t)cap * sizeof(int32_t));
+        if (!a) return -1;
+        v->a = a; v->cap = cap;
+    }
+    v->a[v->n++] = x;
+    return 0;
+}
+
+static void relaxation_free(Relaxation *r) {
+    free(r->pre_start); free(r->pre); free(r->eff); free(r->opno); free(r->prec_of_start); free(r->prec_of);
+    free(r->group_first);
+    memset(r, 0, sizeof(*r));
+}
+
+static void task_dealloc(TaskObject *self) {
+    free(self->dom); free(self->offset); free(self->word); free(self->shift); free(self->mask);
+    free(self->pre_start); free(self->pre); free(self->eff_start); free(self->eff); free(self->cost);
+    free(self->gen_nodes); free(self->gen_sw); free(self->gen_ops); free(self->gen_table);
+    relaxation_free(&self->relax[0]);
+    relaxation_free(&self->relax[1]);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static int fact_cmp(const Fact *a, const Fact *b) {
+    if (a->var != b->var) return a->var < b->var ? -1 : 1;
+    if (a->val != b->val) return a->val < b->val ? -1 : 1;
+    return 0;
+}
+
+static int fact_qcmp(const void *a, const void *b) { return fact_cmp(a, b); }
+
+/* ---- successor generator construction (operators sorted by precondition list, stable by index) ---- */
+
+typedef struct {
+    TaskObject *t;
+    int32_t *order; /* operators in sorted order */
+    IVec nodes, sws, ops, table; /* nodes/sws stored as flat int32 quadruples */
+} GenBuilder;
+
+static const TaskObject *g_sort_task;
+
+static int op_precondition_cmp(const void *pa, const void *pb) {
+    int32_t a = *(const int32_t *)pa, b = *(const int32_t *)pb;
+    const TaskObject *t = g_sort_task;
+    int32_t na = t->pre_start[a + 1] - t->pre_start[a], nb = t->pre_start[b + 1] - t->pre_start[b];
+    const Fact *fa = t->pre + t->pre_start[a], *fb = t->pre + t->pre_start[b];
+    int32_t n = na < nb ? na : nb;
+    for (int32_t i = 0; i < n; i++) {
+        int c = fact_cmp(fa + i, fb + i);
+        if (c) return c;
+    }
+    if (na != nb) return na < nb ? -1 : 1;
+    return a < b ? -1 : (a > b); /* stable: ties by operator index */
+}
+
+static int32_t pre_count(const TaskObject *t, int32_t op) { return t->pre_start[op + 1] - t->pre_start[op]; }
+static const Fact *pre_at(const TaskObject *t, int32_t op, int32_t depth) { return t->pre + t->pre_start[op] + depth; }
+
+/* var of the depth-th condition, or -1 past the end */
+static int32_t op_var(const TaskObject *t, int32_t op, int32_t depth) {
+    return depth == pre_count(t, op) ? -1 : pre_at(t, op, depth)->var;
+}
+
+/* Builds the node for operators order[begin:end] having passed ``depth`` tests; returns its index or -1. */
+static int32_t gen_build(GenBuilder *b, int32_t depth, int32_t begin, int32_t end) {
+    TaskObject *t = b->t;
+    int32_t node = (int32_t)(b->nodes.n / 4);
+    for (int k = 0; k < 4; k++)
+        if (ivec_push(&b->nodes, 0) < 0) return -1;
+    int32_t i = begin;
+    /* leaf: operators with no further conditions come first in sorted order */
+    int32_t leaf_start = (int32_t)b->ops.n, leaf_count = 0;
+    while (i < end && op_var(t, b->order[i], depth) == -1) {
+        if (ivec_push(&b->ops, b->order[i]) < 0) return -1;
+        leaf_count++; i++;
+    }
+    /* groups by variable, each a switch over values; children built after this node's switch list */
+    int32_t n_groups = 0;
+    int32_t j = i;
+    while (j < end) {
+        int32_t var = op_var(t, b->order[j], depth);
+        while (j < end && op_var(t, b->order[j], depth) == var) j++;
+        n_groups++;
+    }
+    int32_t sw_start = (int32_t)(b->sws.n / 4);
+    for (int32_t g = 0; g < n_groups; g++)
+        for (int k = 0; k < 4; k++)
+            if (ivec_push(&b->sws, 0) < 0) return -1;
+    int32_t g = 0;
+    while (i < end) {
+        int32_t var = op_var(t, b->order[i], depth);
+        int32_t gend = i;
+        while (gend < end && op_var(t, b->order[gend], depth) == var) gend++;
+        /* count distinct values */
+        int32_t nvals = 0;
+        for (int32_t k = i; k < gend; ) {
+            int32_t val = pre_at(t, b->order[k], depth)->val;
+            while (k < gend && pre_at(t, b->order[k], depth)->val == val) k++;
+            nvals++;
+        }
+        int32_t dom = t->dom[var];
+        int dense = dom <= 4 * nvals + 8;
+        int32_t table_start = (int32_t)b->table.n;
+        int32_t size = dense ? dom : 2 * nvals;
+        for (int32_t k = 0; k < size; k++)
+            if (ivec_push(&b->table, -1) < 0) return -1;
+        int32_t slot = 0;
+        for (int32_t k = i; k < gend; ) {
+            int32_t val = pre_at(t, b->order[k], depth)->val;
+            int32_t vend = k;
+            while (vend < gend && pre_at(t, b->order[vend], depth)->val == val) vend++;
+            int32_t child = gen_build(b, depth + 1, k, vend);
+            if (child < 0) return -1;
+            if (dense) {
+                b->table.a[table_start + val] = child;
+            } else {
+                b->table.a[table_start + 2 * slot] = val;
+                b->table.a[table_start + 2 * slot + 1] = child;
+            }
+            slot++;
+            k = vend;
+        }
+        int32_t *sw = b->sws.a + 4 * (sw_start + g);
+        sw[0] = var; sw[1] = dense; sw[2] = table_start; sw[3] = dense ? dom : nvals;
+        g++;
+        i = gend;
+    }
+    int32_t *nd = b->nodes.a + 4 * node;
+    nd[0] = leaf_start; nd[1] = leaf_count; nd[2] = sw_start; nd[3] = n_groups;
+    return node;
+}
+
+static int build_successor_generator(TaskObject *t) {
+    GenBuilder b;
+    memset(&b, 0, sizeof(b));
+    b.t = t;
+    b.order = malloc(sizeof(int32_t) * (size_t)(t->nops ? t->nops : 1));
+    if (!b.order) return -1;
+    for (int32_t i = 0; i < t->nops; i++) b.order[i] = i;
+    g_sort_task = t; /* guarded by the GIL: compilation holds it */
+    qsort(b.order, (size_t)t->nops, sizeof(int32_t), op_precondition_cmp);
+    int32_t root = gen_build(&b, 0, 0, t->nops);
+    free(b.order);
+    if (root != 0) {
+        free(b.nodes.a); free(b.sws.a); free(b.ops.a); free(b.table.a);
+        return -1;
+    }
+    t->gen_nodes = (GenNode *)b.nodes.a; t->n_gen_nodes = (int32_t)(b.nodes.n / 4);
+    t->gen_sw = (GenSwitch *)b.sws.a; t->n_gen_sw = (int32_t)(b.sws.n / 4);
+    t->gen_ops = b.ops.a; t->n_gen_ops = (int32_t)b.ops.n;
+    t->gen_table = b.table.a; t->n_gen_table = (int32_t)b.table.n;
+    return 0;
+}
+
+static void generate(const TaskObject *t, int32_t node, const int32_t *state, IVec *out_ops, int *fail) {
+    const GenNode *nd = &t->gen_nodes[node];
+    for (int32_t k = 0; k < nd->leaf_count; k++)
+        if (ivec_push(out_ops, t->gen_ops[nd->leaf_start + k]) < 0) { *fail = 1; return; }
+    for (int32_t s = 0; s < nd->sw_count; s++) {
+        const GenSwitch *sw = &t->gen_sw[nd->sw_start + s];
+        int32_t val = state[sw->var], child = -1;
+        const int32_t *table = t->gen_table + sw->table_start;
+        if (sw->dense) {
+            child = table[val];
+        } else {
+            int32_t lo = 0, hi = sw->count - 1;
+            while (lo <= hi) {
+                int32_t mid = (lo + hi) / 2, v = table[2 * mid];
+                if (v == val) { child = table[2 * mid + 1]; break; }
+                if (v < val) lo = mid + 1; else hi = mid - 1;
+            }
+        }
+        if (child >= 0) {
+            generate(t, child, state, out_ops, fail);
+            if (*fail) return;
+        }
+    }
+}
+
+/* ---- relaxation: unary operators, dominated ones removed, cross-referenced by precondition ---- */
+
+static int int_qcmp(const void *a, const void *b) {
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+static uint64_t mix64(uint64_t h) {
+    h ^= h >> 33; h *= 0xff51afd7ed558ccdULL; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ULL; h ^= h >> 33;
+    return h;
+}
+
+static uint64_t key_hash(const int32_t *pre, int32_t n, int32_t eff) {
+    uint64_t h = mix64((uint64_t)(uint32_t)eff * 0x9E3779B97F4A7C15ULL + (uint64_t)n);
+    for (int32_t i = 0; i < n; i++) h = mix64(h ^ ((uint64_t)(uint32_t)pre[i] + 0x9E3779B97F4A7C15ULL * (i + 1)));
+    return h;
+}
+
+typedef struct {
+    int32_t *slots; /* unary op id of the best entry, -1 empty */
+    uint64_t mask;
+} KeyTable;
+
+static int64_t unary_cost(const TaskObject *t, int32_t opno, int unit) { return unit ? 1 : t->cost[opno]; }
+
+static int32_t keytable_find(const KeyTable *kt, const int32_t *pre_start, const int32_t *pres, const int32_t *effs,
+                             const int32_t *key, int32_t n, int32_t eff, uint64_t *slot_out) {
+    uint64_t i = key_hash(key, n, eff) & kt->mask;
+    for (;;) {
+        int32_t u = kt->slots[i];
+        if (u < 0) { if (slot_out) *slot_out = i; return -1; }
+        int32_t m = pre_start[u + 1] - pre_start[u];
+        if (effs[u] == eff && m == n && memcmp(pres + pre_start[u], key, sizeof(int32_t) * (size_t)n) == 0) {
+            if (slot_out) *slot_out = i;
+            return u;
+        }
+        i = (i + 1) & kt->mask;
+    }
+}
+
+static int build_relaxation(TaskObject *t, int unit) {
+    Relaxation *r = &t->relax[unit];
+    IVec ps = {0}, pr = {0}, ef = {0}, on = {0};
+    int32_t *tmp = NULL, *keep = NULL, *sub = NULL;
+    KeyTable kt = {0};
+    int rc = -1;
+    if (ivec_push(&ps, 0) < 0) goto done;
+    /* one unary operator per effect: preconditions = all preconditions of the operator, sorted and unique */
+    int32_t maxpre = 0;
+    for (int32_t o = 0; o < t->nops; o++) {
+        int32_t n = pre_count(t, o);
+        if (n > maxpre) maxpre = n;
+    }
+    tmp = malloc(sizeof(int32_t) * (size_t)(maxpre + 1));
+    sub = malloc(sizeof(int32_t) * (size_t)(maxpre + 1));
+    if (!tmp || !sub) goto done;
+    for (int32_t o = 0; o < t->nops; o++) {
+        int32_t n = pre_count(t, o);
+        for (int32_t k = 0; k < n; k++) {
+            const Fact *f = pre_at(t, o, k);
+            tmp[k] = t->offset[f->var] + f->val;
+        }
+        qsort(tmp, (size_t)n, sizeof(int32_t), int_qcmp);
+        int32_t m = 0;
+        for (int32_t k = 0; k < n; k++)
+            if (m == 0 || tmp[m - 1] != tmp[k]) tmp[m++] = tmp[k];
+        for (int32_t e = t->eff_start[o]; e < t->eff_start[o + 1]; e++) {
+            for (int32_t k = 0; k < m; k++)
+                if (ivec_push(&pr, tmp[k]) < 0) goto done;
+            if (ivec_push(&ps, (int32_t)pr.n) < 0) goto done;
+            if (ivec_push(&ef, t->offset[t->eff[e].var] + t->eff[e].val) < 0) goto done;
+            if (ivec_push(&on, o) < 0) goto done;
+        }
+    }
+    int32_t nu = (int32_t)ef.n;
+    /* best (cost, id) per (preconditions, effect) key */
+    uint64_t cap = 16;
+    while (cap < 2 * (uint64_t)nu + 16) cap <<= 1;
+    kt.slots = malloc(sizeof(int32_t) * cap);
+    keep = malloc(sizeof(int32_t) * (size_t)(nu ? nu : 1));
+    if (!kt.slots || !keep) goto done;
+    memset(kt.slots, 0xff, sizeof(int32_t) * cap);
+    kt.mask = cap - 1;
+    for (int32_t u = 0; u < nu; u++) {
+        uint64_t slot;
+        int32_t n = ps.a[u + 1] - ps.a[u];
+        int32_t found = keytable_find(&kt, ps.a, pr.a, ef.a, pr.a + ps.a[u], n, ef.a[u], &slot);
+        if (found < 0) {
+            kt.slots[slot] = u;
+        } else if (unary_cost(t, on.a[u], unit) < unary_cost(t, on.a[found], unit)) {
+            kt.slots[slot] = u; /* lower cost wins; ties keep the lower id */
+        }
+    }
+    int32_t kept = 0;
+    for (int32_t u = 0; u < nu; u++) {
+        int32_t n = ps.a[u + 1] - ps.a[u];
+        const int32_t *pre = pr.a + ps.a[u];
+        int dominated = keytable_find(&kt, ps.a, pr.a, ef.a, pre, n, ef.a[u], NULL) != u;
+        if (!dominated && n <= MAX_SIMPLIFY_PRECONDITIONS) {
+            int64_t c = unary_cost(t, on.a[u], unit);
+            int32_t full = (1 << n) - 1;
+            for (int32_t mask = 0; mask < full && !dominated; mask++) {
+                int32_t m = 0;
+                for (int32_t k = 0; k < n; k++)
+                    if (mask & (1 << k)) sub[m++] = pre[k];
+                int32_t d = keytable_find(&kt, ps.a, pr.a, ef.a, sub, m, ef.a[u], NULL);
+                if (d >= 0 && unary_cost(t, on.a[d], unit) <= c) dominated = 1;
+            }
+        }
+        if (!dominated) keep[kept++] = u;
+    }
+    /* compact the kept unary operators */
+    r->n = kept;
+    r->pre_start = malloc(sizeof(int32_t) * (size_t)(kept + 1));
+    r->eff = malloc(sizeof(int32_t) * (size_t)(kept ? kept : 1));
+    r->opno = malloc(sizeof(int32_t) * (size_t)(kept ? kept : 1));
+    int64_t npre = 0;
+    for (int32_t k = 0; k < kept; k++) npre += ps.a[keep[k] + 1] - ps.a[keep[k]];
+    r->pre = malloc(sizeof(int32_t) * (size_t)(npre ? npre : 1));
+    r->prec_of_start = calloc((size_t)t->nfacts + 1, sizeof(int32_t));
+    r->prec_of = malloc(sizeof(int32_t) * (size_t)(npre ? npre : 1));
+    if (!r->pre_start || !r->eff || !r->opno || !r->pre || !r->prec_of_start || !r->prec_of) goto done;
+    int32_t pos = 0;
+    for (int32_t k = 0; k < kept; k++) {
+        int32_t u = keep[k];
+        r->pre_start[k] = pos;
+        for (int32_t q = ps.a[u]; q < ps.a[u + 1]; q++) r->pre[pos++] = pr.a[q];
+        r->eff[k] = ef.a[u];
+        r->opno[k] = on.a[u];
+    }
+    r->pre_start[kept] = pos;
+    /* groups: consecutive unary operators of one operator */
+    r->group_first = malloc(sizeof(int32_t) * (size_t)(kept + 1));
+    if (!r->group_first) goto done;
+    int32_t ng = 0;
+    for (int32_t k = 0; k < kept; k++)
+        if (k == 0 || r->opno[k] != r->opno[k - 1]) r->group_first[ng++] = k;
+    r->group_first[ng] = kept;
+    r->ngroups = ng;
+    /* precondition_of: groups in id order (counting sort) */
+    for (int32_t gi = 0; gi < ng; gi++) {
+        int32_t u = r->group_first[gi];
+        for (int32_t q = r->pre_start[u]; q < r->pre_start[u + 1]; q++) r->prec_of_start[r->pre[q] + 1]++;
+    }
+    for (int32_t p = 0; p < t->nfacts; p++) r->prec_of_start[p + 1] += r->prec_of_start[p];
+    {
+        int32_t *fill = malloc(sizeof(int32_t) * (size_t)(t->nfacts ? t->nfacts : 1));
+        if (!fill) goto done;
+        memcpy(fill, r->prec_of_start, sizeof(int32_t) * (size_t)t->nfacts);
+        for (int32_t gi = 0; gi < ng; gi++) {
+            int32_t u = r->group_first[gi];
+            for (int32_t q = r->pre_start[u]; q < r->pre_start[u + 1]; q++) r->prec_of[fill[r->pre[q]]++] = gi;
+        }
+        free(fill);
+    }
+    r->built = 1;
+    rc = 0;
+done:
+    if (rc < 0) relaxation_free(r);
+    free(ps.a); free(pr.a); free(ef.a); free(on.a); free(tmp); free(sub); free(kt.slots); free(keep);
+    return rc;
+}
+
+/* ---- Task construction from Python ---- */
+
+static int get_int(PyObject *o, int64_t *out, const char *what) {
+    long long v = PyLong_AsLongLong(o);
+    if (v == -1 && PyErr_Occurred()) {
+        PyErr_Clear();
+        PyErr_Format(PyExc_ValueError, "%s: not an integer", what);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+/* Reads a sequence of int tuples of the given arity into out (n x arity). */
+static int read_tuples(PyObject *seq, int arity, IVec *out, const char *what) {
+    PyObject *fast = PySequence_Fast(seq, what);
+    if (!fast) return -1;
+    Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *item = PySequence_Fast_GET_ITEM(fast, i);
+        PyObject *tf = PySequence_Fast(item, what);
+        if (!tf) { Py_DECREF(fast); return -1; }
+        if (PySequence_Fast_GET_SIZE(tf) != arity) {
+            Py_DECREF(tf); Py_DECREF(fast);
+            PyErr_Format(PyExc_ValueError, "%s: expected tuples of %d integers", what, arity);
+            return -1;
+        }
+        for (int k = 0; k < arity; k++) {
+            int64_t v;
+            if (get_int(PySequence_Fast_GET_ITEM(tf, k), &v, what) < 0 || v < INT32_MIN || v > INT32_MAX) {
+                if (!PyErr_Occurred()) PyErr_Format(PyExc_ValueError, "%s: integer out of range", what);
+                Py_DECREF(tf); Py_DECREF(fast);
+                return -1;
+            }
+            if (ivec_push(out, (int32_t)v) < 0) { Py_DECREF(tf); Py_DECREF(fast); PyErr_NoMemory(); return -1; }
+        }
+        Py_DECREF(tf);
+    }
+    Py_DECREF(fast);
+    return 0;
+}
+
+static int check_fact(TaskObject *t, int32_t var, int32_t val, int any_ok, const char *what, Py_ssize_t op) {
+    if (var < 0 || var >= t->nvars || val < (any_ok ? -1 : 0) || val >= t->dom[var]) {
+        PyErr_Format(PyExc_ValueError, "%s %zd: fact (%d, %d) out of range", what, op, (int)var, (int)val);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
+    static char *kwlist[] = {"domains", "operators", "use_costs", NULL};
+    PyObject *domains, *operators;
+    int use_costs = 1;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OO|p", kwlist, &domains, &operators, &use_costs)) return NULL;
+    TaskObject *t = (TaskObject *)type->tp_alloc(type, 0);
+    if (!t) return NULL;
+    PyObject *dfast = NULL, *ofast = NULL;
+    IVec pre = {0}, eff = {0}, tup = {0};
+    IVec pstart = {0}, estart = {0};
+
+    dfast = PySequence_Fast(domains, "domains must be a sequence");
+    if (!dfast) goto fail;
+    t->nvars = (int32_t)PySequence_Fast_GET_SIZE(dfast);
+    t->dom = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->offset = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->word = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->shift = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->mask = malloc(sizeof(uint64_t) * (size_t)(t->nvars + 1));
+    if (!t->dom || !t->offset || !t->word || !t->shift || !t->mask) { PyErr_NoMemory(); goto fail; }
+    int64_t nfacts = 0;
+    int32_t w = 0, used = 0;
+    for (int32_t v = 0; v < t->nvars; v++) {
+        int64_t d;
+        if (get_int(PySequence_Fast_GET_ITEM(dfast, v), &d, "domain size") < 0) goto fail;
+        if (d < 1 || d > INT32_MAX / 2) { PyErr_SetString(PyExc_ValueError, "domain sizes must be >= 1"); goto fail; }
+        t->dom[v] = (int32_t)d;
+        t->offset[v] = (int32_t)nfacts;
+        nfacts += d;
+        if (nfacts > INT32_MAX / 2) { PyErr_SetString(PyExc_ValueError, "too many facts"); goto fail; }
+        int bits = 1;
+        while (bits < 63 && ((int64_t)1 << bits) < d) bits++;
+        if (used + bits > 64) { w++; used = 0; }
+        t->word[v] = w; t->shift[v] = used; t->mask[v] = (((uint64_t)1 << bits) - 1) << used;
+        used += bits;
+    }
+    t->nfacts = (int32_t)nfacts;
+    t->nwords = t->nvars ? w + 1 : 1;
+
+    ofast = PySequence_Fast(operators, "operators must be a sequence");
+    if (!ofast) goto fail;
+    Py_ssize_t nops = PySequence_Fast_GET_SIZE(ofast);
+    if (nops > INT32_MAX / 4) { PyErr_SetString(PyExc_ValueError, "too many operators"); goto fail; }
+    t->nops = (int32_t)nops;
+    t->cost = malloc(sizeof(int64_t) * (size_t)(nops ? nops : 1));
+    if (!t->cost) { PyErr_NoMemory(); goto fail; }
+    if (ivec_push(&pstart, 0) < 0 || ivec_push(&estart, 0) < 0) { PyErr_NoMemory(); goto fail; }
+    int32_t *seen = calloc((size_t)(t->nvars ? t->nvars : 1), sizeof(int32_t)); /* op index + 1 per var */
+    if (!seen) { PyErr_NoMemory(); goto fail; }
+    int unit = 1;
+    for (Py_ssize_t i = 0; i < nops; i++) {
+        PyObject *op = PySequence_Fast_GET_ITEM(ofast, i);
+        PyObject *prevail = PyObject_GetAttrString(op, "prevail");
+        PyObject *effects = prevail ? PyObject_GetAttrString(op, "effects") : NULL;
+        PyObject *costobj = effects ? PyObject_GetAttrString(op, "cost") : NULL;
+        int ok = costobj != NULL;
+        tup.n = 0;
+        int64_t c = 1;
+        if (ok) ok = get_int(costobj, &c, "operator cost") == 0;
+        if (ok && c < 0) { PyErr_Format(PyExc_ValueError, "operator %zd: negative cost", i); ok = 0; }
+        if (ok && c > MAX_COST_VALUE) {
+            PyErr_Format(PyExc_ValueError, "operator %zd: cost above %d", i, MAX_COST_VALUE);
+            ok = 0;
+        }
+        if (ok) ok = read_tuples(prevail, 2, &tup, "prevail conditions") == 0;
+        int64_t nprev = tup.n / 2;
+        if (ok) ok = read_tuples(effects, 3, &tup, "effects") == 0;
+        Py_XDECREF(prevail); Py_XDECREF(effects); Py_XDECREF(costobj);
+        if (!ok) { free(seen); goto fail; }
+        t->cost[i] = use_costs ? c : 1;
+        if (t->cost[i] != 1) unit = 0;
+        int64_t neff = (tup.n - 2 * nprev) / 3;
+        for (int64_t k = 0; k < nprev; k++) {
+            int32_t var = tup.a[2 * k], val = tup.a[2 * k + 1];
+            if (check_fact(t, var, val, 0, "operator", i) < 0) { free(seen); goto fail; }
+            if (ivec_push(&pre, var) < 0 || ivec_push(&pre, val) < 0) { free(seen); PyErr_NoMemory(); goto fail; }
+        }
+        for (int64_t k = 0; k < neff; k++) {
+            int32_t *e = tup.a + 2 * nprev + 3 * k;
+            if (check_fact(t, e[0], e[1], 1, "operator", i) < 0 || check_fact(t, e[0], e[2], 0, "operator", i) < 0) {
+                free(seen); goto fail;
+            }
+            if (e[1] >= 0 && (ivec_push(&pre, e[0]) < 0 || ivec_push(&pre, e[1]) < 0)) {
+                free(seen); PyErr_NoMemory(); goto fail;
+            }
+            if (ivec_push(&eff, e[0]) < 0 || ivec_push(&eff, e[2]) < 0) { free(seen); PyErr_NoMemory(); goto fail; }
+        }
+        /* sort this operator's preconditions */
+        int64_t start = pstart.a[pstart.n - 1];
+        qsort(pre.a + 2 * start, (size_t)(pre.n / 2 - start), sizeof(Fact), fact_qcmp);
+        if (ivec_push(&pstart, (int32_t)(pre.n / 2)) < 0 || ivec_push(&estart, (int32_t)(eff.n / 2)) < 0) {
+            free(seen); PyErr_NoMemory(); goto fail;
+        }
+    }
+    free(seen);
+    t->unit_cost = unit;
+    t->pre_start = pstart.a; pstart.a = NULL;
+    t->eff_start = estart.a; estart.a = NULL;
+    t->pre = (Fact *)pre.a; pre.a = NULL;
+    t->eff = (Fact *)eff.a; eff.a = NULL;
+    if (!t->pre) { t->pre = malloc(sizeof(Fact)); if (!t->pre) { PyErr_NoMemory(); goto fail; } }
+    if (!t->eff) { t->eff = malloc(sizeof(Fact)); if (!t->eff) { PyErr_NoMemory(); goto fail; } }
+    if (build_successor_generator(t) < 0) { PyErr_NoMemory(); goto fail; }
+    Py_DECREF(dfast); Py_DECREF(ofast);
+    free(tup.a);
+    return (PyObject *)t;
+fail:
+    Py_XDECREF(dfast); Py_XDECREF(ofast);
+    free(pre.a); free(eff.a); free(tup.a); free(pstart.a); free(estart.a);
+    Py_DECREF(t);
+    return NULL;
+}
+
+/* ------------------------------------------------------------------------------------------------------------
+ * Search
+ * ---------------------------------------------------------------------------------------------------------- */
+
+/* h^add exploration queue: a bucket queue (LIFO buckets) that turns into a binary heap on large keys, as in
+ * Fast Downward's AdaptiveQueue; the heap follows the standard library's push/pop discipline. */
+typedef struct { int32_t key, val; } QEntry; /* keys are h^add costs, at most 2 * MAX_COST_VALUE + 1 */
+
+typedef struct {
+    int heap_mode;
+    /* bucket mode */
+    IVec *buckets; int64_t nbuckets, bcap;
+    int64_t current, num_entries, num_pushes;
+    /* heap mode */
+    QEntry *heap; int64_t hn, hcap;
+} PropQueue;
+
+static void pq_free(PropQueue *q) {
+    for (int64_t i = 0; i < q->bcap; i++) free(q->buckets[i].a);
+    free(q->buckets); free(q->heap);
+    memset(q, 0, sizeof(*q));
+}
+
+static int heap_reserve(PropQueue *q, int64_t n) {
+    if (n <= q->hcap) return 0;
+    int64_t cap = q->hcap ? q->hcap : 64;
+    while (cap < n) cap *= 2;
+    QEntry *h = realloc(q->heap, sizeof(QEntry) * (size_t)cap);
+    if (!h) return -1;
+    q->heap = h; q->hcap = cap;
+    return 0;
+}
+
+/* "a comes after b" in the min-heap on keys (the heap's comparison: greater key) */
+#define QAFTER(a, b) ((a).key > (b).key)
+
+static void heap_sift_up(QEntry *h, int64_t hole, int64_t top, QEntry value) {
+    int64_t parent = (hole - 1) / 2;
+    while (hole > top && QAFTER(h[parent], value)) {
+        h[hole] = h[parent];
+        hole = parent;
+        parent = (hole - 1) / 2;
+    }
+    h[hole] = value;
+}
+
+static void heap_adjust(QEntry *h, int64_t hole, int64_t len, QEntry value) {
+    int64_t top = hole, second = hole;
+    while (second < (len - 1) / 2) {
+        second = 2 * (second + 1);
+        if (QAFTER(h[second], h[second - 1])) second--;
+        h[hole] = h[second];
+        hole = second;
+    }
+    if ((len & 1) == 0 && second == (len - 2) / 2) {
+        second = 2 * (second + 1);
+        h[hole] = h[second - 1];
+        hole = second - 1;
+    }
+    heap_sift_up(h, hole, top, value);
+}
+
+static int pq_push(PropQueue *q, int32_t key, int32_t val) {
+    if (!q->heap_mode && key >= 100 && key > q->num_pushes) {
+        /* convert: entries in sorted order form a valid heap */
+        int64_t n = 0;
+        if (heap_reserve(q, q->num_entries + 1) < 0) return -1;
+        for (int64_t k = q->current; n < q->num_entries && k < q->nbuckets; k++) {
+            IVec *b = &q->buckets[k];
+            for (int64_t i = 0; i < b->n; i++) { q->heap[n].key = (int32_t)k; q->heap[n].val = b->a[i]; n++; }
+            b->n = 0;
+        }
+        q->hn = n;
+        q->heap_mode = 1;
+        q->num_entries = 0;
+        q->current = 0;
+    }
+    if (q->heap_mode) {
+        if (heap_reserve(q, q->hn + 1) < 0) return -1;
+        QEntry e = {key, val};
+        q->hn++;
+        heap_sift_up(q->heap, q->hn - 1, 0, e);
+        return 0;
+    }
+    q->num_entries++;
+    q->num_pushes++;
+    if (key >= q->nbuckets) {
+        if (key >= q->bcap) {
+            int64_t cap = q->bcap ? q->bcap : 128;
+            while (cap <= key) cap *= 2;
+            IVec *b = realloc(q->buckets, sizeof(IVec) * (size_t)cap);
+            if (!b) return -1;
+            memset(b + q->bcap, 0, sizeof(IVec) * (size_t)(cap - q->bcap));
+            q->buckets = b; q->bcap = cap;
+        }
+        q->nbuckets = key + 1;
+    } else if (key < q->current) {
+        q->current = key;
+    }
+    return ivec_push(&q->buckets[key], val);
+}
+
+static int pq_empty(const PropQueue *q) { return q->heap_mode ? q->hn == 0 : q->num_entries == 0; }
+
+static QEntry pq_pop(PropQueue *q) {
+    QEntry r;
+    if (q->heap_mode) {
+        r = q->heap[0];
+        int64_t last = q->hn - 1;
+        QEntry value = q->heap[last];
+        q->heap[last] = q->heap[0];
+        heap_adjust(q->heap, 0, last, value);
+        q->hn--;
+        return r;
+    }
+    q->num_entries--;
+    while (q->current < q->nbuckets && q->buckets[q->current].n == 0) q->current++;
+    IVec *b = &q->buckets[q->current];
+    r.key = (int32_t)q->current;
+    r.val = b->a[--b->n];
+    return r;
+}
+
+static void pq_clear(PropQueue *q) {
+    if (q->heap_mode) { q->hn = 0; return; }
+    for (int64_t k = q->current; q->num_entries > 0 && k < q->nbuckets; k++) {
+        q->num_entries -= q->buckets[k].n;
+        q->buckets[k].n = 0;
+    }
+    q->num_entries = 0;
+    q->current = 0;
+    q->num_pushes = 0;
+}
+
+/* Open list entries: (key, insertion number) ordering, i.e. FIFO among equal keys. */
+typedef struct { int64_t key; uint64_t seq; int32_t state, op; } OEntry;
+
+typedef struct { OEntry *a; int64_t n, cap; } OHeap;
+
+#define OLESS(x, y) ((x).key < (y).key || ((x).key == (y).key && (x).seq < (y).seq))
+
+static void oheap_push_nogrow(OHeap *h, OEntry e) {
+    int64_t i = h->n++;
+    while (i > 0) {
+        int64_t p = (i - 1) / 2;
+        if (!OLESS(e, h->a[p])) break;
+        h->a[i] = h->a[p];
+        i = p;
+    }
+    h->a[i] = e;
+}
+
+static OEntry oheap_pop(OHeap *h) {
+    OEntry top = h->a[0], last = h->a[--h->n];
+    int64_t i = 0, n = h->n;
+    for (;;) {
+        int64_t c = 2 * i + 1;
+        if (c >= n) break;
+        if (c + 1 < n && OLESS(h->a[c + 1], h->a[c])) c++;
+        if (!OLESS(h->a[c], last)) break;
+        h->a[i] = h->a[c];
+        i = c;
+    }
+    if (n > 0) h->a[i] = last;
+    return top;
+}
+
+enum { NODE_NEW = 0, NODE_CLOSED = 1, NODE_DEAD = 2 };
+
+typedef struct { int32_t cost, unsat; } UnaryState;
+/* a fact in the relaxation: h^add cost (-1: not reached) and best supporter (a unary operator, or NO_OP) */
+typedef struct { int32_t cost, reached_by; } Prop;
+
+typedef struct {
+    const TaskObject *t;
+    const Relaxation *r;
+    int alg, weight, search_cost, heur_cost;
+    double deadline; /* < 0: none */
+    int64_t max_states, max_bytes, bytes;
+    PyThreadState *tstate;
+    double next_signal_check;
+    int interrupted;
+    /* goal */
+    int32_t ngoal; Fact *goal; int32_t *goal_props;
+    /* h^add / FF work arrays */
+    Prop *prop; uint8_t *marked; uint8_t *is_goal;
+    UnaryState *un, *un_init; /* per unary operator: cost so far and unsatisfied preconditions; initial values */
+    int32_t *no_pre; int32_t n_no_pre; /* unary operators without preconditions */
+    uint8_t *in_plan; int32_t *plan_ops; int32_t n_plan_ops;
+    uint8_t *preferred; int32_t *pref_list; int32_t n_pref;
+    int32_t *stack;
+    PropQueue q;
+    /* state registry */
+    uint64_t *states; int64_t nstates, ncap;
+    int32_t *table; uint64_t tmask;
+    /* search nodes */
+    int64_t *g, *h; int32_t *parent, *creator; uint8_t *status;
+    OHeap open[2];
+    int64_t priority[2];
+    uint64_t seq;
+    IVec succ;
+    int32_t *vals, *pvals;
+    uint64_t *packed;
+    /* statistics */
+    int64_t expanded, generated, evaluated, reopened, dead_ends;
+    const char *error;
+} Search;
+
+static int64_t adjusted(const Search *s, int32_t op, int cost_type) {
+    switch (cost_type) {
+    case COST_ONE: return 1;
+    case COST_PLUSONE: return s->t->unit_cost ? 1 : s->t->cost[op] + 1;
+    default: return s->t->cost[op];
+    }
+}
+
+/* Accounts for ``extra`` more bytes; 0 when within the cap. */
+static int account(Search *s, int64_t extra) {
+    s->bytes += extra;
+    return (s->max_bytes > 0 && s->bytes > s->max_bytes) ? -1 : 0;
+}
+
+static int grow(Search *s, void **p, int64_t *cap, int64_t need, size_t elem) {
+    if (need <= *cap) return 0;
+    int64_t cap2 = *cap ? *cap : 1024;
+    while (cap2 < need) cap2 *= 2;
+    if (account(s, (cap2 - *cap) * (int64_t)elem) < 0) return 1;
+    void *q = realloc(*p, (size_t)cap2 * elem);
+    if (!q) return -1;
+    *p = q; *cap = cap2;
+    return 0;
+}
+
+/* returns 0 ok, 1 limit, -1 out of memory */
+static int open_push(Search *s, int list, int64_t key, int32_t state, int32_t op) {
+    OHeap *h = &s->open[list];
+    if (h->n == h->cap) {
+        int rc = grow(s, (void **)&h->a, &h->cap, h->n + 1, sizeof(OEntry));
+        if (rc) return rc;
+    }
+    OEntry e = {key, s->seq++, state, op};
+    oheap_push_nogrow(h, e);
+    return 0;
+}
+
+static void pack(const TaskObject *t, const int32_t *vals, uint64_t *out) {
+    memset(out, 0, sizeof(uint64_t) * (size_t)t->nwords);
+    for (int32_t v = 0; v < t->nvars; v++) out[t->word[v]] |= (uint64_t)(uint32_t)vals[v] << t->shift[v];
+}
+
+static void unpack(const TaskObject *t, const uint64_t *in, int32_t *vals) {
+    for (int32_t v = 0; v < t->nvars; v++) vals[v] = (int32_t)((in[t->word[v]] & t->mask[v]) >> t->shift[v]);
+}
+
+static uint64_t state_hash(const uint64_t *w, int32_t n) {
+    uint64_t h = 0x84222325cbf29ce4ULL;
+    for (int32_t i = 0; i < n; i++) h = mix64(h ^ (w[i] + 0x9E3779B97F4A7C15ULL * (uint64_t)(i + 1)));
+    return h;
+}
+
+/* Registers the packed state; its id in *id. 0 ok, 1 limit, -1 out of memory. */
+static int register_state(Search *s, const uint64_t *packed, int32_t *id) {
+    const TaskObject *t = s->t;
+    int32_t nw = t->nwords;
+    uint64_t i = state_hash(packed, nw) & s->tmask;
+    for (;;) {
+        int32_t sid = s->table[i];
+        if (sid < 0) break;
+        if (memcmp(s->states + (int64_t)sid * nw, packed, sizeof(uint64_t) * (size_t)nw) == 0) { *id = sid; return 0; }
+        i = (i + 1) & s->tmask;
+    }
+    if (s->max_states > 0 && s->nstates >= s->max_states) return 1;
+    if (s->nstates >= INT32_MAX - 1) return 1;
+    int64_t n = s->nstates;
+    if (n + 1 > s->ncap) {
+        int64_t cap = s->ncap ? 2 * s->ncap : 1024;
+        int64_t per_state = (int64_t)nw * 8 + 8 + 8 + 4 + 4 + 1;
+        if (account(s, (cap - s->ncap) * per_state) < 0) return 1;
+        uint64_t *st = realloc(s->states, sizeof(uint64_t) * (size_t)(cap * nw));
+        if (!st) return -1;
+        s->states = st;
+        int64_t *g = realloc(s->g, sizeof(int64_t) * (size_t)cap);
+        if (!g) return -1;
+        s->g = g;
+        int64_t *h = realloc(s->h, sizeof(int64_t) * (size_t)cap);
+        if (!h) return -1;
+        s->h = h;
+        int32_t *pa = realloc(s->parent, sizeof(int32_t) * (size_t)cap);
+        if (!pa) return -1;
+        s->parent = pa;
+        int32_t *cr = realloc(s->creator, sizeof(int32_t) * (size_t)cap);
+        if (!cr) return -1;
+        s->creator = cr;
+        uint8_t *stt = realloc(s->status, (size_t)cap);
+        if (!stt) return -1;
+        s->status = stt;
+        s->ncap = cap;
+    }
+    memcpy(s->states + n * nw, packed, sizeof(uint64_t) * (size_t)nw);
+    s->status[n] = NODE_NEW;
+    s->g[n] = 0; s->h[n] = -1; s->parent[n] = -1; s->creator[n] = -1;
+    s->nstates = n + 1;
+    s->table[i] = (int32_t)n;
+    *id = (int32_t)n;
+    if ((uint64_t)s->nstates * 2 > s->tmask) {
+        /* rehash into a table twice the size */
+        uint64_t cap = (s->tmask + 1) * 2;
+        if (account(s, (int64_t)(cap / 2) * (int64_t)sizeof(int32_t)) < 0) return 1;
+        int32_t *tab = malloc(sizeof(int32_t) * cap);
+        if (!tab) return -1;
+        memset(tab, 0xff, sizeof(int32_t) * cap);
+        uint64_t mask = cap - 1;
+        for (int64_t k = 0; k < s->nstates; k++) {
+            uint64_t j = state_hash(s->states + k * nw, nw) & mask;
+            while (tab[j] >= 0) j = (j + 1) & mask;
+            tab[j] = (int32_t)k;
+        }
+        free(s->table);
+        s->table = tab; s->tmask = mask;
+    }
+    return 0;
+}
+
+static inline int enqueue_if_necessary(Search *s, Prop *props, int32_t prop, int32_t cost, int32_t op) {
+    Prop *p = &props[prop];
+    if (p->cost == -1 || p->cost > cost) {
+        p->cost = cost;
+        p->reached_by = op;
+        return pq_push(&s->q, cost, prop);
+    }
+    return 0;
+}
+
+/* FF heuristic of vals: the value (-1 for a dead end); preferred operators in s->pref_list. -2: out of memory. */
+static int64_t ff(Search *s, const int32_t *vals) {
+    const TaskObject *t = s->t;
+    const Relaxation *r = s->r;
+    for (int32_t k = 0; k < s->n_pref; k++) s->preferred[s->pref_list[k]] = 0;
+    s->n_pref = 0;
+    pq_clear(&s->q);
+    Prop *props = s->prop;
+    memset(props, 0xff, sizeof(Prop) * (size_t)t->nfacts); /* cost -1: not reached */
+    memset(s->marked, 0, (size_t)t->nfacts);
+    memcpy(s->un, s->un_init, sizeof(UnaryState) * (size_t)r->ngroups);
+    const int32_t *restrict first = r->group_first;
+    for (int32_t k = 0; k < s->n_no_pre; k++) {
+        int32_t gi = s->no_pre[k];
+        for (int32_t u = first[gi]; u < first[gi + 1]; u++)
+            if (enqueue_if_necessary(s, props, r->eff[u], s->un_init[gi].cost, u) < 0) return -2;
+    }
+    for (int32_t v = 0; v < t->nvars; v++)
+        if (enqueue_if_necessary(s, props, t->offset[v] + vals[v], 0, NO_OP) < 0) return -2;
+    int64_t unsolved = s->ngoal;
+    const int32_t *restrict prec_start = r->prec_of_start, *restrict prec_of = r->prec_of, *restrict eff = r->eff;
+    const uint8_t *restrict is_goal = s->is_goal;
+    UnaryState *restrict un = s->un;
+    while (!pq_empty(&s->q)) {
+        QEntry top = pq_pop(&s->q);
+        int32_t prop = top.val;
+        int32_t pc = props[prop].cost;
+        if (pc < top.key) continue;
+        if (is_goal[prop] && --unsolved == 0) break;
+        for (int32_t k = prec_start[prop], end = prec_start[prop + 1]; k < end; k++) {
+            int32_t gi = prec_of[k];
+            UnaryState *o = &un[gi];
+            int32_t c = o->cost + pc;
+            if (c > MAX_COST_VALUE) c = MAX_COST_VALUE;
+            o->cost = c;
+            if (--o->unsat == 0)
+                for (int32_t u = first[gi]; u < first[gi + 1]; u++)
+                    if (enqueue_if_necessary(s, props, eff[u], c, u) < 0) return -2;
+        }
+    }
+    for (int32_t k = 0; k < s->ngoal; k++)
+        if (props[s->goal_props[k]].cost == -1) return -1;
+    /* relaxed plan and preferred operators: every marked subgoal's best supporter */
+    int32_t sp = 0;
+    s->n_plan_ops = 0;
+    for (int32_t k = 0; k < s->ngoal; k++) {
+        int32_t g = s->goal_props[k];
+        if (!s->marked[g]) { s->marked[g] = 1; s->stack[sp++] = g; }
+    }
+    while (sp > 0) {
+        int32_t prop = s->stack[--sp];
+        int32_t u = props[prop].reached_by;
+        if (u == NO_OP) continue;
+        int is_pref = 1;
+        for (int32_t q = r->pre_start[u]; q < r->pre_start[u + 1]; q++) {
+            int32_t pre = r->pre[q];
+            if (props[pre].reached_by != NO_OP) is_pref = 0;
+            if (!s->marked[pre]) { s->marked[pre] = 1; s->stack[sp++] = pre; }
+        }
+        int32_t op = r->opno[u];
+        if (!s->in_plan[op]) { s->in_plan[op] = 1; s->plan_ops[s->n_plan_ops++] = op; }
+        if (is_pref && !s->preferred[op]) { s->preferred[op] = 1; s->pref_list[s->n_pref++] = op; }
+    }
+    int64_t h = 0;
+    for (int32_t k = 0; k < s->n_plan_ops; k++) {
+        int32_t op = s->plan_ops[k];
+        s->in_plan[op] = 0;
+        h += adjusted(s, op, s->heur_cost);
+    }
+    return h;
+}
+
+static int is_goal_state(const Search *s, const int32_t *vals) {
+    for (int32_t k = 0; k < s->ngoal; k++)
+        if (vals[s->goal[k].var] != s->goal[k].val) return 0;
+    return 1;
+}
+
+static void search_free(Search *s) {
+    free(s->goal); free(s->goal_props);
+    free(s->prop); free(s->marked); free(s->is_goal);
+    free(s->un); free(s->un_init); free(s->no_pre);
+    free(s->in_plan); free(s->plan_ops); free(s->preferred); free(s->pref_list); free(s->stack);
+    pq_free(&s->q);
+    free(s->states); free(s->table);
+    free(s->g); free(s->h); free(s->parent); free(s->creator); free(s->status);
+    free(s->open[0].a); free(s->open[1].a);
+    free(s->succ.a); free(s->vals); free(s->pvals); free(s->packed);
+}
+
+static int search_alloc(Search *s) {
+    const TaskObject *t = s->t;
+    size_t nf = (size_t)(t->nfacts ? t->nfacts : 1), nu = (size_t)(s->r->n ? s->r->n : 1);
+    size_t no = (size_t)(t->nops ? t->nops : 1), nv = (size_t)(t->nvars ? t->nvars : 1);
+    s->prop = malloc(sizeof(Prop) * nf);
+    s->marked = calloc(nf, 1);
+    s->is_goal = calloc(nf, 1);
+    s->stack = malloc(sizeof(int32_t) * (nf + (size_t)s->ngoal + 1));
+    s->un = malloc(sizeof(UnaryState) * nu);
+    s->un_init = malloc(sizeof(UnaryState) * nu);
+    s->no_pre = malloc(sizeof(int32_t) * nu);
+    s->in_plan = calloc(no, 1);
+    s->plan_ops = malloc(sizeof(int32_t) * no);
+    s->preferred = calloc(no, 1);
+    s->pref_list = malloc(sizeof(int32_t) * no);
+    s->vals = malloc(sizeof(int32_t) * nv);
+    s->pvals = malloc(sizeof(int32_t) * nv);
+    s->packed = malloc(sizeof(uint64_t) * (size_t)t->nwords);
+    s->tmask = 1023;
+    s->table = malloc(sizeof(int32_t) * (s->tmask + 1));
+    if (!s->prop || !s->marked || !s->is_goal || !s->stack || !s->un || !s->un_init
+        || !s->no_pre || !s->in_plan || !s->plan_ops || !s->preferred || !s->pref_list || !s->vals || !s->pvals
+        || !s->packed || !s->table)
+        return -1;
+    memset(s->table, 0xff, sizeof(int32_t) * (s->tmask + 1));
+    s->bytes = (int64_t)(nf * 22 + nu * 20 + no * 10 + nv * 8 + (s->tmask + 1) * 4);
+    for (int32_t gi = 0; gi < s->r->ngroups; gi++) {
+        int32_t u = s->r->group_first[gi];
+        s->un_init[gi].cost = (int32_t)adjusted(s, s->r->opno[u], s->heur_cost);
+        s->un_init[gi].unsat = s->r->pre_start[u + 1] - s->r->pre_start[u];
+        if (s->un_init[gi].unsat == 0) s->no_pre[s->n_no_pre++] = gi;
+    }
+    for (int32_t k = 0; k < s->ngoal; k++) {
+        s->goal_props[k] = t->offset[s->goal[k].var] + s->goal[k].val;
+        s->is_goal[s->goal_props[k]] = 1;
+    }
+    return 0;
+}
+
+/* Checks the clock (and every SIGNAL_CHECK_S the signals, with the GIL); 1 when the search must stop. */
+static int out_of_time(Search *s) {
+    double now = now_s();
+    if (s->deadline >= 0 && now >= s->deadline) return 1;
+    if (now >= s->next_signal_check) {
+        s->next_signal_check = now + SIGNAL_CHECK_S;
+        PyEval_RestoreThread(s->tstate);
+        int rc = PyErr_CheckSignals();
+        s->tstate = PyEval_SaveThread();
+        if (rc < 0) { s->interrupted = 1; return 1; }
+    }
+    return 0;
+}
+
+/* The lazy best-first search; returns a status, the goal state id in *goal_id when solved. */
+static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
+    const TaskObject *t = s->t;
+    int32_t nw = t->nwords, nv = t->nvars;
+    int rc;
+    int64_t best_h = -1;
+    memcpy(s->vals, initial, sizeof(int32_t) * (size_t)nv);
+    pack(t, s->vals, s->packed);
+    int32_t cur;
+    if ((rc = register_state(s, s->packed, &cur))) return rc > 0 ? ST_LIMIT : ST_ERROR;
+    int32_t pred = -1, cur_op = -1;
+    int64_t cur_g = 0;
+    for (;;) {
+        if (out_of_time(s)) return ST_TIMEOUT;
+        uint8_t st = s->status[cur];
+        int reopen = s->alg == ALG_WASTAR && st == NODE_CLOSED && cur_g < s->g[cur];
+        if (st == NODE_NEW || reopen) {
+            s->evaluated++;
+            /* s->vals holds the current state. A reopened state keeps its heuristic value and, as in Fast
+             * Downward's lazy search (whose cached value comes without preferred operators), has none. */
+            int64_t h;
+            if (reopen) {
+                h = s->h[cur];
+                for (int32_t k = 0; k < s->n_pref; k++) s->preferred[s->pref_list[k]] = 0;
+                s->n_pref = 0;
+            } else {
+                h = ff(s, s->vals);
+                if (h == -2) return ST_ERROR;
+                s->h[cur] = h;
+            }
+            if (h >= 0) {
+                if (pred < 0) {
+                    s->g[cur] = 0;
+                    best_h = h;
+                } else {
+                    if (reopen) s->reopened++;
+                    s->g[cur] = s->g[pred] + adjusted(s, cur_op, s->search_cost);
+                    s->parent[cur] = pred;
+                    s->creator[cur] = cur_op;
+                }
+                s->status[cur] = NODE_CLOSED;
+                if (is_goal_state(s, s->vals)) { *goal_id = cur; return ST_SOLVED; }
+                if (h < best_h) {
+                    best_h = h;
+                    s->priority[1] -= BOOST;
+                }
+                s->succ.n = 0;
+                int fail = 0;
+                if (t->n_gen_nodes > 0) generate(t, 0, s->vals, &s->succ, &fail);
+                if (fail) return ST_ERROR;
+                s->generated += s->succ.n;
+                int64_t wh = s->alg == ALG_GREEDY ? h : (int64_t)s->weight * h;
+                for (int64_t k = 0; k < s->succ.n; k++) {
+                    int32_t op = s->succ.a[k];
+                    int64_t key = s->alg == ALG_GREEDY ? wh : s->g[cur] + wh;
+                    if ((rc = open_push(s, 0, key, cur, op))) return rc > 0 ? ST_LIMIT : ST_ERROR;
+                    if (s->preferred[op] && (rc = open_push(s, 1, key, cur, op))) return rc > 0 ? ST_LIMIT : ST_ERROR;
+                }
+                s->expanded++;
+            } else {
+                s->status[cur] = NODE_DEAD;
+                s->dead_ends++;
+            }
+        }
+        /* next entry: the non-empty list of lowest priority (ties: the first) */
+        int best = -1;
+        for (int l = 0; l < 2; l++)
+            if (s->open[l].n > 0 && (best < 0 || s->priority[l] < s->priority[best])) best = l;
+        if (best < 0) return ST_UNSOLVABLE;
+        s->priority[best]++;
+        OEntry e = oheap_pop(&s->open[best]);
+        pred = e.state; cur_op = e.op;
+        unpack(t, s->states + (int64_t)pred * nw, s->vals);
+        for (int32_t k = t->eff_start[cur_op]; k < t->eff_start[cur_op + 1]; k++) s->vals[t->eff[k].var] = t->eff[k].val;
+        pack(t, s->vals, s->packed);
+        if ((rc = register_state(s, s->packed, &cur))) return rc > 0 ? ST_LIMIT : ST_ERROR;
+        cur_g = s->g[pred] + adjusted(s, cur_op, s->search_cost);
+    }
+}
+
+static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
+    static char *kwlist[] = {"initial", "goal", "algorithm", "weight", "timeout", "max_states", "max_bytes", NULL};
+    PyObject *initial, *goal;
+    int alg = ALG_WASTAR, weight = 3;
+    double timeout = -1.0;
+    long long max_states = 0, max_bytes = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OO|iidLL", kwlist, &initial, &goal, &alg, &weight, &timeout,
+                                     &max_states, &max_bytes))
+        return NULL;
+    if (alg != ALG_WASTAR && alg != ALG_GREEDY) { PyErr_SetString(PyExc_ValueError, "unknown algorithm"); return NULL; }
+    if (weight < 0) { PyErr_SetString(PyExc_ValueError, "weight must be >= 0"); return NULL; }
+    double start = now_s();
+    Search s;
+    memset(&s, 0, sizeof(s));
+    s.t = self;
+    s.alg = alg;
+    s.weight = weight;
+    s.search_cost = alg == ALG_GREEDY ? COST_ONE : COST_PLUSONE;
+    s.heur_cost = s.search_cost;
+    s.deadline = timeout >= 0 ? start + timeout : -1.0;
+    s.max_states = max_states;
+    s.max_bytes = max_bytes;
+    s.next_signal_check = start + SIGNAL_CHECK_S;
+    int unit_view = s.heur_cost == COST_ONE || self->unit_cost;
+    IVec gv = {0};
+    int32_t *init = NULL;
+    PyObject *result = NULL;
+    /* initial state */
+    PyObject *ifast = PySequence_Fast(initial, "initial must be a sequence");
+    if (!ifast) return NULL;
+    if (PySequence_Fast_GET_SIZE(ifast) != self->nvars) {
+        Py_DECREF(ifast);
+        PyErr_Format(PyExc_ValueError, "initial state has %zd values for %d variables",
+                     PySequence_Fast_GET_SIZE(ifast), (int)self->nvars);
+        return NULL;
+    }
+    init = malloc(sizeof(int32_t) * (size_t)(self->nvars ? self->nvars : 1));
+    if (!init) { Py_DECREF(ifast); return PyErr_NoMemory(); }
+    for (int32_t v = 0; v < self->nvars; v++) {
+        int64_t x;
+        if (get_int(PySequence_Fast_GET_ITEM(ifast, v), &x, "initial state") < 0) goto out;
+        if (x < 0 || x >= self->dom[v]) {
+            PyErr_Format(PyExc_ValueError, "initial state: value %lld of variable %d out of range", (long long)x, (int)v);
+            goto out;
+        }
+        init[v] = (int32_t)x;
+    }
+    if (read_tuples(goal, 2, &gv, "goal") < 0) goto out;
+    s.ngoal = (int32_t)(gv.n / 2);
+    s.goal = malloc(sizeof(Fact) * (size_t)(s.ngoal + 1));
+    s.goal_props = malloc(sizeof(int32_t) * (size_t)(s.ngoal + 1));
+    if (!s.goal || !s.goal_props) { PyErr_NoMemory(); goto out; }
+    for (int32_t k = 0; k < s.ngoal; k++) {
+        s.goal[k].var = gv.a[2 * k]; s.goal[k].val = gv.a[2 * k + 1];
+        if (check_fact(self, s.goal[k].var, s.goal[k].val, 0, "goal", k) < 0) goto out;
+    }
+    if (!self->relax[unit_view].built && build_relaxation(self, unit_view) < 0) { PyErr_NoMemory(); goto out; }
+    s.r = &self->relax[unit_view];
+    if (search_alloc(&s) < 0) { PyErr_NoMemory(); goto out; }
+
+    int32_t goal_id = -1;
+    int status;
+    s.tstate = PyEval_SaveThread();
+    status = run_search(&s, init, &goal_id);
+    PyEval_RestoreThread(s.tstate);
+    if (s.interrupted) goto out; /* the signal handler's exception is set */
+
+    PyObject *plan = PyList_New(0);
+    if (!plan) goto out;
+    int64_t cost = 0;
+    if (status == ST_SOLVED) {
+        for (int32_t id = goal_id; s.parent[id] >= 0; id = s.parent[id]) {
+            cost += self->cost[s.creator[id]];
+            PyObject *o = PyLong_FromLong(s.creator[id]);
+            if (!o || PyList_Append(plan, o) < 0) { Py_XDECREF(o); Py_DECREF(plan); goto out; }
+            Py_DECREF(o);
+        }
+        if (PyList_Reverse(plan) < 0) { Py_DECREF(plan); goto out; }
+    }
+    result = Py_BuildValue("(iNLLLLLLLd)", status, plan, (long long)cost, (long long)s.expanded,
+                           (long long)s.generated, (long long)s.evaluated, (long long)s.reopened,
+                           (long long)s.dead_ends, (long long)s.nstates, now_s() - start);
+out:
+    Py_XDECREF(ifast);
+    free(init); free(gv.a);
+    search_free(&s);
+    return result;
+}
+
+static PyObject *task_get_nvars(TaskObject *t, void *c) { (void)c; return PyLong_FromLong(t->nvars); }
+static PyObject *task_get_nops(TaskObject *t, void *c) { (void)c; return PyLong_FromLong(t->nops); }
+static PyObject *task_get_nfacts(TaskObject *t, void *c) { (void)c; return PyLong_FromLong(t->nfacts); }
+static PyObject *task_get_unit(TaskObject *t, void *c) { (void)c; return PyBool_FromLong(t->unit_cost); }
+static PyObject *task_get_words(TaskObject *t, void *c) { (void)c; return PyLong_FromLong(t->nwords); }
+
+static PyGetSetDef task_getset[] = {
+    {"num_variables", (getter)task_get_nvars, NULL, "number of variables", NULL},
+    {"num_operators", (getter)task_get_nops, NULL, "number of operators", NULL},
+    {"num_facts", (getter)task_get_nfacts, NULL, "number of (variable, value) facts", NULL},
+    {"unit_cost", (getter)task_get_unit, NULL, "whether every operator costs 1", NULL},
+    {"state_words", (getter)task_get_words, NULL, "64-bit words per packed state", NULL},
+    {NULL, NULL, NULL, NULL, NULL},
+};
+
+static PyMethodDef task_methods[] = {
+    {"search", (PyCFunction)(void (*)(void))task_search, METH_VARARGS | METH_KEYWORDS,
+     "search(initial, goal, algorithm=0, weight=3, timeout=-1.0, max_states=0, max_bytes=0)\n"
+     "-> (status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds)"},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyTypeObject TaskType = {
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "elvira_pddl.planner._search.Task",
+    .tp_basicsize = sizeof(TaskObject),
+    .tp_dealloc = (destructor)task_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "Task(domains, operators, use_costs=True): a SAS+ task's operators compiled for search.",
+    .tp_methods = task_methods,
+    .tp_getset = task_getset,
+    .tp_new = task_new,
+};
+
+static struct PyModuleDef search_module = {
+    PyModuleDef_HEAD_INIT, "_search", "Lazy best-first search with the FF heuristic over SAS+ tasks.", -1,
+    NULL, NULL, NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC PyInit__search(void) {
+    if (PyType_Ready(&TaskType) < 0) return NULL;
+    PyObject *m = PyModule_Create(&search_module);
+    if (!m) return NULL;
+    Py_INCREF(&TaskType);
+    if (PyModule_AddObject(m, "Task", (PyObject *)&TaskType) < 0) { Py_DECREF(&TaskType); Py_DECREF(m); return NULL; }
+    PyModule_AddIntConstant(m, "SOLVED", ST_SOLVED);
+    PyModule_AddIntConstant(m, "UNSOLVABLE", ST_UNSOLVABLE);
+    PyModule_AddIntConstant(m, "TIMEOUT", ST_TIMEOUT);
+    PyModule_AddIntConstant(m, "LIMIT", ST_LIMIT);
+    PyModule_AddIntConstant(m, "ERROR", ST_ERROR);
+    PyModule_AddIntConstant(m, "WASTAR", ALG_WASTAR);
+    PyModule_AddIntConstant(m, "GREEDY", ALG_GREEDY);
+    return m;
+}

@@ -1,0 +1,147 @@
+"""The compiled in-process search over a ``SasTask`` (the ``_search`` C extension).
+
+Two searches, both Fast Downward's lazy best-first search with the FF heuristic and its preferred operators
+(an alternation of all successors and preferred successors, boosted by 1000 whenever the heuristic improves):
+
+* ``Algorithm.WASTAR``: lazy weighted A* (``w = 3``) on action costs + 1, with reopening, as
+  ``lazy_wastar([hff], preferred=[hff], w=3, cost_type=plusone)`` with ``hff = ff()`` on costs + 1;
+* ``Algorithm.GREEDY``: lazy greedy best-first search on FF with unit costs, no reopening (lama-first without
+  its landmark heuristic): coverage first, plan cost second.
+
+The plans, and the expanded/evaluated/generated counts, are those Fast Downward's ``downward`` binary reports on
+the same task text (tests compare them). The search runs without the GIL, stops at its deadline (checked at every
+state) and at its state or memory cap with a status of its own, and answers Ctrl-C within 50 ms.
+
+>>> from elvira_pddl.planner.sastask import SasOperator, SasTask
+>>> task = SasTask(variables=(("a", "b", "c"),), initial=(0,), goal=((0, 2),),
+...                operators=(SasOperator("ab", (), ((0, 0, 1),)), SasOperator("bc", (), ((0, 1, 2),))))
+>>> result = search(task)
+>>> result.status.value, [task.operators[i].name for i in result.plan], result.cost
+('solved', ['ab', 'bc'], 2)
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from types import ModuleType
+
+from elvira_pddl.errors import BadInput
+from elvira_pddl.planner.sastask import SasTask
+
+_search: ModuleType | None
+try:
+    from elvira_pddl.planner import _search  # type: ignore[attr-defined, no-redef]
+except ImportError:  # not built (no C compiler at install time): engines fall back to Fast Downward
+    _search = None
+
+
+class Algorithm(str, enum.Enum):
+    """Which search to run."""
+
+    WASTAR = "wastar"
+    GREEDY = "greedy"
+
+
+class SearchStatus(str, enum.Enum):
+    """Outcome of a search: a plan, proof that there is none, the deadline, the state/memory cap, or a failure."""
+
+    SOLVED = "solved"
+    UNSOLVABLE = "unsolvable"
+    TIMEOUT = "timeout"
+    LIMIT = "limit"
+    ERROR = "error"
+
+
+_STATUS = (SearchStatus.SOLVED, SearchStatus.UNSOLVABLE, SearchStatus.TIMEOUT, SearchStatus.LIMIT,
+           SearchStatus.ERROR)
+_ALGORITHM_CODE = {Algorithm.WASTAR: 0, Algorithm.GREEDY: 1}
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """A search's status, plan (operator indices into ``task.operators``), its cost and the search's counters.
+
+    ``cost`` is the sum of the plan's operator costs (1 each when the task does not use costs), None unless
+    solved; ``states`` counts the states registered; ``search_time_s`` is the search's wall time.
+    """
+
+    status: SearchStatus
+    plan: tuple[int, ...]
+    cost: int | None
+    expanded: int
+    generated: int
+    evaluated: int
+    reopened: int
+    dead_ends: int
+    states: int
+    search_time_s: float
+
+    @property
+    def message(self) -> str:
+        """A one-line reason for the statuses that need one."""
+        return {
+            SearchStatus.TIMEOUT: "time limit reached",
+            SearchStatus.LIMIT: f"state or memory limit reached after {self.states} states",
+            SearchStatus.ERROR: "the in-process search ran out of memory",
+        }.get(self.status, "")
+
+
+def available() -> bool:
+    """Whether the compiled search is built (``pip install`` compiles it where a C compiler is found)."""
+    return _search is not None
+
+
+_COMPILED: dict[tuple[int, bool, tuple[int, ...]], tuple[object, object]] = {}
+_COMPILED_SIZE = 256
+
+
+def compiled(task: SasTask) -> object:
+    """The task's operators compiled for search (successor generator, relaxation), cached.
+
+    The cache is keyed by the identity of ``task.operators`` (it keeps the tuple alive, so identities stay
+    unique), the cost flag and the domain sizes: tasks that share an operator tuple, such as the box domain's
+    tasks on one component (``planner.sas``), share the compiled form. ``BadInput`` for out-of-range facts.
+    """
+    if _search is None:
+        raise RuntimeError("the compiled search (elvira_pddl.planner._search) is not built")
+    domains = tuple(map(len, task.variables))
+    key = (id(task.operators), task.use_costs, domains)
+    hit = _COMPILED.get(key)
+    if hit is not None and hit[0] is task.operators:
+        return hit[1]
+    try:
+        native = _search.Task(domains, task.operators, task.use_costs)
+    except ValueError as exc:
+        raise BadInput(f"SAS+ task: {exc}") from None
+    if len(_COMPILED) >= _COMPILED_SIZE:
+        _COMPILED.clear()
+    _COMPILED[key] = (task.operators, native)
+    return native
+
+
+def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: int = 3,
+           timeout: float | None = None, max_states: int | None = None,
+           max_memory_mb: float | None = None) -> SearchResult:
+    """Search ``task`` from its initial state for its goal.
+
+    ``timeout`` (seconds, None: none) is checked at every state; ``max_states`` caps the registered states and
+    ``max_memory_mb`` the memory the search allocates (states, nodes, open lists): either ends the search with
+    ``SearchStatus.LIMIT``. ``weight`` is A*'s heuristic weight (``WASTAR`` only). ``BadInput`` for a malformed
+    task; ``KeyboardInterrupt`` propagates within 50 ms.
+    """
+    if weight < 0:
+        raise BadInput(f"weight must be >= 0, not {weight}")
+    native = compiled(task)
+    try:
+        raw = native.search(  # type: ignore[attr-defined]
+            task.initial, task.goal, _ALGORITHM_CODE[Algorithm(algorithm)], weight,
+            -1.0 if timeout is None else max(0.0, timeout),
+            0 if max_states is None else max(1, int(max_states)),
+            0 if max_memory_mb is None else max(1, int(max_memory_mb * 2**20)))
+    except ValueError as exc:
+        raise BadInput(f"SAS+ task: {exc}") from None
+    status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds = raw
+    status = _STATUS[status]
+    return SearchResult(status, tuple(plan), cost if status is SearchStatus.SOLVED else None, expanded, generated,
+                        evaluated, reopened, dead_ends, states, seconds)

@@ -1,0 +1,14 @@
+"""Build of the compiled search (``elvira_pddl.planner._search``); everything else is in pyproject.toml."""
+
+from setuptools import Extension, setup
+
+setup(
+    ext_modules=[
+        Extension(
+            "elvira_pddl.planner._search",
+            sources=["elvira_pddl/planner/_search.c"],
+            extra_compile_args=["-O2", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
+                                "-Wno-missing-field-initializers"],
+        )
+    ],
+)
