@@ -206,7 +206,7 @@ def test_up_planners_keep_the_translator_output_in_their_temporary_directory(pla
 
 
 def test_registry_names_and_errors():
-    assert ENGINE_NAMES == ("fast", "up")
+    assert ENGINE_NAMES == ("inprocess", "fast", "up")
     assert isinstance(get_engine("fast"), FastEngine)
     assert isinstance(get_engine("up", "optimal"), UpEngine)
     assert get_engine("fast", "astar(blind())").solve(SOLVABLE["stack"]).solved
