@@ -2,8 +2,9 @@
 
 Per task: naive flat (no relevance pruning), flat with pruning, HPWA on the rooms hierarchy and on the deepest
 builder hierarchy (``groups``): planning time, expanded states, plan cost (metres) and the ratios; every plan is
-validated on the full flat problem with unified-planning's validator. Then the per-call time of each engine on a
-10-place problem. The last line is the ``RESULT`` line (see bench/RESULTS.md for recorded runs).
+validated on the full flat problem with unified-planning's validator; the median HPWA (rooms) time per task. Then
+the per-call time of each engine on a 10-place problem. The last line is the ``RESULT`` line (see bench/RESULTS.md
+for recorded runs).
 
     python bench/hpwa_vs_flat.py --world problems/elvira-end.json --tasks problems/elvira-end-tasks.json
     python bench/hpwa_vs_flat.py --world W.json --random-tasks 6 --seed 7 --skip-naive
@@ -13,13 +14,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import sys
 
 import numpy as np
+from fixtures import side_by_side, ten_place_problem
 
 from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy
-from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.planner.timing import per_call_ms, ten_place_problem
+from elvira_pddl.planner.registry import DEFAULT_ENGINE, ENGINE_NAMES, get_engine
 from elvira_pddl.planning import TaskPlan, plan_task
 from elvira_pddl.tasks import load_tasks, random_tasks
 from elvira_pddl.world import load_world
@@ -39,7 +41,7 @@ def main() -> int:
     ap.add_argument("--skip-naive", action="store_true")
     ap.add_argument("--naive-timeout", type=float, default=900.0)
     ap.add_argument("--refinement", choices=["window", "whole"], default="whole")
-    ap.add_argument("--engine", choices=["fast", "up"], default="fast")
+    ap.add_argument("--engine", choices=ENGINE_NAMES, default=DEFAULT_ENGINE)
     ap.add_argument("--calls", type=int, default=20, help="calls per engine for the per-call time")
     args = ap.parse_args()
     if (args.tasks is None) == (args.random_tasks is None):
@@ -55,6 +57,8 @@ def main() -> int:
         print(f"  hierarchy {name}: levels {[lv.graph.number_of_nodes() for lv in h.levels]}")
     methods = (["naive"] if not args.skip_naive else []) + ["flat", "hpwa-rooms", "hpwa-groups"]
     totals = {m: {"time": 0.0, "cost": 0.0, "expanded": 0, "failed": 0} for m in methods}
+    hpwa_task_s: list[float] = []
+    hpwa_task_cpu_s: list[float] = []
     print(f"{'task':28} {'method':12} {'status':10} {'time_s':>9} {'expanded':>9} {'cost_m':>9} {'calls':>6} "
           f"{'t/flat':>7} {'c/flat':>7}")
     for task in tasks:
@@ -67,6 +71,9 @@ def main() -> int:
             else:
                 r = run(world, task.goal, engine, "hpwa", hierarchies[m.split("-")[1]], refinement=args.refinement)
             results[m] = r
+            if m == "hpwa-rooms":
+                hpwa_task_s.append(r.planning_time_s)
+                hpwa_task_cpu_s.append(r.cpu_time_s if r.cpu_time_s is not None else math.nan)
             t = totals[m]
             t["time"] += r.planning_time_s
             t["expanded"] += int(r.stats.get("expanded", 0))
@@ -92,12 +99,18 @@ def main() -> int:
     deep_cost_ratio = totals["hpwa-groups"]["cost"] / totals["flat"]["cost"]
     print(f"HPWA rooms: {hpwa_speedup:.2f}x faster than pruned flat, cost ratio {cost_ratio:.3f}; "
           f"HPWA groups: {deep_speedup:.2f}x, cost ratio {deep_cost_ratio:.3f}")
+    task_ms, task_cpu_ms = statistics.median(hpwa_task_s) * 1000, statistics.median(hpwa_task_cpu_s) * 1000
+    print(f"HPWA rooms per task: median {task_ms:.2f} ms wall, {task_cpu_ms:.2f} ms CPU")
     problem = ten_place_problem()
-    fast_ms = per_call_ms(get_engine("fast"), problem, args.calls)
-    up_ms = per_call_ms(get_engine("up"), problem, args.calls)
-    print(f"per call on a 10-place problem (median of {args.calls}): up {up_ms:.1f} ms, fast {fast_ms:.1f} ms")
+    calls = side_by_side({"inprocess": get_engine("inprocess"), "fast": get_engine("fast")}, problem, args.calls)
+    calls |= side_by_side({"up": get_engine("up")}, problem, max(2, args.calls // 2))
+    in_ms, fast_ms, up_ms = calls["inprocess"].wall, calls["fast"].wall, calls["up"].wall
+    print(f"per call on a 10-place problem (medians, up {max(2, args.calls // 2)} calls, others {args.calls}): "
+          f"up {up_ms:.1f} ms, fast {fast_ms:.1f} ms, inprocess {in_ms:.2f} ms")
     print(f"RESULT hpwa_speedup={hpwa_speedup:.3f} naive_speedup={naive_speedup:.3f} cost_ratio={cost_ratio:.4f} "
-          f"engine_overhead_ratio={up_ms / fast_ms:.2f} fast_call_ms={fast_ms:.2f}")
+          f"engine_overhead_ratio={up_ms / fast_ms:.2f} fast_call_ms={fast_ms:.2f} inprocess_call_ms={in_ms:.2f} "
+          f"hpwa_task_ms={task_ms:.2f} hpwa_task_cpu_ms={task_cpu_ms:.2f} deep_speedup={deep_speedup:.3f} "
+          f"deep_cost_ratio={deep_cost_ratio:.4f} engine={engine.name}")
     return 0
 
 

@@ -223,10 +223,11 @@ def test_registry_names_default_and_errors():
 
 def test_the_in_process_and_fast_engines_do_not_import_unified_planning():
     code = ("import sys\n"
+            "from elvira_pddl.domains.problem import PlanningProblem\n"
             "from elvira_pddl.planner.registry import get_engine\n"
-            "from elvira_pddl.planner.timing import ten_place_problem\n"
-            "assert get_engine('inprocess').solve(ten_place_problem()).solved\n"
-            "assert get_engine('fast').solve(ten_place_problem()).solved\n"
+            "p = PlanningProblem('t', ('a', 'b'), (('a', 'b', 5),), ('x',), 'a', (('x', 'a'),), (),\n"
+            "                    (('box-at', 'x', 'b'),))\n"
+            "assert get_engine('inprocess').solve(p).solved and get_engine('fast').solve(p).solved\n"
             "print('unified_planning' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
