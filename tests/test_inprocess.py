@@ -112,6 +112,7 @@ def test_plans_pass_unified_plannings_validator(name, use_costs, search):
     validate_with_up(problem, result.plan)
     assert result.cpu_time_s is not None and 0 < result.cpu_time_s
     assert result.stats["expanded"] >= 0 and result.stats["search_time_s"] >= 0
+    assert result.stats["process_cpu_s"] == 0.0  # no planner process: callers add their thread's CPU time
 
 
 @needs_native
@@ -231,3 +232,15 @@ def test_the_in_process_and_fast_engines_do_not_import_unified_planning():
             "print('unified_planning' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@needs_native
+def test_hpwa_and_flat_planning_report_cpu_time_with_the_in_process_engine(line_world):
+    from elvira_pddl.hierarchy.builders import rooms_hierarchy
+    from elvira_pddl.planning import plan_task
+
+    goal = (("on", "b2", "b3"),)
+    for method, hierarchy in (("flat", None), ("hpwa", rooms_hierarchy(line_world))):
+        result = plan_task(line_world, goal, InProcessEngine(), hierarchy, method)
+        assert result.solved, result.message
+        assert result.cpu_time_s is not None and 0 < result.cpu_time_s <= result.planning_time_s + 0.01

@@ -73,7 +73,8 @@ class InProcessEngine:
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         """Plan for ``problem`` in process (or on Fast Downward, see ``fallback_reason``).
 
-        ``cpu_time_s`` is this thread's CPU time over the whole call (writing the task and searching).
+        ``cpu_time_s`` is this thread's CPU time over the whole call (writing the task and searching);
+        ``stats["process_cpu_s"]`` is 0 (there is no planner process).
         A malformed problem raises ``BadInput``, as with the other engines.
         """
         reason = self.fallback_reason(problem)
@@ -96,6 +97,8 @@ class InProcessEngine:
             "expanded": found.expanded, "generated": found.generated, "evaluated": found.evaluated,
             "reopened": found.reopened, "states": found.states, "search_time_s": found.search_time_s,
             "operators": len(task.operators),
+            # no planner process: the whole CPU time is this thread's, which callers measure around the call
+            "process_cpu_s": 0.0,
         }
         if found.cost is not None:
             stats["plan_cost"] = found.cost
