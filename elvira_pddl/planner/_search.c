@@ -640,7 +640,7 @@ static int heap_reserve(PropQueue *q, int64_t n) {
 /* "a comes after b" in the min-heap on keys (the heap's comparison: greater key) */
 #define QAFTER(a, b) ((a).key > (b).key)
 
-static void heap_sift_up(QEntry *h, int64_t hole, int64_t top, QEntry value) {
+static inline void heap_sift_up(QEntry *h, int64_t hole, int64_t top, QEntry value) {
     int64_t parent = (hole - 1) / 2;
     while (hole > top && QAFTER(h[parent], value)) {
         h[hole] = h[parent];
@@ -650,7 +650,7 @@ static void heap_sift_up(QEntry *h, int64_t hole, int64_t top, QEntry value) {
     h[hole] = value;
 }
 
-static void heap_adjust(QEntry *h, int64_t hole, int64_t len, QEntry value) {
+static inline void heap_adjust(QEntry *h, int64_t hole, int64_t len, QEntry value) {
     int64_t top = hole, second = hole;
     while (second < (len - 1) / 2) {
         second = 2 * (second + 1);
@@ -666,7 +666,7 @@ static void heap_adjust(QEntry *h, int64_t hole, int64_t len, QEntry value) {
     heap_sift_up(h, hole, top, value);
 }
 
-static int pq_push(PropQueue *q, int32_t key, int32_t val) {
+static int pq_push_slow(PropQueue *q, int32_t key, int32_t val) {
     if (!q->heap_mode && key >= 100 && key > q->num_pushes) {
         /* convert: entries in sorted order form a valid heap */
         int64_t n = 0;
@@ -706,9 +706,20 @@ static int pq_push(PropQueue *q, int32_t key, int32_t val) {
     return ivec_push(&q->buckets[key], val);
 }
 
-static int pq_empty(const PropQueue *q) { return q->heap_mode ? q->hn == 0 : q->num_entries == 0; }
+/* push: the heap's fast path inline, the bucket mode (and the switch to the heap) out of line */
+static inline int pq_push(PropQueue *q, int32_t key, int32_t val) {
+    if (q->heap_mode && q->hn < q->hcap) {
+        QEntry e = {key, val};
+        q->hn++;
+        heap_sift_up(q->heap, q->hn - 1, 0, e);
+        return 0;
+    }
+    return pq_push_slow(q, key, val);
+}
 
-static QEntry pq_pop(PropQueue *q) {
+static inline int pq_empty(const PropQueue *q) { return q->heap_mode ? q->hn == 0 : q->num_entries == 0; }
+
+static inline QEntry pq_pop(PropQueue *q) {
     QEntry r;
     if (q->heap_mode) {
         r = q->heap[0];
