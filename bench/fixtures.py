@@ -73,8 +73,7 @@ def side_by_side(engines: dict[str, Engine], problem: PlanningProblem, calls: in
 
 def clear_task_caches() -> None:
     """Forget the cached SAS+ layouts and operator sets (and so their compiled forms)."""
-    sas._OPERATOR_CACHE.clear()
-    sas._layout.cache_clear()
+    sas.clear_caches()
 
 
 class Recorder:

@@ -318,10 +318,15 @@ static int32_t keytable_find(const KeyTable *kt, const int32_t *pre_start, const
     }
 }
 
-static int build_relaxation(TaskObject *t, int unit) {
+/* Builds the relaxation; 0 ok, -1 out of memory, -2 when the clock passes ``deadline`` (< 0: none). Dominated
+ * unary operators are removed as Fast Downward does: o1 dominates o2 with the same effect if pre(o1) is a subset
+ * of pre(o2) (tested for up to MAX_SIMPLIFY_PRECONDITIONS preconditions), cost(o1) <= cost(o2), and one of the two
+ * is strict or o1 comes first. Only subsets of a size some unary operator with the same effect has are looked up. */
+static int build_relaxation(TaskObject *t, int unit, double deadline) {
     Relaxation *r = &t->relax[unit];
     IVec ps = {0}, pr = {0}, ef = {0}, on = {0};
     int32_t *tmp = NULL, *keep = NULL, *sub = NULL;
+    uint8_t *sizes = NULL; /* per fact: bit k set if a unary operator producing it has k preconditions (k < 8) */
     KeyTable kt = {0};
     int rc = -1;
     if (ivec_push(&ps, 0) < 0) goto done;
@@ -334,7 +339,10 @@ static int build_relaxation(TaskObject *t, int unit) {
     tmp = malloc(sizeof(int32_t) * (size_t)(maxpre + 1));
     sub = malloc(sizeof(int32_t) * (size_t)(maxpre + 1));
     if (!tmp || !sub) goto done;
+    sizes = calloc((size_t)(t->nfacts ? t->nfacts : 1), 1);
+    if (!sizes) goto done;
     for (int32_t o = 0; o < t->nops; o++) {
+        if ((o & 4095) == 4095 && deadline >= 0 && now_s() >= deadline) { rc = -2; goto done; }
         int32_t n = pre_count(t, o);
         for (int32_t k = 0; k < n; k++) {
             const Fact *f = pre_at(t, o, k);
@@ -348,8 +356,10 @@ static int build_relaxation(TaskObject *t, int unit) {
             for (int32_t k = 0; k < m; k++)
                 if (ivec_push(&pr, tmp[k]) < 0) goto done;
             if (ivec_push(&ps, (int32_t)pr.n) < 0) goto done;
-            if (ivec_push(&ef, t->offset[t->eff[e].var] + t->eff[e].val) < 0) goto done;
+            int32_t prop = t->offset[t->eff[e].var] + t->eff[e].val;
+            if (ivec_push(&ef, prop) < 0) goto done;
             if (ivec_push(&on, o) < 0) goto done;
+            if (m < 8) sizes[prop] |= (uint8_t)(1u << m);
         }
     }
     int32_t nu = (int32_t)ef.n;
@@ -362,6 +372,7 @@ static int build_relaxation(TaskObject *t, int unit) {
     memset(kt.slots, 0xff, sizeof(int32_t) * cap);
     kt.mask = cap - 1;
     for (int32_t u = 0; u < nu; u++) {
+        if ((u & 4095) == 4095 && deadline >= 0 && now_s() >= deadline) { rc = -2; goto done; }
         uint64_t slot;
         int32_t n = ps.a[u + 1] - ps.a[u];
         int32_t found = keytable_find(&kt, ps.a, pr.a, ef.a, pr.a + ps.a[u], n, ef.a[u], &slot);
@@ -373,13 +384,16 @@ static int build_relaxation(TaskObject *t, int unit) {
     }
     int32_t kept = 0;
     for (int32_t u = 0; u < nu; u++) {
+        if ((u & 4095) == 4095 && deadline >= 0 && now_s() >= deadline) { rc = -2; goto done; }
         int32_t n = ps.a[u + 1] - ps.a[u];
         const int32_t *pre = pr.a + ps.a[u];
         int dominated = keytable_find(&kt, ps.a, pr.a, ef.a, pre, n, ef.a[u], NULL) != u;
-        if (!dominated && n <= MAX_SIMPLIFY_PRECONDITIONS) {
+        uint8_t present = sizes[ef.a[u]];
+        if (!dominated && n <= MAX_SIMPLIFY_PRECONDITIONS && (present & ((1u << n) - 1))) {
             int64_t c = unary_cost(t, on.a[u], unit);
             int32_t full = (1 << n) - 1;
             for (int32_t mask = 0; mask < full && !dominated; mask++) {
+                if (!(present & (1u << __builtin_popcount((unsigned)mask)))) continue;
                 int32_t m = 0;
                 for (int32_t k = 0; k < n; k++)
                     if (mask & (1 << k)) sub[m++] = pre[k];
@@ -437,7 +451,7 @@ static int build_relaxation(TaskObject *t, int unit) {
     rc = 0;
 done:
     if (rc < 0) relaxation_free(r);
-    free(ps.a); free(pr.a); free(ef.a); free(on.a); free(tmp); free(sub); free(kt.slots); free(keep);
+    free(ps.a); free(pr.a); free(ef.a); free(on.a); free(tmp); free(sub); free(kt.slots); free(keep); free(sizes);
     return rc;
 }
 
@@ -491,11 +505,16 @@ static int check_fact(TaskObject *t, int32_t var, int32_t val, int any_ok, const
     return 0;
 }
 
+static PyObject *s_prevail, *s_effects, *s_cost; /* interned attribute names */
+
 static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
-    static char *kwlist[] = {"domains", "operators", "use_costs", NULL};
+    static char *kwlist[] = {"domains", "operators", "use_costs", "timeout", NULL};
     PyObject *domains, *operators;
     int use_costs = 1;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OO|p", kwlist, &domains, &operators, &use_costs)) return NULL;
+    double timeout = -1.0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OO|pd", kwlist, &domains, &operators, &use_costs, &timeout))
+        return NULL;
+    double deadline = timeout >= 0 ? now_s() + timeout : -1.0;
     TaskObject *t = (TaskObject *)type->tp_alloc(type, 0);
     if (!t) return NULL;
     PyObject *dfast = NULL, *ofast = NULL;
@@ -538,14 +557,16 @@ static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
     t->cost = malloc(sizeof(int64_t) * (size_t)(nops ? nops : 1));
     if (!t->cost) { PyErr_NoMemory(); goto fail; }
     if (ivec_push(&pstart, 0) < 0 || ivec_push(&estart, 0) < 0) { PyErr_NoMemory(); goto fail; }
-    int32_t *seen = calloc((size_t)(t->nvars ? t->nvars : 1), sizeof(int32_t)); /* op index + 1 per var */
-    if (!seen) { PyErr_NoMemory(); goto fail; }
     int unit = 1;
     for (Py_ssize_t i = 0; i < nops; i++) {
+        if ((i & 1023) == 1023 && deadline >= 0 && now_s() >= deadline) {
+            PyErr_SetString(PyExc_TimeoutError, "time limit reached while compiling the task");
+            goto fail;
+        }
         PyObject *op = PySequence_Fast_GET_ITEM(ofast, i);
-        PyObject *prevail = PyObject_GetAttrString(op, "prevail");
-        PyObject *effects = prevail ? PyObject_GetAttrString(op, "effects") : NULL;
-        PyObject *costobj = effects ? PyObject_GetAttrString(op, "cost") : NULL;
+        PyObject *prevail = PyObject_GetAttr(op, s_prevail);
+        PyObject *effects = prevail ? PyObject_GetAttr(op, s_effects) : NULL;
+        PyObject *costobj = effects ? PyObject_GetAttr(op, s_cost) : NULL;
         int ok = costobj != NULL;
         tup.n = 0;
         int64_t c = 1;
@@ -559,33 +580,32 @@ static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
         int64_t nprev = tup.n / 2;
         if (ok) ok = read_tuples(effects, 3, &tup, "effects") == 0;
         Py_XDECREF(prevail); Py_XDECREF(effects); Py_XDECREF(costobj);
-        if (!ok) { free(seen); goto fail; }
+        if (!ok) goto fail;
         t->cost[i] = use_costs ? c : 1;
         if (t->cost[i] != 1) unit = 0;
         int64_t neff = (tup.n - 2 * nprev) / 3;
         for (int64_t k = 0; k < nprev; k++) {
             int32_t var = tup.a[2 * k], val = tup.a[2 * k + 1];
-            if (check_fact(t, var, val, 0, "operator", i) < 0) { free(seen); goto fail; }
-            if (ivec_push(&pre, var) < 0 || ivec_push(&pre, val) < 0) { free(seen); PyErr_NoMemory(); goto fail; }
+            if (check_fact(t, var, val, 0, "operator", i) < 0) goto fail;
+            if (ivec_push(&pre, var) < 0 || ivec_push(&pre, val) < 0) { PyErr_NoMemory(); goto fail; }
         }
         for (int64_t k = 0; k < neff; k++) {
             int32_t *e = tup.a + 2 * nprev + 3 * k;
             if (check_fact(t, e[0], e[1], 1, "operator", i) < 0 || check_fact(t, e[0], e[2], 0, "operator", i) < 0) {
-                free(seen); goto fail;
+                goto fail;
             }
             if (e[1] >= 0 && (ivec_push(&pre, e[0]) < 0 || ivec_push(&pre, e[1]) < 0)) {
-                free(seen); PyErr_NoMemory(); goto fail;
+                PyErr_NoMemory(); goto fail;
             }
-            if (ivec_push(&eff, e[0]) < 0 || ivec_push(&eff, e[2]) < 0) { free(seen); PyErr_NoMemory(); goto fail; }
+            if (ivec_push(&eff, e[0]) < 0 || ivec_push(&eff, e[2]) < 0) { PyErr_NoMemory(); goto fail; }
         }
         /* sort this operator's preconditions */
         int64_t start = pstart.a[pstart.n - 1];
         qsort(pre.a + 2 * start, (size_t)(pre.n / 2 - start), sizeof(Fact), fact_qcmp);
         if (ivec_push(&pstart, (int32_t)(pre.n / 2)) < 0 || ivec_push(&estart, (int32_t)(eff.n / 2)) < 0) {
-            free(seen); PyErr_NoMemory(); goto fail;
+            PyErr_NoMemory(); goto fail;
         }
     }
-    free(seen);
     t->unit_cost = unit;
     t->pre_start = pstart.a; pstart.a = NULL;
     t->eff_start = estart.a; estart.a = NULL;
@@ -1142,6 +1162,9 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
                 if (t->n_gen_nodes > 0) generate(t, 0, s->vals, &s->succ, &fail);
                 if (fail) return ST_ERROR;
                 s->generated += s->succ.n;
+                /* Every successor is queued with the expanded state's key, g + w h (greedy: h): Fast Downward's
+                 * lazy search evaluates a successor's key in its parent's evaluation context, whose cached
+                 * g + w h it reuses. */
                 int64_t wh = s->alg == ALG_GREEDY ? h : (int64_t)s->weight * h;
                 for (int64_t k = 0; k < s->succ.n; k++) {
                     int32_t op = s->succ.a[k];
@@ -1227,7 +1250,14 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
         s.goal[k].var = gv.a[2 * k]; s.goal[k].val = gv.a[2 * k + 1];
         if (check_fact(self, s.goal[k].var, s.goal[k].val, 0, "goal", k) < 0) goto out;
     }
-    if (!self->relax[unit_view].built && build_relaxation(self, unit_view) < 0) { PyErr_NoMemory(); goto out; }
+    if (!self->relax[unit_view].built) {
+        int built = build_relaxation(self, unit_view, s.deadline);
+        if (built == -1) { PyErr_NoMemory(); goto out; }
+        if (built == -2) { /* out of time before the search could start: nothing kept */
+            result = Py_BuildValue("(i[]LLLLLLLd)", ST_TIMEOUT, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, now_s() - start);
+            goto out;
+        }
+    }
     s.r = &self->relax[unit_view];
     if (search_alloc(&s) < 0) { PyErr_NoMemory(); goto out; }
 
@@ -1288,7 +1318,8 @@ static PyTypeObject TaskType = {
     .tp_basicsize = sizeof(TaskObject),
     .tp_dealloc = (destructor)task_dealloc,
     .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "Task(domains, operators, use_costs=True): a SAS+ task's operators compiled for search.",
+    .tp_doc = "Task(domains, operators, use_costs=True, timeout=-1.0): a SAS+ task's operators compiled for "
+              "search (TimeoutError once timeout seconds have passed).",
     .tp_methods = task_methods,
     .tp_getset = task_getset,
     .tp_new = task_new,
@@ -1300,6 +1331,10 @@ static struct PyModuleDef search_module = {
 };
 
 PyMODINIT_FUNC PyInit__search(void) {
+    s_prevail = PyUnicode_InternFromString("prevail");
+    s_effects = PyUnicode_InternFromString("effects");
+    s_cost = PyUnicode_InternFromString("cost");
+    if (!s_prevail || !s_effects || !s_cost) return NULL;
     if (PyType_Ready(&TaskType) < 0) return NULL;
     PyObject *m = PyModule_Create(&search_module);
     if (!m) return NULL;

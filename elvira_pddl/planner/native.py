@@ -23,6 +23,7 @@ state) and at its state or memory cap with a status of its own, and answers Ctrl
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass
 from types import ModuleType
 
@@ -96,12 +97,13 @@ _COMPILED: dict[tuple[int, bool, tuple[int, ...]], tuple[object, object]] = {}
 _COMPILED_SIZE = 256
 
 
-def compiled(task: SasTask) -> object:
+def compiled(task: SasTask, timeout: float | None = None) -> object:
     """The task's operators compiled for search (successor generator, relaxation), cached.
 
     The cache is keyed by the identity of ``task.operators`` (it keeps the tuple alive, so identities stay
     unique), the cost flag and the domain sizes: tasks that share an operator tuple, such as the box domain's
-    tasks on one component (``planner.sas``), share the compiled form. ``BadInput`` for out-of-range facts.
+    tasks on one component (``planner.sas``), share the compiled form. ``BadInput`` for out-of-range facts;
+    ``TimeoutError`` once ``timeout`` seconds have passed (nothing is cached then).
     """
     if _search is None:
         raise RuntimeError("the compiled search (elvira_pddl.planner._search) is not built")
@@ -111,8 +113,8 @@ def compiled(task: SasTask) -> object:
     if hit is not None and hit[0] is task.operators:
         return hit[1]
     try:
-        native = _search.Task(domains, task.operators, task.use_costs)
-    except ValueError as exc:
+        native = _search.Task(domains, task.operators, task.use_costs, -1.0 if timeout is None else max(0.0, timeout))
+    except (ValueError, TypeError) as exc:
         raise BadInput(f"SAS+ task: {exc}") from None
     if len(_COMPILED) >= _COMPILED_SIZE:
         _COMPILED.clear()
@@ -125,21 +127,27 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
            max_memory_mb: float | None = None) -> SearchResult:
     """Search ``task`` from its initial state for its goal.
 
-    ``timeout`` (seconds, None: none) is checked at every state; ``max_states`` caps the registered states and
+    ``timeout`` (seconds, None: none) covers compiling the task (when not cached) and the search, and is checked
+    at every state; ``max_states`` caps the registered states and
     ``max_memory_mb`` the memory the search allocates (states, nodes, open lists): either ends the search with
     ``SearchStatus.LIMIT``. ``weight`` is A*'s heuristic weight (``WASTAR`` only). ``BadInput`` for a malformed
     task; ``KeyboardInterrupt`` propagates within 50 ms.
     """
     if weight < 0:
         raise BadInput(f"weight must be >= 0, not {weight}")
-    native = compiled(task)
+    start = time.perf_counter()
+    try:
+        native = compiled(task, timeout)
+    except TimeoutError:
+        return SearchResult(SearchStatus.TIMEOUT, (), None, 0, 0, 0, 0, 0, 0, time.perf_counter() - start)
+    remaining = None if timeout is None else max(0.0, timeout - (time.perf_counter() - start))
     try:
         raw = native.search(  # type: ignore[attr-defined]
             task.initial, task.goal, _ALGORITHM_CODE[Algorithm(algorithm)], weight,
-            -1.0 if timeout is None else max(0.0, timeout),
+            -1.0 if remaining is None else remaining,
             0 if max_states is None else max(1, int(max_states)),
             0 if max_memory_mb is None else max(1, int(max_memory_mb * 2**20)))
-    except ValueError as exc:
+    except (ValueError, TypeError) as exc:
         raise BadInput(f"SAS+ task: {exc}") from None
     status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds = raw
     status = _STATUS[status]

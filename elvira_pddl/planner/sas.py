@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
-from functools import lru_cache
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
@@ -140,9 +139,22 @@ def _mutex_text(groups: tuple[tuple[tuple[int, int], ...], ...]) -> str:
     return "".join(text)
 
 
-@lru_cache(maxsize=64)
+class DeadlineReached(Exception):
+    """Writing the task took longer than the caller's time limit."""
+
+
+def _check(deadline: float | None) -> None:
+    """``DeadlineReached`` once ``time.perf_counter()`` has passed ``deadline`` (None: never)."""
+    if deadline is not None and time.perf_counter() > deadline:
+        raise DeadlineReached
+
+
+#: a bounded run of work between two deadline checks (operators, edges)
+_CHUNK = 4096
+
+
 def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], boxes: tuple[str, ...],
-            use_costs: bool) -> SasLayout:
+            use_costs: bool, deadline: float | None = None) -> SasLayout:
     if len(set(locations)) != len(locations) or len(set(boxes)) != len(boxes):
         raise BadInput("duplicate location or box names")
     loc_index = {loc: i for i, loc in enumerate(locations)}
@@ -150,13 +162,17 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
     for a, b, _ in edges:
         if a not in loc_index or b not in loc_index:
             raise BadInput(f"edge ({a}, {b}) has an unknown location")
+    _check(deadline)
     move_costs: dict[tuple[str, str], int] = {}
     for a, b, cost in edges:
         if a != b:
             move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
+    _check(deadline)
+    component = _components(locations, edges)
     names = ["robot"]
     values = [tuple(f"Atom robot-at({loc})" for loc in locations)]
     for b in boxes:
+        _check(deadline)
         names += [f"loc-{b}", f"floor-{b}", f"top-{b}"]
         values.append(tuple(f"Atom box-at({b}, {loc})" for loc in locations) + (f"Atom holding({b})",))
         values.append((f"Atom on-floor({b})", f"NegatedAtom on-floor({b})"))
@@ -164,12 +180,13 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
                       + ("<none of those>",))
     names.append("hand")
     values.append(("Atom hand-empty()", "NegatedAtom hand-empty()"))
+    _check(deadline)
     layout = SasLayout(
         locations=locations,
         boxes=boxes,
         loc_index=loc_index,
         box_index=box_index,
-        component=_components(locations, edges),
+        component=component,
         move_costs=move_costs,
         manipulation_cost=MANIPULATION_COST if use_costs else 1,
         variable_values=tuple(values),
@@ -184,13 +201,21 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
     return replace(layout, mutex_groups=groups, mutexes=_mutex_text(groups))
 
 
-def layout_for(problem: PlanningProblem) -> SasLayout:
-    """The (cached) layout of the problem's map and boxes."""
-    return _layout(problem.locations, problem.edges, problem.boxes, problem.use_costs)
+_LAYOUT_CACHE: dict[tuple, SasLayout] = {}
+_LAYOUT_CACHE_SIZE = 64
 
 
-class DeadlineReached(Exception):
-    """Writing the task took longer than the caller's time limit."""
+def layout_for(problem: PlanningProblem, deadline: float | None = None) -> SasLayout:
+    """The (cached) layout of the problem's map and boxes; ``DeadlineReached`` if building it passes
+    ``deadline`` (nothing is cached then)."""
+    key = (problem.locations, problem.edges, problem.boxes, problem.use_costs)
+    hit = _LAYOUT_CACHE.get(key)
+    if hit is None:
+        hit = _layout(*key, deadline=deadline)
+        if len(_LAYOUT_CACHE) >= _LAYOUT_CACHE_SIZE:
+            _LAYOUT_CACHE.clear()
+        _LAYOUT_CACHE[key] = hit
+    return hit
 
 
 @dataclass(eq=False)
@@ -200,14 +225,25 @@ class OperatorSet:
     operators: tuple[SasOperator, ...]
     _text: str | None = None
 
-    def text(self) -> str:
+    def text(self, deadline: float | None = None) -> str:
+        """The operators in the translator's format (``DeadlineReached`` if rendering passes ``deadline``)."""
         if self._text is None:
-            self._text = "".join(map(operator_text, self.operators))
+            ops, parts = self.operators, []
+            for start in range(0, len(ops), _CHUNK):
+                _check(deadline)
+                parts.append("".join(map(operator_text, ops[start:start + _CHUNK])))
+            self._text = "".join(parts)
         return self._text
 
 
 _OPERATOR_CACHE: dict[tuple, OperatorSet] = {}
 _OPERATOR_CACHE_SIZE = 256
+
+
+def clear_caches() -> None:
+    """Forget the cached layouts and operator sets (benchmarks measuring first calls use this)."""
+    _LAYOUT_CACHE.clear()
+    _OPERATOR_CACHE.clear()
 
 
 def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...],
@@ -232,16 +268,19 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     """
     op = SasOperator
     li = layout.loc_index
-    ops: list[SasOperator] = [op(f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost)
-                              for (a, b), cost in layout.move_costs.items() if layout.component[a] == component]
+    moves = [(a, b, cost) for (a, b), cost in layout.move_costs.items() if layout.component[a] == component]
+    ops: list[SasOperator] = []
+    for start in range(0, len(moves), _CHUNK):
+        _check(deadline)
+        ops.extend(op(f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost)
+                   for a, b, cost in moves[start:start + _CHUNK])
     allowed = None if sites is None else set(sites)
     places = [loc for loc in layout.locations
               if layout.component[loc] == component and (allowed is None or loc in allowed)]
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
     box_vars = [(b, layout.loc_var(b), layout.floor_var(b), layout.top_var(b)) for b in movable]
     for loc in places:
-        if deadline is not None and time.perf_counter() > deadline:
-            raise DeadlineReached
+        _check(deadline)
         il = li[loc]
         at = ((ROBOT_VAR, il),)
         for b, lv, fv, tv in box_vars:
@@ -320,7 +359,7 @@ class _Parts:
 
 
 def _parts(problem: PlanningProblem, deadline: float | None) -> _Parts:
-    layout = layout_for(problem)
+    layout = layout_for(problem, deadline)
     if problem.robot not in layout.loc_index:
         raise BadInput(f"robot location {problem.robot} is not a location")
     values, location = _initial_state(problem, layout)
@@ -377,5 +416,5 @@ def sas_text(problem: PlanningProblem, deadline: float | None = None) -> str:
         "begin_state\n", "\n".join(map(str, parts.values)), "\nend_state\n",
         f"begin_goal\n{len(parts.goal)}\n", "".join(f"{var} {val}\n" for var, val in parts.goal),
         "end_goal\n",
-        f"{len(parts.operators.operators)}\n", parts.operators.text(), "0\n",
+        f"{len(parts.operators.operators)}\n", parts.operators.text(deadline), "0\n",
     ))
