@@ -274,3 +274,16 @@ def test_larger_random_tasks_are_solved_as_fast_downward_solves_them(seed, algor
     if status == "solved":
         run_plan(task, result.plan)
         assert [task.operators[i].name for i in result.plan] == fd_plan
+
+
+def test_the_deadline_also_bounds_compiling_a_large_task():
+    """A 60,000-operator chain: compiling it takes longer than the limit; nothing half-built is kept."""
+    n = 60_000
+    ops = tuple(SasOperator(f"step {i}", (), ((0, i, i + 1),)) for i in range(n))
+    task = SasTask((tuple(str(i) for i in range(n + 1)),), (0,), ((0, 3),), ops)
+    start = time.perf_counter()
+    result = native.search(task, timeout=0.001)
+    assert result.status is SearchStatus.TIMEOUT and result.states == 0  # stopped before any search
+    assert time.perf_counter() - start < 0.5
+    solved = native.search(task, timeout=60)
+    assert solved.status is SearchStatus.SOLVED and solved.plan == (0, 1, 2)
