@@ -1,4 +1,8 @@
-"""Build of the compiled search (``elvira_pddl.planner._search``); everything else is in pyproject.toml."""
+"""Build of the compiled search (``elvira_pddl.planner._search``); everything else is in pyproject.toml.
+
+The extension is optional: without a C compiler the install still succeeds, and the in-process engine hands
+every problem to Fast Downward (``Fallback.UNAVAILABLE``).
+"""
 
 from setuptools import Extension, setup
 
@@ -9,6 +13,7 @@ setup(
             sources=["elvira_pddl/planner/_search.c"],
             extra_compile_args=["-O2", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
                                 "-Wno-missing-field-initializers"],
+            optional=True,
         )
     ],
 )
