@@ -213,8 +213,8 @@ def test_state_and_memory_caps_end_the_search_with_a_status():
 
 def test_the_search_releases_the_gil():
     """Python code runs while a search runs in another thread."""
-    done: list[float] = []
-    worker = threading.Thread(target=lambda: done.append(native.search(hard_task(), timeout=1.5).search_time_s))
+    done: list[native.SearchResult] = []
+    worker = threading.Thread(target=lambda: done.append(native.search(hard_task(), timeout=1.5)))
     worker.start()
     time.sleep(0.05)
     start = time.perf_counter()
@@ -223,7 +223,7 @@ def test_the_search_releases_the_gil():
     still_searching = worker.is_alive()
     worker.join()
     assert still_searching and spent < 1.0
-    assert done and done[0] >= 1.5
+    assert done and done[0].status is SearchStatus.TIMEOUT  # it searched until its deadline
 
 
 def test_ctrl_c_interrupts_a_search():
