@@ -147,15 +147,6 @@ class World:
         """Build and validate a world from its JSON form; raise ``BadInput`` with a one-line reason."""
         return _parse_world(data, source)
 
-    def to_graphml(self, path: str | Path) -> None:
-        """Write the place graph, with boxes as node attributes, as GraphML."""
-        g = self.graph().copy()
-        for node in g.nodes:
-            g.nodes[node]["boxes"] = " ".join(b for b in sorted(self.boxes) if self.box_place(b) == node)
-        g.graph["robot"] = self.robot
-        g.graph["name"] = self.name
-        nx.write_graphml(g, str(path))
-
 
 # --------------------------------------------------------------------- parsing and checks
 def _need(entry: Any, key: str, kinds: type | tuple[type, ...], where: str) -> Any:

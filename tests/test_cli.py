@@ -230,9 +230,11 @@ def test_graphml_lists_every_box(tmp_path):
     cli("world", "generate", "--rooms", "5", "--seed", "3", "--boxes", "4", "--places", "20", "--out", path)
     graphml = tmp_path / "g.graphml"
     cli("world", "graphml", path, "--out", graphml)
-    g = nx.read_graphml(graphml)
-    listed = {b for n in g.nodes for b in (g.nodes[n].get("boxes") or "").split()}
+    g = nx.read_graphml(graphml)  # another tool reads it: every box is in the stacks of its place
+    stacks = {n: json.loads(g.nodes[n]["stacks"]) for n in g.nodes if "stacks" in g.nodes[n]}
+    listed = {box["id"] for here in stacks.values() for stack in here for box in stack}
     assert listed == {"b1", "b2", "b3", "b4"}
+    assert all(g.nodes[n]["boxes"] == sum(len(s) for s in here) for n, here in stacks.items())
 
 
 def test_world_generate_errors(tmp_path):

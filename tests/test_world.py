@@ -8,6 +8,7 @@ import networkx as nx
 import pytest
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphml import write_graphml
 from elvira_pddl.world import World, load_world, save_world
 
 
@@ -84,10 +85,10 @@ def test_round_trip_and_graphml(line_world, tmp_path):
     assert again.to_dict() == line_world.to_dict()
     assert json.loads(path.read_text())["format"] == "elvira-world"
     gml = tmp_path / "w.graphml"
-    line_world.to_graphml(gml)
+    write_graphml(line_world, gml)
     g = nx.read_graphml(gml)
     assert set(g.nodes) == set(line_world.places)
-    assert g.nodes["p4"]["boxes"] == "b1 b2"
+    assert [[box["id"] for box in stack] for stack in json.loads(g.nodes["p4"]["stacks"])] == [["b1", "b2"]]
     assert float(g.edges["p1", "p2"]["length"]) == 2.0
 
 

@@ -7,26 +7,30 @@ from pathlib import Path
 
 import click
 
+from elvira_pddl.cli.help import EXIT_CODES, QUIET_HELP
 from elvira_pddl.errors import UsageError
 
 
-@click.group()
+@click.group(epilog=EXIT_CODES)
 def history() -> None:
     """Task histories: generate them in the simulator."""
 
 
-@history.command("generate")
+@history.command("generate", epilog=EXIT_CODES)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
 @click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
-@click.option("--runs", required=True, type=click.IntRange(1))
-@click.option("--seed", required=True, type=int)
+@click.option("--runs", required=True, type=click.IntRange(1),
+              help="How many task requests to simulate (tasks drawn by their frequencies).")
+@click.option("--seed", required=True, type=int,
+              help="Random seed of the task draws, the true durations and the execution noise.")
 @click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
 @click.option("--truth", "truth_file", type=click.Path(), default=None,
               help="Write (or, if it exists, read) the simulator's hidden true durations here.")
 @click.option("--out", required=True, type=click.Path(), help="History file (JSON Lines), appended to.")
+@click.option("--quiet", is_flag=True, help=QUIET_HELP)
 def history_generate(world_file: str, tasks_file: str | None, random_tasks: int | None, runs: int, seed: int,
-                     hierarchy: str, truth_file: str | None, out: str) -> None:
+                     hierarchy: str, truth_file: str | None, out: str, quiet: bool) -> None:
     """Execute plans for tasks in the simulator and log them in the history format."""
     import numpy as np
 
@@ -35,6 +39,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import get_engine
+    from elvira_pddl.progress import Progress, progress_style
     from elvira_pddl.tasks import load_tasks
     from elvira_pddl.tasks import random_tasks as draw_tasks
     from elvira_pddl.world import load_world
@@ -51,7 +56,10 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
         if truth_file:
             save_truth(truth, truth_file)
     planner = make_planner(get_engine("fast"), hierarchy)
-    records = generate_history(world, tasks, runs, rng, planner, truth)
+    with Progress("history", runs, unit="runs", style=progress_style(quiet)) as bar:
+        records = generate_history(world, tasks, runs, rng, planner, truth,
+                                   on_run=lambda r: bar.advance(1, f"{r.task}: {r.outcome}"))
+        bar.finish()
     for record in records:
         append_record(out, record)
     outcomes = {k: sum(1 for r in records if r.outcome == k) for k in ("success", "failure", "aborted")}

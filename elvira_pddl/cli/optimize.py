@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from elvira_pddl.cli.help import EXIT_CODES, FIGURE_HELP, QUIET_HELP
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement
@@ -26,41 +27,54 @@ def _read_history(path: str) -> list[HistoryRecord]:
     return result.records
 
 
-@click.command()
+@click.command(epilog=EXIT_CODES)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--history", "history_file", required=True, type=click.Path(), help="Task history (JSON Lines).")
 @click.option("--generations", type=click.IntRange(0), default=None, help="Stop after N generations (default 30"
               " when no --time-budget).")
 @click.option("--time-budget", type=click.FloatRange(min=0), default=None, help="Stop after S seconds.")
-@click.option("--population", default=15, show_default=True, type=click.IntRange(2))
-@click.option("--selection", type=click.Choice(["roulette", "tournament"]), default="roulette", show_default=True)
+@click.option("--population", default=15, show_default=True, type=click.IntRange(2),
+              help="Individuals (hierarchies) per generation.")
+@click.option("--selection", type=click.Choice(["roulette", "tournament"]), default="roulette", show_default=True,
+              help="How parents are drawn: roulette (the paper's, proportional to fitness) or tournament.")
 @click.option("--cost", type=click.Choice([k.value for k in CostKind]), default="time", show_default=True,
               help="time: measured planning + estimated execution; planning: planning only; effort: "
                    "deterministic planning effort + execution.")
-@click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="whole", show_default=True)
+@click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="whole", show_default=True,
+              help="How HPWA refines each task when a hierarchy is scored (see 'plan --refinement').")
 @click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
 @click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
 @click.option("--no-seed-baselines", is_flag=True, help="Start from random individuals only.")
-@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--seed", default=0, show_default=True, type=int,
+              help="Random seed of the GA (and of the community baseline).")
 @click.option("--out", default="hierarchy.json", show_default=True, type=click.Path(),
               help="Best hierarchy (loadable by plan --hierarchy).")
 @click.option("--checkpoint", type=click.Path(), default=None, help="Checkpoint file (default: OUT.ckpt.json).")
 @click.option("--resume", is_flag=True, help="Continue from the checkpoint.")
-@click.option("--plot", type=click.Path(), default=None, help="PNG of best and mean cost per generation.")
-@click.option("--json", "as_json", is_flag=True)
+@click.option("--plot", type=click.Path(), default=None,
+              help=f"Figure of the GA's best and mean cost per generation against the baselines. {FIGURE_HELP}")
+@click.option("--quiet", is_flag=True, help=QUIET_HELP)
+@click.option("--json", "as_json", is_flag=True,
+              help="Print one JSON object: best cost and its parts, best levels and individual, baselines, "
+                   "per-generation records, tasks, seconds, out, checkpoint.")
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
              population: int, selection: str, cost: str, refinement: str, plan_costs: str, workers: int | None,
              decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
-             resume: bool, plot: str | None, as_json: bool) -> None:
+             resume: bool, plot: str | None, quiet: bool, as_json: bool) -> None:
     """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
+    from elvira_pddl.figures import figure_format
     from elvira_pddl.hierarchy.ga.loop import GAConfig
     from elvira_pddl.optimize.fitness import FitnessConfig
-    from elvira_pddl.optimize.run import OptimizeSettings, plot_costs, run_optimize
+    from elvira_pddl.optimize.plots import plot_costs
+    from elvira_pddl.optimize.run import OptimizeSettings, run_optimize
+    from elvira_pddl.progress import Progress, progress_style
     from elvira_pddl.world import load_world
 
+    if plot:
+        figure_format(plot)
     world = load_world(world_file)
     records = _read_history(history_file)
     if generations is None and time_budget is None:
@@ -72,22 +86,33 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection),
-        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement), plan_costs=PlanCosts(plan_costs)), workers=workers,
+        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement),
+                              plan_costs=PlanCosts(plan_costs)), workers=workers,
         decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,
     )
-    total = generations
+    by_generations = generations is not None
+    bar = Progress("optimize", generations if by_generations else time_budget,
+                   unit="generations" if by_generations else "s", style=progress_style(quiet),
+                   format_amount=None if by_generations else (lambda s: f"{s:.0f}"))
+
+    said_baselines = False
 
     def progress(record: GenerationRecord, baselines: dict[str, Evaluation]) -> None:
-        base = " ".join(f"{k}={v.cost:.4g}" for k, v in baselines.items())
-        of = f"/{total}" if total is not None else ""
-        click.echo(f"gen {record.generation + 1}{of}  best {record.best_cost:.5g} s "
-                   f"(p {record.best_planning_s:.4g} + h {record.best_execution_s:.5g})  mean {record.mean_cost:.5g}"
-                   f"  {record.seconds:.1f} s/gen  baselines: {base}", err=True)
+        nonlocal said_baselines
+        if not said_baselines:
+            said_baselines = True
+            bar.log("baselines: " + ", ".join(f"{k} {v.cost:.5g} s (p {v.planning_s:.4g})"
+                                             for k, v in baselines.items()))
+        status = (f"gen {record.generation + 1}: best {record.best_cost:.5g} s (p {record.best_planning_s:.4g}), "
+                  f"mean {record.mean_cost:.5g}")
+        bar.update(record.generation + 1 if by_generations else bar.elapsed(), status)
 
-    result = run_optimize(world, records, settings, progress)
+    with bar:
+        result = run_optimize(world, records, settings, progress)
+        bar.finish()
     if plot:
-        plot_costs(result, Path(plot))
+        plot_costs(result, Path(plot), world.name, cost)
     if as_json:
         click.echo(json.dumps({**result.to_json(), "out": str(out_path), "checkpoint": str(ckpt)}))
     else:

@@ -9,6 +9,7 @@ from typing import Any
 
 import click
 
+from elvira_pddl.cli.help import EXIT_CODES, QUIET_HELP
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 
@@ -18,19 +19,13 @@ def _clock(seconds: float) -> str:
     return f"{s // 3600:02d}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
-def _progress(info: dict[str, Any]) -> None:
-    done = info["t_s"] / info["end_s"] if info["end_s"] else 1.0
-    wall = info["wall_s"]
-    eta = wall * (1 - done) / done if done > 0 else 0.0
-    click.echo(
-        f"[{100 * done:5.1f}%] sim {_clock(info['t_s'])} step {info['step']:4d}  places {info['places']:4d} "
-        f"rooms {info['rooms']:3d} boxes {info['boxes']:3d} tasks {info['tasks']}  best {info['best_cost']:9.2f} s"
-        f"  restart {info['restart_best_cost']:9.2f}  rooms {info['rooms_cost']:9.2f}  "
-        f"new evals {info['new_evaluations']:2d}+{info['restart_new_evaluations']:2d}  "
-        f"wall {wall:7.1f} s  eta {eta:7.1f} s", err=True)
+def _status(info: dict[str, Any]) -> str:
+    return (f"step {info['step']}: places {info['places']} rooms {info['rooms']} boxes {info['boxes']} "
+            f"tasks {info['tasks']}; best {info['best_cost']:.6g} s, restarted {info['restart_best_cost']:.6g}, "
+            f"rooms {info['rooms_cost']:.6g}")
 
 
-@click.command()
+@click.command(epilog=EXIT_CODES)
 @click.option("--scenario", "scenario_name", default=None, help="elvira (the paper's 8-hour experiment) or small "
               "(default: elvira, or the scenario of the checkpoint in --out).")
 @click.option("--hours", type=click.FloatRange(min=0, min_open=True), default=None,
@@ -44,16 +39,19 @@ def _progress(info: dict[str, Any]) -> None:
 @click.option("--workers", type=click.IntRange(1), default=None,
               help="Evaluation processes (default: cores + 1, which keeps the cores busy while planners start).")
 @click.option("--resume", is_flag=True, help="Require a checkpoint in --out (one there is always continued).")
-@click.option("--quiet", is_flag=True, help="No progress lines on stderr.")
+@click.option("--quiet", is_flag=True, help=QUIET_HELP)
+@click.option("--figures", "figure_format", type=click.Choice(["png", "svg", "pdf"]), default="png",
+              show_default=True, help="File format of fig10-cost and fig11-cost-per-place.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
               help="Folder for steps.csv, the figures, history, events, summary and the checkpoint.")
 def simulate(scenario_name: str | None, hours: float | None, speedup: float | None, seed: int | None,
              cost: str | None, population: int | None, workers: int | None, resume: bool, quiet: bool,
-             out_dir: str) -> None:
+             figure_format: str, out_dir: str) -> None:
     """Run the life-long scenario: exploration, tasks and hierarchy optimization (repaired GA, restarted GA,
     rooms hierarchy); write one CSV row per optimizer step and the Figs. 10-11 plots; resumable."""
     from elvira_pddl.lifelong.scenario import build_scenario, scenario_config
     from elvira_pddl.lifelong.simulation import RunOptions, Simulation, checkpoint_config, read_checkpoint
+    from elvira_pddl.progress import Progress, progress_style
 
     out = Path(out_dir)
     data = read_checkpoint(out)
@@ -70,15 +68,25 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
                 raise UsageError(f"{out} holds a run with {key}={getattr(saved, key)!r}, not {value!r}: "
                                  f"use another --out")
         config = replace(saved, hours=hours or saved.hours)
-        if not quiet:
-            click.echo(f"resuming {out} at simulated {_clock(data['scheduler']['now'])}", err=True)
-    options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, speedup=speedup,
-                         progress=None if quiet else _progress)
+    bar = Progress("simulate", config.hours * 3600.0, unit="simulated", style=progress_style(quiet),
+                   format_amount=_clock)
+    if data is not None:
+        bar.log(f"resuming {out} at simulated {_clock(data['scheduler']['now'])}")
+        bar.completed = float(data["scheduler"]["now"])
+
+    def progress(info: dict[str, Any]) -> None:
+        bar.update(info["t_s"], _status(info))
+
+    options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, speedup=speedup, progress=progress,
+                         figure_suffix=f".{figure_format}")
     scenario = build_scenario(config)
-    simulation = Simulation.open(scenario, out, options, data)
-    summary = simulation.run()
-    assert summary is not None
+    with bar:
+        simulation = Simulation.open(scenario, out, options, data)
+        summary = simulation.run()
+        assert summary is not None
+        bar.finish()
     click.echo(f"{summary['steps']} optimizer steps, {summary['world_changes']} world changes; "
-               f"wrote {out}/steps.csv, fig10-cost.png, fig11-cost-per-place.png, summary.json")
+               f"wrote {out}/steps.csv, fig10-cost.{figure_format}, fig11-cost-per-place.{figure_format}, "
+               f"summary.json")
     click.echo(summary["result"])
 

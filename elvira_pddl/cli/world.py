@@ -1,4 +1,4 @@
-"""``world``: generate, summarise and export world files."""
+"""``world``: generate, summarise, draw, and convert world files (GraphML both ways)."""
 
 from __future__ import annotations
 
@@ -6,19 +6,21 @@ import json
 
 import click
 
+from elvira_pddl.cli.help import EXIT_CODES, FIGURE_HELP
 
-@click.group()
+
+@click.group(epilog=EXIT_CODES)
 def world() -> None:
-    """Generate and inspect world files."""
+    """Generate, inspect, draw and convert world files."""
 
 
-@world.command("generate")
+@world.command("generate", epilog=EXIT_CODES)
 @click.option("--rooms", required=True, type=click.IntRange(1), help="Number of rooms (offices and corridors).")
-@click.option("--seed", required=True, type=int)
+@click.option("--seed", required=True, type=int, help="Random seed: the same seed and sizes give the same world.")
 @click.option("--places", type=click.IntRange(1), help="Target number of places (default: 4-10 per room).")
-@click.option("--boxes", default=5, show_default=True, type=click.IntRange(0))
-@click.option("--name", help="The world's name.")
-@click.option("--out", required=True, type=click.Path())
+@click.option("--boxes", default=5, show_default=True, type=click.IntRange(0), help="Number of boxes.")
+@click.option("--name", help="The world's name (default: derived from the sizes and seed).")
+@click.option("--out", required=True, type=click.Path(), help="World file (JSON) to write.")
 def world_generate(rooms: int, seed: int, places: int | None, boxes: int, name: str | None, out: str) -> None:
     """Generate a seeded office-building world."""
     from elvira_pddl.generator import generate_world
@@ -30,9 +32,11 @@ def world_generate(rooms: int, seed: int, places: int | None, boxes: int, name: 
                f"{len(w.boxes)} boxes")
 
 
-@world.command("show")
+@world.command("show", epilog=EXIT_CODES)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
-@click.option("--json", "as_json", is_flag=True)
+@click.option("--json", "as_json", is_flag=True,
+              help="Print one JSON object (name, version, places, rooms, connections, boxes, robot, connected, "
+                   "total_length_m, stacks, kinds).")
 def world_show(world_file: str, as_json: bool) -> None:
     """Summarise a world file."""
     from elvira_pddl.world import load_world, world_summary
@@ -47,12 +51,62 @@ def world_show(world_file: str, as_json: bool) -> None:
         click.echo(f"{key:>15}: {value}")
 
 
-@world.command("graphml")
+@world.command("graphml", epilog=EXIT_CODES)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
-@click.option("--out", required=True, type=click.Path())
+@click.option("--out", required=True, type=click.Path(),
+              help="GraphML file to write (every place, connection, box stack, colour and the world version: "
+                   "'world import-graphml' reads it back unchanged).")
 def world_graphml(world_file: str, out: str) -> None:
-    """Export the place graph as GraphML."""
+    """Export WORLD as GraphML (the place graph with rooms, kinds, box stacks, lengths)."""
+    from elvira_pddl.graphml import write_graphml
     from elvira_pddl.world import load_world
 
-    load_world(world_file).to_graphml(out)
+    write_graphml(load_world(world_file), out)
     click.echo(f"wrote {out}")
+
+
+@world.command("import-graphml", epilog=EXIT_CODES)
+@click.argument("graphml_file", metavar="GRAPHML", type=click.Path())
+@click.option("--out", required=True, type=click.Path(), help="World file (JSON) to write.")
+def world_import_graphml(graphml_file: str, out: str) -> None:
+    """Read a world back from GRAPHML (as 'world graphml' writes it, or from another tool: every node needs
+    x, y and room, the graph a robot attribute)."""
+    from elvira_pddl.graphml import read_graphml
+    from elvira_pddl.world import save_world
+
+    w = read_graphml(graphml_file)
+    save_world(w, out)
+    click.echo(f"wrote {out}: {len(w.places)} places, {len(w.rooms())} rooms, {len(w.connections)} connections, "
+               f"{len(w.boxes)} boxes")
+
+
+@world.command("render", epilog=EXIT_CODES)
+@click.argument("world_file", metavar="WORLD", type=click.Path())
+@click.option("--hierarchy", default="rooms", show_default=True,
+              help="flat, rooms, groups, community, or a hierarchy JSON file (e.g. the one 'optimize' wrote).")
+@click.option("--level", default=1, show_default=True, type=click.IntRange(0),
+              help="The level whose clusters colour the places (0: no clusters).")
+@click.option("--plan", "plan_file", type=click.Path(), default=None,
+              help="A plan to draw as a route: the output of 'plan --json' saved to a file.")
+@click.option("--out", required=True, type=click.Path(), help=f"Picture to write. {FIGURE_HELP}")
+def world_render(world_file: str, hierarchy: str, level: int, plan_file: str | None, out: str) -> None:
+    """Draw WORLD's place graph at its coordinates, coloured by the clusters of one level of a hierarchy, with
+    a plan's route on top."""
+    from elvira_pddl.figures import figure_format
+    from elvira_pddl.hierarchy.builders import resolve_hierarchy
+    from elvira_pddl.hierarchy.picture import read_plan_file, render_world
+    from elvira_pddl.world import load_world
+
+    figure_format(out)
+    w = load_world(world_file)
+    if hierarchy == "community":
+        from elvira_pddl.hierarchy.baselines import community_hierarchy
+
+        h = community_hierarchy(w)
+    else:
+        h = resolve_hierarchy(w, hierarchy)
+    plan = read_plan_file(plan_file, w) if plan_file else None
+    render_world(w, h, out, level, plan)
+    clusters = h.levels[min(level, h.top)].graph.number_of_nodes()
+    route = f", a plan of {len(plan)} actions" if plan else ""
+    click.echo(f"wrote {out}: {len(w.places)} places, level {level} of {h.name} ({clusters} clusters){route}")

@@ -35,8 +35,10 @@ def generate_history(
     truth: TrueDurations,
     start_t: float = 0.0,
     gap_s: float = 300.0,
+    on_run: Callable[[HistoryRecord], None] | None = None,
 ) -> list[HistoryRecord]:
-    """Simulate ``runs`` task requests drawn with probability proportional to ``Task.frequency``."""
+    """Simulate ``runs`` task requests drawn with probability proportional to ``Task.frequency``; ``on_run`` is
+    called with each record as soon as its run is done."""
     if runs < 0:
         raise BadInput(f"runs must be >= 0, got {runs}")
     if runs == 0:
@@ -52,6 +54,8 @@ def generate_history(
         outcome, execution = _run(world, task, planner, truth, rng)
         steps = tuple(ActionRecord(a, d) for a, d in zip(execution.actions, execution.durations))
         records.append(HistoryRecord(t, task.name, task.goal, steps, outcome, world.version))
+        if on_run is not None:
+            on_run(records[-1])
         world = execution.world
         t += execution.total_s + gap_s
     return records

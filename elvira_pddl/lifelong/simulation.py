@@ -73,12 +73,14 @@ PLAN_TIMEOUT_S = 60.0
 
 @dataclass
 class RunOptions:
-    """How to run (not what): evaluation processes, real-time speed-up, progress callback, early stop."""
+    """How to run (not what): evaluation processes, real-time speed-up, progress callback, early stop, and the
+    format of the figures (``.png``, ``.svg`` or ``.pdf``)."""
 
     workers: int = 2
     speedup: float | None = None
     progress: Callable[[dict[str, Any]], None] | None = None
     stop_after_steps: int | None = None
+    figure_suffix: str = ".png"
 
 
 def _round_trip(record: HistoryRecord) -> HistoryRecord:
@@ -274,8 +276,8 @@ class Simulation:
     def _finish(self) -> dict[str, Any]:
         if not self.rows:
             raise BadInput("the run ended before the first optimizer step: nothing to report")
-        plot_cost(self.rows, self.first_command, self.path("fig10"))
-        plot_cost_per_place(self.rows, self.path("fig11"))
+        plot_cost(self.rows, self.first_command, self.path("fig10").with_suffix(self.options.figure_suffix))
+        plot_cost_per_place(self.rows, self.path("fig11").with_suffix(self.options.figure_suffix))
         save_world(self.scene, self.path("world"))
         if self.optimizers.best_individual() is not None:
             write_json_atomic(self.path("hierarchy"), self._robot_hierarchy(self.scene).to_dict())

@@ -165,29 +165,3 @@ def run_optimize(
     return OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
                           time.perf_counter() - start)
 
-
-def plot_costs(result: OptimizeResult, path: Path) -> None:
-    """Best and mean cost per generation, with the baselines' costs as horizontal lines (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    gens = [r.generation for r in result.records]
-    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
-    ax.plot(gens, [r.best_cost for r in result.records], label="GA best", color="tab:blue", lw=2)
-    ax.plot(gens, [r.mean_cost for r in result.records], label="GA mean", color="tab:blue", ls="--", alpha=0.6)
-    colours = {"flat": "tab:red", "rooms": "tab:green", "community": "tab:orange"}
-    for name, ev in result.baselines.items():
-        ax.axhline(ev.cost, color=colours.get(name, "grey"), ls=":", label=f"{name} baseline")
-    ax.set_xlabel("generation")
-    ax.set_ylabel("cost: sum of freq * (p + h)  [s]")
-    ax.set_yscale("log")
-    ax.legend(fontsize=8)
-    ax.set_title("hierarchy optimization")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)

@@ -77,6 +77,12 @@ class LevelRecord:
                 "subproblems": [s.to_dict() for s in self.subproblems]}
 
 
+#: The keys of ``stats`` in the ``--json`` form, always all of them (None where a method or engine does not
+#: measure one), in this order. See the README for what each holds.
+STATS_KEYS = ("expanded", "generated", "evaluated", "calls", "cached", "planner_time_s", "search_time_s",
+              "translate_time_s", "process_cpu_s", "cached_time_s", "cached_cpu_s", "plan_cost", "validated")
+
+
 @dataclass
 class TaskPlan:
     """The outcome of planning one task: status, ground plan in world ids, distance, time, per-level records.
@@ -112,15 +118,28 @@ class TaskPlan:
         """States the planner expanded, over every level (cache hits count nothing)."""
         return sum(r.expanded for r in self.levels)
 
+    def json_stats(self) -> dict[str, float | None]:
+        """``stats`` with exactly the keys of ``STATS_KEYS``: calls, cache hits and expanded states counted from
+        the level records where the method did not total them; None for what was not measured."""
+        derived: dict[str, float] = {
+            "calls": float(self.calls), "cached": float(sum(r.cached for r in self.levels)),
+            "expanded": float(self.expanded), "planner_time_s": sum(r.planning_time_s for r in self.levels),
+            "cached_time_s": self.cached_time_s, "cached_cpu_s": self.cached_cpu_s}
+        result: dict[str, float | None] = {}
+        for key in STATS_KEYS:
+            value = self.stats.get(key, derived.get(key) if self.levels else None)
+            result[key] = None if value is None else float(value)
+        return result
+
     def to_json(self) -> dict[str, Any]:
-        """The ``--json`` form of the CLI."""
+        """The ``--json`` form of the CLI: the same keys whatever the method, engine and status."""
         return {
             "status": self.status.value,
             "plan": [list(step) for step in self.plan],
             "cost": None if self.cost is None else round(self.cost, 4),
             "planning_time_s": round(self.planning_time_s, 6),
             "cpu_time_s": None if self.cpu_time_s is None else round(self.cpu_time_s, 6),
-            "stats": self.stats,
+            "stats": self.json_stats(),
             "method": self.method.value,
             "levels": [r.to_dict() for r in self.levels],
             "message": self.message,

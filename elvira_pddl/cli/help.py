@@ -1,0 +1,24 @@
+"""Help texts several commands share: the exit-code epilogs (``\\b`` keeps click from re-wrapping them)."""
+
+from __future__ import annotations
+
+_COMMON = ("  2  usage error: bad options, unknown goal objects, malformed goal atoms\n"
+           "  3  bad input file: unreadable, malformed or inconsistent\n"
+           "  5  internal error\n"
+           "  130  interrupted (Ctrl-C)")
+
+#: epilog of the planning commands (``plan``)
+PLAN_EXIT_CODES = ("\b\nExit codes:\n  0  solved\n  1  the task is unsolvable\n"
+                   "  2  usage error: bad options, unknown goal objects, malformed goal atoms\n"
+                   "  3  bad input file: unreadable, malformed or inconsistent world, task or hierarchy file\n"
+                   "  4  the planner timed out\n  5  planner failure or internal error\n  130  interrupted (Ctrl-C)")
+
+#: epilog of every other command
+EXIT_CODES = "\b\nExit codes:\n  0  done\n" + _COMMON
+
+#: the help of ``--quiet`` on the commands that show progress
+QUIET_HELP = ("No progress on stderr (by default: a live bar on a terminal, a plain line every few seconds "
+              "otherwise).")
+
+#: the help of a figure path option
+FIGURE_HELP = "The format follows the suffix: .png, .svg or .pdf."
