@@ -9,7 +9,9 @@ from pathlib import Path
 
 import click
 
+from elvira_pddl.cli.help import EXIT_CODES, PLAN_EXIT_CODES
 from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
+from elvira_pddl.domains.pddl import PddlProfile
 from elvira_pddl.errors import UsageError
 from elvira_pddl.plans.records import PlanMethod, Refinement
 
@@ -18,22 +20,28 @@ EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
 _PLAIN = re.compile(r"^[^\s()]+$")
 
 
-@click.command()
+@click.command(epilog=PLAN_EXIT_CODES)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @with_options(goal_options)
 @hierarchy_option
-@click.option("--method", type=click.Choice([m.value for m in PlanMethod]), default="hpwa", show_default=True)
+@click.option("--method", type=click.Choice([m.value for m in PlanMethod]), default="hpwa", show_default=True,
+              help="hpwa: plan at the top of the hierarchy and refine level by level; flat: one call on the "
+                   "place graph.")
 @click.option("--engine", "engine_name", type=click.Choice(["fast", "up"]), default="fast", show_default=True,
               help="fast: SAS+ written directly for Fast Downward; up: unified-planning's one-shot planner.")
 @click.option("--search", default="wastar", show_default=True,
               help="wastar (cost-aware, default), lama-first (ignores costs), optimal (A* LM-cut), or a search string.")
 @click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="window",
-              show_default=True)
+              show_default=True,
+              help="HPWA: refine the plan above in chunks of --window moves (window), or the whole task per "
+                   "level (whole).")
 @click.option("--window", default=2, show_default=True, type=click.IntRange(1), help="Abstract moves per chunk.")
 @click.option("--no-prune", is_flag=True, help="Keep every box in the problems (no relevance pruning).")
 @click.option("--no-costs", is_flag=True, help="Unit action costs instead of distances.")
-@click.option("--timeout", default=300.0, show_default=True, type=click.FloatRange(min=0.01), help="Seconds.")
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--timeout", default=300.0, show_default=True, type=click.FloatRange(min=0.01),
+              help="Seconds for the whole task (exit 4 when they run out).")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print one JSON object, with the same keys whatever the outcome (see the README).")
 def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,
          hierarchy: str, method: str, engine_name: str, search: str, refinement: str, window: int,
          no_prune: bool, no_costs: bool, timeout: float, as_json: bool) -> None:
@@ -66,33 +74,46 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     sys.exit(code)
 
 
-@click.command()
+@click.command(epilog=EXIT_CODES)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @with_options(goal_options)
 @hierarchy_option
-@click.option("--level", default=0, show_default=True, type=click.IntRange(0), help="Level of the hierarchy.")
-@click.option("--no-costs", is_flag=True, help="Plain STRIPS: no :action-costs.")
+@click.option("--level", default=0, show_default=True, type=click.IntRange(0),
+              help="Level of the hierarchy (0: the place graph).")
+@click.option("--profile", type=click.Choice([p.value for p in PddlProfile]), default=None,
+              help="costs (default): :action-costs with a distance function (Fast Downward, tarski); "
+                   "fixed-costs: a constant cost per move action, which unified-planning validates and the pddl "
+                   "package reads; strips: no costs, for pyperplan, the pddl package, PDDLGym.")
+@click.option("--no-costs", is_flag=True, help="Plain STRIPS: the same as --profile strips.")
 @click.option("--prune", is_flag=True, help="Keep only the boxes relevant to the goal.")
-@click.option("--out", "out_dir", required=True, type=click.Path(), help="Folder for domain.pddl, problem.pddl.")
+@click.option("--out", "out_dir", required=True, type=click.Path(),
+              help="Folder for domain.pddl, problem.pddl and names.json (each PDDL object name -> its world or "
+                   "hierarchy id).")
 def export(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,
-           hierarchy: str, level: int, no_costs: bool, prune: bool, out_dir: str) -> None:
-    """Write domain.pddl and problem.pddl of WORLD (at --level of --hierarchy) for any PDDL planner."""
+           hierarchy: str, level: int, profile: str | None, no_costs: bool, prune: bool, out_dir: str) -> None:
+    """Write domain.pddl, problem.pddl and names.json of WORLD (at --level of --hierarchy) for any PDDL
+    planner."""
     from elvira_pddl.domains.compile import compile_level, relevant_boxes
-    from elvira_pddl.domains.pddl import domain_pddl, problem_pddl
+    from elvira_pddl.domains.pddl import export_pddl
     from elvira_pddl.fileio import write_json_atomic, write_text_atomic
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
     from elvira_pddl.world import load_world
 
+    if no_costs and profile not in (None, PddlProfile.STRIPS.value):
+        raise UsageError(f"--no-costs contradicts --profile {profile}")
+    chosen = PddlProfile.STRIPS if no_costs else PddlProfile(profile or PddlProfile.COSTS.value)
     world = load_world(world_file)
     goal = read_goal(world, goals, tasks_file, task_name)
     h = resolve_hierarchy(world, hierarchy)
     if level >= h.depth:
         raise UsageError(f"--level {level}: the {h.name} hierarchy has levels 0..{h.depth - 1}")
     boxes = relevant_boxes(world, goal) if prune else None
-    compiled = compile_level(world, h, level, goal, boxes=boxes, use_costs=not no_costs)
+    compiled = compile_level(world, h, level, goal, boxes=boxes, use_costs=chosen is not PddlProfile.STRIPS)
+    domain, problem = export_pddl(compiled.problem, chosen)
     out = Path(out_dir)
-    write_text_atomic(out / "domain.pddl", domain_pddl(not no_costs))
-    write_text_atomic(out / "problem.pddl", problem_pddl(compiled.problem))
+    write_text_atomic(out / "domain.pddl", domain)
+    write_text_atomic(out / "problem.pddl", problem)
     write_json_atomic(out / "names.json", compiled.to_id)
     click.echo(f"wrote {out / 'domain.pddl'}, {out / 'problem.pddl'} and {out / 'names.json'} "
-               f"(level {level}: {len(compiled.problem.locations)} locations, {len(compiled.problem.boxes)} boxes)")
+               f"(level {level}: {len(compiled.problem.locations)} locations, {len(compiled.problem.boxes)} boxes; "
+               f"profile {chosen.value})")

@@ -1,12 +1,34 @@
 """PDDL text for the boxnav domain and its problems, written directly (linear in the problem's size).
 
-The same domain as ``boxnav.build_up_problem``; unified-planning's reader parses both files (see the tests).
-Only the edges that exist get a ``distance``, so a problem stays small however many locations it has.
+The same domain as ``boxnav.build_up_problem``. ``export_pddl`` writes one of three profiles (``PddlProfile``),
+the same task each time, for the tools each one suits (the tests parse every export with each tool):
+
+* ``costs`` (the default): ``:action-costs`` with a ``(distance ?from ?to)`` function, defined for the edges that
+  exist only, so a problem stays small however many locations it has. For Fast Downward, tarski and
+  unified-planning's reader; unified-planning's validator accepts it only with a warning (``distance`` is
+  undefined between locations that are not connected), and the ``pddl`` package rejects it (a function other
+  than ``total-cost`` needs ``:numeric-fluents``).
+* ``fixed-costs``: ``:action-costs`` with ``(total-cost)`` as the only function: one ``move-C`` action per
+  distinct edge cost C (centimetres), each allowed along the edges of that cost (``(connected-C ?from ?to)``)
+  and costing C. The same plans and costs (a plan's ``move-C a b`` is ``move a b``); read, and validated
+  with its costs, by unified-planning, and read by the ``pddl`` package, tarski and Fast Downward.
+* ``strips``: plain STRIPS with typing, unit costs. For every tool: pyperplan, the ``pddl`` package, PDDLGym
+  (with ``operators_as_actions=True``), tarski, unified-planning, Fast Downward.
 """
 
 from __future__ import annotations
 
+import enum
+
 from elvira_pddl.domains.problem import MANIPULATION_COST, PlanningProblem
+
+
+class PddlProfile(enum.StrEnum):
+    """Which PDDL features an export uses (see the module docstring)."""
+
+    COSTS = "costs"
+    FIXED_COSTS = "fixed-costs"
+    STRIPS = "strips"
 
 DOMAIN_NAME = "boxnav"
 
@@ -57,8 +79,11 @@ def _atom(atom: tuple[str, ...]) -> str:
     return "(" + " ".join(atom) + ")"
 
 
-def problem_pddl(task: PlanningProblem) -> str:
-    """The problem file for ``task`` (objects, initial state, goal and, with costs, the metric)."""
+def problem_pddl(task: PlanningProblem, profile: PddlProfile | None = None) -> str:
+    """The problem file for ``task`` (objects, initial state, goal and, with costs, the metric) in ``profile``
+    (default: ``costs`` when ``task.use_costs``, else ``strips``)."""
+    if profile is None:
+        profile = PddlProfile.COSTS if task.use_costs else PddlProfile.STRIPS
     lines = [f"(define (problem {task.name})", f" (:domain {DOMAIN_NAME})", " (:objects"]
     if task.locations:
         lines.append("  " + " ".join(task.locations) + " - location")
@@ -69,15 +94,19 @@ def problem_pddl(task: PlanningProblem) -> str:
     for atom in task.init_atoms():
         lines.append("  " + _atom(atom))
     for a, b, cost in task.edges:
+        if profile is PddlProfile.FIXED_COSTS:
+            lines.append(f"  (connected-{cost} {a} {b}) (connected-{cost} {b} {a})")
+            continue
         lines.append(f"  (connected {a} {b}) (connected {b} {a})")
-        if task.use_costs:
+        if profile is PddlProfile.COSTS:
             lines.append(f"  (= (distance {a} {b}) {cost}) (= (distance {b} {a}) {cost})")
-    if task.use_costs:
+    costed = profile is not PddlProfile.STRIPS
+    if costed:
         lines.append("  (= (total-cost) 0)")
     lines.append(" )")
     goal = " ".join(_atom(a) for a in task.goal)
     lines.append(f" (:goal (and {goal}))")
-    if task.use_costs:
+    if costed:
         lines.append(" (:metric minimize (total-cost))")
     lines.append(")")
     return "\n".join(lines) + "\n"
@@ -86,3 +115,51 @@ def problem_pddl(task: PlanningProblem) -> str:
 def plan_text(plan: list[tuple[str, ...]]) -> str:
     """A plan in the usual ``sas_plan`` form, one ``(action args...)`` a line."""
     return "".join("(" + " ".join(step) + ")\n" for step in plan)
+
+
+# --------------------------------------------------------------------------- the fixed-costs profile
+_MOVE_FIXED = """\
+ (:action move-{cost}
+  :parameters (?from - location ?to - location)
+  :precondition (and (robot-at ?from) (connected-{cost} ?from ?to))
+  :effect (and (robot-at ?to) (not (robot-at ?from)) (increase (total-cost) {cost})))
+"""
+
+
+def edge_costs(task: PlanningProblem) -> list[int]:
+    """The distinct edge costs of ``task``, ascending."""
+    return sorted({cost for _, _, cost in task.edges})
+
+
+def fixed_costs_domain(task: PlanningProblem) -> str:
+    """The ``fixed-costs`` domain of ``task``: one ``move-C`` action per distinct edge cost C."""
+    costs = edge_costs(task)
+    manipulation = _ACTIONS[_ACTIONS.index(" (:action pick-up"):].format(cost=f" (increase (total-cost) "
+                                                                          f"{MANIPULATION_COST})")
+    links = "".join(f"\n  (connected-{c} ?from - location ?to - location)" for c in costs)
+    moves = "".join(_MOVE_FIXED.format(cost=c) for c in costs)
+    return (
+        f"(define (domain {DOMAIN_NAME})\n"
+        " (:requirements :strips :typing :action-costs)\n"
+        " (:types location box)\n"
+        " (:predicates (robot-at ?l - location)\n"
+        "  (box-at ?b - box ?l - location) (on ?b - box ?under - box) (on-floor ?b - box)\n"
+        f"  (clear ?b - box) (holding ?b - box) (hand-empty){links})\n"
+        " (:functions (total-cost) - number)\n"
+        f"{moves}{manipulation})\n"
+    )
+
+
+def export_pddl(task: PlanningProblem, profile: PddlProfile = PddlProfile.COSTS) -> tuple[str, str]:
+    """The domain and problem texts of ``task`` in ``profile``."""
+    profile = PddlProfile(profile)
+    if profile is PddlProfile.FIXED_COSTS:
+        domain = fixed_costs_domain(task)
+    else:
+        domain = domain_pddl(profile is PddlProfile.COSTS)
+    return domain, problem_pddl(task, profile)
+
+
+def plan_from_profile(plan: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
+    """A plan of any profile in the domain's own actions (``move-C a b`` -> ``move a b``)."""
+    return [("move", *step[1:]) if step[0].startswith("move-") else step for step in plan]
