@@ -11,20 +11,26 @@ from pathlib import Path
 
 import click
 
+from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
+
 PathArg = click.Path(path_type=Path, dir_okay=False)
 
 
-@click.group("anchor")
+@click.group("anchor", epilog=EPILOG)
 def anchor() -> None:
     """Anchoring: from an occupancy grid map and camera frames to a world file."""
 
 
-@anchor.command("map")
+@anchor.command("map", epilog=EPILOG)
 @click.argument("map_path", metavar="MAP", type=PathArg)
 @click.option("--resolution", type=float, help="Metres per pixel of a bare PNG/PGM map.")
 @click.option("--out", required=True, type=PathArg, help="World file to write.")
-@click.option("--render", type=PathArg, help="PNG picture of rooms, places and connections.")
-@click.option("--labels", type=PathArg, help="16-bit PNG of the segmentation (room k = value k, 0 = none).")
+@click.option("--render", type=PathArg,
+              help=f"Picture of the rooms (with their ids), places and connections, a key and a scale bar. "
+                   f"{FIGURE_HELP}")
+@click.option("--labels", type=PathArg,
+              help="16-bit PNG of the segmentation, the map's size (room k = value k, 0 = none: looks black in a "
+                   "viewer), and beside it STEM.preview.png in colour.")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON summary instead of a text line.")
 def map_command(
     map_path: Path, resolution: float | None, out: Path, render: Path | None, labels: Path | None, as_json: bool
@@ -32,8 +38,11 @@ def map_command(
     """Segment MAP (map_server YAML, or PNG/PGM with --resolution) into rooms and write the world."""
     from elvira_pddl.anchoring.mapfile import anchor_map_file
     from elvira_pddl.anchoring.render import save_labels, save_render
+    from elvira_pddl.figures import figure_format
     from elvira_pddl.world import save_world
 
+    if render is not None:
+        figure_format(render)
     start = time.perf_counter()
     anchored = anchor_map_file(map_path, resolution)
     world = anchored.world
@@ -62,10 +71,10 @@ def map_command(
         )
 
 
-@anchor.command("boxes")
+@anchor.command("boxes", epilog=EPILOG)
 @click.argument("world_path", metavar="WORLD", type=PathArg)
 @click.option("--observations", required=True, type=PathArg, help="JSON-lines file of camera frames.")
-@click.option("--out", required=True, type=PathArg, help="World file to write.")
+@click.option("--out", required=True, type=PathArg, help="World file to write: WORLD with the boxes seen.")
 @click.option("--config", type=PathArg, help="YAML with camera, colours, same_box, min_pixels.")
 @click.option("--map", "map_path", type=PathArg, help="The world's map, to find each box's room exactly.")
 @click.option("--resolution", type=float, help="Metres per pixel when --map is a bare image.")
@@ -79,7 +88,8 @@ def boxes_command(
     resolution: float | None,
     as_json: bool,
 ) -> None:
-    """Anchor the boxes seen in the observation frames and write WORLD with them."""
+    """Anchor the boxes seen in the observation frames into WORLD and write the result to --out (WORLD itself is
+    not changed)."""
     import cv2
 
     from elvira_pddl.anchoring.anchors import AnchorStore, BoxAnchoring, boxes_in_world

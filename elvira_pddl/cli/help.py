@@ -8,13 +8,13 @@ _COMMON = ("  2  usage error: bad options, unknown goal objects, malformed goal 
            "  130  interrupted (Ctrl-C)")
 
 #: epilog of the planning commands (``plan``)
-PLAN_EXIT_CODES = ("\b\nExit codes:\n  0  solved\n  1  the task is unsolvable\n"
+PLAN_EPILOG = ("\b\nExit codes:\n  0  solved\n  1  the task is unsolvable\n"
                    "  2  usage error: bad options, unknown goal objects, malformed goal atoms\n"
                    "  3  bad input file: unreadable, malformed or inconsistent world, task or hierarchy file\n"
                    "  4  the planner timed out\n  5  planner failure or internal error\n  130  interrupted (Ctrl-C)")
 
 #: epilog of every other command
-EXIT_CODES = "\b\nExit codes:\n  0  done\n" + _COMMON
+EPILOG = "\b\nExit codes:\n  0  done\n" + _COMMON
 
 #: the help of ``--quiet`` on the commands that show progress
 QUIET_HELP = ("No progress on stderr (by default: a live bar on a terminal, a plain line every few seconds "

@@ -7,16 +7,16 @@ from pathlib import Path
 
 import click
 
-from elvira_pddl.cli.help import EXIT_CODES, QUIET_HELP
+from elvira_pddl.cli.help import EPILOG, QUIET_HELP
 from elvira_pddl.errors import UsageError
 
 
-@click.group(epilog=EXIT_CODES)
+@click.group(epilog=EPILOG)
 def history() -> None:
     """Task histories: generate them in the simulator."""
 
 
-@history.command("generate", epilog=EXIT_CODES)
+@history.command("generate", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
 @click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")

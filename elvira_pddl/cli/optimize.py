@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from elvira_pddl.cli.help import EXIT_CODES, FIGURE_HELP, QUIET_HELP
+from elvira_pddl.cli.help import EPILOG, FIGURE_HELP, QUIET_HELP
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement
@@ -27,7 +27,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
     return result.records
 
 
-@click.command(epilog=EXIT_CODES)
+@click.command(epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--history", "history_file", required=True, type=click.Path(), help="Task history (JSON Lines).")
 @click.option("--generations", type=click.IntRange(0), default=None, help="Stop after N generations (default 30"

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from elvira_pddl.cli.help import EXIT_CODES, PLAN_EXIT_CODES
+from elvira_pddl.cli.help import EPILOG, PLAN_EPILOG
 from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
 from elvira_pddl.domains.pddl import PddlProfile
 from elvira_pddl.errors import UsageError
@@ -20,7 +20,7 @@ EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
 _PLAIN = re.compile(r"^[^\s()]+$")
 
 
-@click.command(epilog=PLAN_EXIT_CODES)
+@click.command(epilog=PLAN_EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @with_options(goal_options)
 @hierarchy_option
@@ -74,7 +74,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     sys.exit(code)
 
 
-@click.command(epilog=EXIT_CODES)
+@click.command(epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @with_options(goal_options)
 @hierarchy_option

@@ -9,7 +9,7 @@ from typing import Any
 
 import click
 
-from elvira_pddl.cli.help import EXIT_CODES, QUIET_HELP
+from elvira_pddl.cli.help import EPILOG, QUIET_HELP
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 
@@ -25,7 +25,7 @@ def _status(info: dict[str, Any]) -> str:
             f"rooms {info['rooms_cost']:.6g}")
 
 
-@click.command(epilog=EXIT_CODES)
+@click.command(epilog=EPILOG)
 @click.option("--scenario", "scenario_name", default=None, help="elvira (the paper's 8-hour experiment) or small "
               "(default: elvira, or the scenario of the checkpoint in --out).")
 @click.option("--hours", type=click.FloatRange(min=0, min_open=True), default=None,

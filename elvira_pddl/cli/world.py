@@ -6,15 +6,15 @@ import json
 
 import click
 
-from elvira_pddl.cli.help import EXIT_CODES, FIGURE_HELP
+from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
 
 
-@click.group(epilog=EXIT_CODES)
+@click.group(epilog=EPILOG)
 def world() -> None:
     """Generate, inspect, draw and convert world files."""
 
 
-@world.command("generate", epilog=EXIT_CODES)
+@world.command("generate", epilog=EPILOG)
 @click.option("--rooms", required=True, type=click.IntRange(1), help="Number of rooms (offices and corridors).")
 @click.option("--seed", required=True, type=int, help="Random seed: the same seed and sizes give the same world.")
 @click.option("--places", type=click.IntRange(1), help="Target number of places (default: 4-10 per room).")
@@ -32,7 +32,7 @@ def world_generate(rooms: int, seed: int, places: int | None, boxes: int, name: 
                f"{len(w.boxes)} boxes")
 
 
-@world.command("show", epilog=EXIT_CODES)
+@world.command("show", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object (name, version, places, rooms, connections, boxes, robot, connected, "
@@ -51,7 +51,7 @@ def world_show(world_file: str, as_json: bool) -> None:
         click.echo(f"{key:>15}: {value}")
 
 
-@world.command("graphml", epilog=EXIT_CODES)
+@world.command("graphml", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--out", required=True, type=click.Path(),
               help="GraphML file to write (every place, connection, box stack, colour and the world version: "
@@ -65,7 +65,7 @@ def world_graphml(world_file: str, out: str) -> None:
     click.echo(f"wrote {out}")
 
 
-@world.command("import-graphml", epilog=EXIT_CODES)
+@world.command("import-graphml", epilog=EPILOG)
 @click.argument("graphml_file", metavar="GRAPHML", type=click.Path())
 @click.option("--out", required=True, type=click.Path(), help="World file (JSON) to write.")
 def world_import_graphml(graphml_file: str, out: str) -> None:
@@ -80,7 +80,7 @@ def world_import_graphml(graphml_file: str, out: str) -> None:
                f"{len(w.boxes)} boxes")
 
 
-@world.command("render", epilog=EXIT_CODES)
+@world.command("render", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--hierarchy", default="rooms", show_default=True,
               help="flat, rooms, groups, community, or a hierarchy JSON file (e.g. the one 'optimize' wrote).")

@@ -46,7 +46,8 @@ def test_map_from_bare_png_writes_world_labels_and_render(tmp_path: Path, office
     assert set(np.unique(label_image)) == set(range(6))
     assert (label_image[office.image < 250] == 0).all()
     picture = cv2.imread(str(render), cv2.IMREAD_COLOR)
-    assert picture.shape[:2] == office.image.shape
+    assert picture is not None and picture.ndim == 3  # a figure: the map with a key and a scale bar
+    assert cv2.imread(str(tmp_path / "labels.preview.png"), cv2.IMREAD_COLOR).shape[:2] == office.image.shape
 
 
 def test_map_from_yaml_uses_its_origin(tmp_path: Path, office_png: Path) -> None:
