@@ -4,7 +4,8 @@ The place graph is the GraphML graph (undirected): one node per place, with the 
 one edge per connection, in the world's order (``source`` is the connection's ``a``). Everything else is typed
 GraphML data:
 
-* graph: ``format`` (``elvira-world``), ``format_version``, ``name``, ``version`` (the world version), ``robot``;
+* graph: ``format`` (``elvira-world``), ``format_version``, ``name``, ``version`` (the world version), ``robot``,
+  ``box_order`` (the box ids in the world file's order, a JSON list);
 * node: ``x``, ``y`` (metres, doubles written exactly), ``room``, ``kind`` (``room-centre``, ``door``, ``place``),
   ``stacks`` (the boxes standing at the place: a JSON list of stacks, each bottom first, each box
   ``{"id": ..., "colour": ...}``; omitted where no box stands) and ``boxes`` (how many boxes stand there);
@@ -37,6 +38,7 @@ KEYS = (
     ("g_name", "graph", "name", "string"),
     ("g_version", "graph", "version", "int"),
     ("g_robot", "graph", "robot", "string"),
+    ("g_box_order", "graph", "box_order", "string"),
     ("n_x", "node", "x", "double"),
     ("n_y", "node", "y", "double"),
     ("n_room", "node", "room", "string"),
@@ -88,7 +90,8 @@ def graphml_text(world: World) -> str:
         lines.append(f'  <key id="{key}" for="{domain}" attr.name="{name}" attr.type="{kind}"/>')
     lines.append('  <graph id="G" edgedefault="undirected">')
     for name, value in (("format", FORMAT), ("format_version", FORMAT_VERSION), ("name", world.name),
-                        ("version", world.version), ("robot", world.robot)):
+                        ("version", world.version), ("robot", world.robot),
+                        ("box_order", json.dumps(list(world.boxes), ensure_ascii=False))):
         lines.append("    " + _data("graph", name, value, f"world {name}"))
     for place in world.places.values():
         what = f"place id {place.id!r}:"
@@ -172,6 +175,17 @@ def _stacks(value: Any, where: str) -> list[list[dict[str, str]]]:
     return stacks
 
 
+def _box_order(value: Any, ids: list[str]) -> dict[str, int]:
+    """Box id -> its position in the world file, from ``box_order`` when it lists exactly these boxes."""
+    try:
+        listed = json.loads(value) if isinstance(value, str) else None
+    except json.JSONDecodeError:
+        listed = None
+    if isinstance(listed, list) and sorted(map(str, listed)) == sorted(ids):
+        return {str(b): k for k, b in enumerate(listed)}
+    return {b: k for k, b in enumerate(ids)}
+
+
 def world_dict_from_graphml(text: str, source: str = "graphml") -> dict[str, Any]:
     """The world-file dictionary of a GraphML document (not yet checked: ``World.from_dict`` does that)."""
     try:
@@ -211,6 +225,8 @@ def world_dict_from_graphml(text: str, source: str = "graphml") -> dict[str, Any
                     box.update({"at": pid} if below is None else {"on": below})
                     boxes.append(box)
                     below = item["id"]
+    order = _box_order(meta.get("box_order"), [b["id"] for b in boxes])
+    boxes.sort(key=lambda b: order.get(b["id"], len(order)))
     connections = []
     for i, edge in enumerate(graph.findall(f"{{{NS}}}edge")):
         a, b = edge.get("source"), edge.get("target")

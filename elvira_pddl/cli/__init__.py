@@ -10,6 +10,7 @@ internal error. Errors are one line on stderr.
 from __future__ import annotations
 
 from elvira_pddl.cli.group import LazyGroup
+from elvira_pddl.cli.help import MAIN_EPILOG
 
 #: command name -> "module:attribute" of its click command
 COMMANDS = {
@@ -26,6 +27,7 @@ main = LazyGroup(
     name="elvira-pddl",
     commands_by_path=COMMANDS,
     help="Plan fast over an optimized hierarchy of a robot's symbolic map (ELVIRA / HPWA, PDDL, Fast Downward).",
+    epilog=MAIN_EPILOG,
 )
 
 __all__ = ["main"]

@@ -22,3 +22,8 @@ QUIET_HELP = ("No progress on stderr (by default: a live bar on a terminal, a pl
 
 #: the help of a figure path option
 FIGURE_HELP = "The format follows the suffix: .png, .svg or .pdf."
+
+#: epilog of ``elvira-pddl`` itself
+MAIN_EPILOG = ("\b\nExit codes (every command):\n  0  done (plan: solved)\n  1  the task is unsolvable\n"
+               "  2  usage error\n  3  bad input file\n  4  the planner timed out\n"
+               "  5  planner failure or internal error\n  130  interrupted (Ctrl-C)")
