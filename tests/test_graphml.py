@@ -125,11 +125,12 @@ def test_graphml_from_another_tool_imports(tmp_path: Path) -> None:
     ("not xml", "not valid XML"),
     ("<a/>", "not a GraphML document"),
     ('<graphml xmlns="http://graphml.graphdrawing.org/xmlns"><graph/></graphml>', "no 'robot' attribute"),
-    ('<graphml xmlns="http://graphml.graphdrawing.org/xmlns"><key id="r" for="graph" attr.name="robot" '
-     'attr.type="string"/><graph><data key="r">a</data><node id="a"/></graph></graphml>', "missing attribute 'x'"),
-    ('<graphml xmlns="http://graphml.graphdrawing.org/xmlns"><key id="x" for="node" attr.name="x" '
-     'attr.type="double"/><key id="r" for="graph" attr.name="robot" attr.type="string"/><graph>'
-     '<data key="r">a</data><node id="a"><data key="x">left</data></node></graph></graphml>', "not a GraphML double"),
+    (('<graphml xmlns="http://graphml.graphdrawing.org/xmlns"><key id="r" for="graph" attr.name="robot" '
+      'attr.type="string"/><graph><data key="r">a</data><node id="a"/></graph></graphml>'), "missing attribute 'x'"),
+    (('<graphml xmlns="http://graphml.graphdrawing.org/xmlns"><key id="x" for="node" attr.name="x" '
+      'attr.type="double"/><key id="r" for="graph" attr.name="robot" attr.type="string"/><graph>'
+      '<data key="r">a</data><node id="a"><data key="x">left</data></node></graph></graphml>'),
+     "not a GraphML double"),
 ])
 def test_bad_graphml_is_one_line_and_exit_3(text: str, message: str, tmp_path: Path) -> None:
     path = tmp_path / "bad.graphml"

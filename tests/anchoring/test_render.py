@@ -36,7 +36,7 @@ def test_the_render_names_every_room_keys_the_colours_and_has_a_scale_bar(anchor
     assert legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1  # the key is off the map
     bars = [a for a in ax.artists if isinstance(a, AnchoredSizeBar)]
     assert len(bars) == 1
-    rows, cols = anchored.rooms.labels.shape
+    cols = anchored.rooms.labels.shape[1]
     x0, x1 = ax.get_xlim()
     assert x1 - x0 == pytest.approx(cols * anchored.grid.resolution)  # metres, not pixels
     assert ax.get_xlabel() == "x [m]" and f"{count} rooms" in ax.get_title()
