@@ -22,6 +22,7 @@ from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.planner.timing import per_call_ms, ten_place_problem
 from elvira_pddl.plans.records import TaskPlan
+from elvira_pddl.progress import Progress, progress_style
 from elvira_pddl.tasks import load_tasks, random_tasks
 from elvira_pddl.world import load_world
 
@@ -42,6 +43,7 @@ def main() -> int:
     ap.add_argument("--refinement", choices=["window", "whole"], default="whole")
     ap.add_argument("--engine", choices=["fast", "up"], default="fast")
     ap.add_argument("--calls", type=int, default=20, help="calls per engine for the per-call time")
+    ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = ap.parse_args()
     if (args.tasks is None) == (args.random_tasks is None):
         ap.error("give exactly one of --tasks or --random-tasks")
@@ -58,29 +60,35 @@ def main() -> int:
     totals = {m: {"time": 0.0, "cost": 0.0, "expanded": 0, "failed": 0} for m in methods}
     print(f"{'task':28} {'method':12} {'status':10} {'time_s':>9} {'expanded':>9} {'cost_m':>9} {'calls':>6} "
           f"{'t/flat':>7} {'c/flat':>7}")
-    for task in tasks:
-        results: dict[str, TaskPlan] = {}
-        for m in methods:
-            if m == "naive":
-                r = run(world, task.goal, engine, "flat", prune=False, timeout=args.naive_timeout)
-            elif m == "flat":
-                r = run(world, task.goal, engine, "flat")
-            else:
-                r = run(world, task.goal, engine, "hpwa", hierarchies[m.split("-")[1]], refinement=args.refinement)
-            results[m] = r
-            t = totals[m]
-            t["time"] += r.planning_time_s
-            t["expanded"] += int(r.stats.get("expanded", 0))
-            t["cost"] += r.cost if r.cost is not None else math.nan
-            t["failed"] += int(not r.solved)
-        flat = results["flat"]
-        for m, r in results.items():
-            tr = r.planning_time_s / flat.planning_time_s if flat.planning_time_s else math.nan
-            cr = (r.cost / flat.cost) if (r.cost is not None and flat.cost) else math.nan
-            cost = f"{r.cost:9.2f}" if r.cost is not None else f"{'-':>9}"
-            print(f"{task.name[:28]:28} {m:12} {r.status.value:10} {r.planning_time_s:9.3f} "
-                  f"{int(r.stats.get('expanded', 0)):9d} {cost} {int(r.stats.get('calls', 1)):6d} {tr:7.3f} {cr:7.3f}")
-        sys.stdout.flush()
+    with Progress("tasks", len(tasks) * len(methods), unit="plans", style=progress_style(args.quiet)) as bar:
+        for task in tasks:
+            results: dict[str, TaskPlan] = {}
+            for m in methods:
+                bar.advance(0, f"{task.name}: {m}")
+                if m == "naive":
+                    r = run(world, task.goal, engine, "flat", prune=False, timeout=args.naive_timeout)
+                elif m == "flat":
+                    r = run(world, task.goal, engine, "flat")
+                else:
+                    r = run(world, task.goal, engine, "hpwa", hierarchies[m.split("-")[1]],
+                            refinement=args.refinement)
+                results[m] = r
+                t = totals[m]
+                t["time"] += r.planning_time_s
+                t["expanded"] += int(r.stats.get("expanded", 0))
+                t["cost"] += r.cost if r.cost is not None else math.nan
+                t["failed"] += int(not r.solved)
+                bar.advance(1)
+            flat = results["flat"]
+            for m, r in results.items():
+                tr = r.planning_time_s / flat.planning_time_s if flat.planning_time_s else math.nan
+                cr = (r.cost / flat.cost) if (r.cost is not None and flat.cost) else math.nan
+                cost = f"{r.cost:9.2f}" if r.cost is not None else f"{'-':>9}"
+                print(f"{task.name[:28]:28} {m:12} {r.status.value:10} {r.planning_time_s:9.3f} "
+                      f"{int(r.stats.get('expanded', 0)):9d} {cost} {int(r.stats.get('calls', 1)):6d} {tr:7.3f} "
+                      f"{cr:7.3f}")
+            sys.stdout.flush()
+        bar.finish()
     print("totals:")
     for m, t in totals.items():
         print(f"  {m:12} time {t['time']:9.3f} s  expanded {t['expanded']:9d}  cost {t['cost']:10.2f} m  "

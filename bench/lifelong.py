@@ -21,6 +21,7 @@ from pathlib import Path
 from elvira_pddl.lifelong.report import recovery_steps
 from elvira_pddl.lifelong.scenario import build_scenario, scenario_config
 from elvira_pddl.lifelong.simulation import RunOptions, Simulation, checkpoint_config, read_checkpoint
+from elvira_pddl.progress import Progress, progress_style
 
 
 def run_seed(seed: int, args: argparse.Namespace) -> dict:
@@ -29,10 +30,14 @@ def run_seed(seed: int, args: argparse.Namespace) -> dict:
     config = scenario_config(args.scenario, seed=seed, hours=args.hours, cost=args.cost)
     if data is not None and checkpoint_config(data) != config:
         raise SystemExit(f"{out} holds another run ({checkpoint_config(data)}); use another --out")
-    scenario, options = build_scenario(config), RunOptions(workers=args.workers)
-    simulation = Simulation.open(scenario, out, options, data)
-    summary = simulation.run()
-    assert summary is not None
+    bar = Progress(f"seed {seed}", config.hours * 3600.0, unit="simulated s", style=progress_style(args.quiet),
+                   format_amount=lambda s: f"{s:.0f}")
+    options = RunOptions(workers=args.workers, progress=lambda info: bar.update(info["t_s"], f"step {info['step']}"))
+    with bar:
+        simulation = Simulation.open(build_scenario(config), out, options, data)
+        summary = simulation.run()
+        assert summary is not None
+        bar.finish()
     summary["recovery"] = (recovery_steps(simulation.rows, "cost_per_place"),
                            recovery_steps(simulation.rows, "restart_cost_per_place"))
     return summary
@@ -46,6 +51,7 @@ def main() -> int:
     ap.add_argument("--cost", choices=["time", "planning", "effort"], default=None)
     ap.add_argument("--workers", type=int, default=(os.cpu_count() or 2) + 1)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = ap.parse_args()
     summaries = []
     for seed in args.seeds:

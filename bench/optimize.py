@@ -27,11 +27,12 @@ from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
 from elvira_pddl.optimize.kinds import CostKind
 from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, run_optimize
+from elvira_pddl.progress import Progress, progress_style
 from elvira_pddl.world import World, load_world
 
 
 def side_by_side(world: World, records: list, result: OptimizeResult, fitness: FitnessConfig, seed: int,
-                 rounds: int) -> dict[str, float]:
+                 rounds: int, quiet: bool = False) -> dict[str, float]:
     """Median cost of the GA's best and of each baseline over ``rounds`` interleaved, uncached measurements."""
     evaluator = HierarchyEvaluator(world, result.tasks, ExecutionCostModel.learn(records, world), fitness)
     maps = {"best": decode(result.best_individual, world.graph())}
@@ -39,10 +40,13 @@ def side_by_side(world: World, records: list, result: OptimizeResult, fitness: F
     hierarchies = {name: evaluator.hierarchy(m, name) for name, m in maps.items()}
     names = list(hierarchies)
     costs: dict[str, list[float]] = {name: [] for name in names}
-    for r in range(rounds):
-        for name in names[r % len(names):] + names[:r % len(names)]:
-            evaluator.cache = SubproblemCache()
-            costs[name].append(evaluator.evaluate(hierarchies[name]).cost)
+    with Progress("side by side", rounds * len(names), unit="measurements", style=progress_style(quiet)) as bar:
+        for r in range(rounds):
+            for name in names[r % len(names):] + names[:r % len(names)]:
+                evaluator.cache = SubproblemCache()
+                costs[name].append(evaluator.evaluate(hierarchies[name]).cost)
+                bar.advance(1, f"round {r + 1}: {name}")
+        bar.finish()
     return {name: statistics.median(values) for name, values in costs.items()}
 
 
@@ -59,6 +63,7 @@ def main() -> int:
     ap.add_argument("--plan-costs", choices=["learned", "distance"], default="learned")
     ap.add_argument("--no-seed-baselines", action="store_true")
     ap.add_argument("--remeasure", type=int, default=5, help="side-by-side rounds for the RESULT line (default 5)")
+    ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = ap.parse_args()
     world = load_world(args.world)
     history = read_history(args.history)
@@ -66,12 +71,14 @@ def main() -> int:
         print(f"warning: {args.history}:{line}: skipped: {reason}", file=sys.stderr)
     settings = OptimizeSettings(
         generations=args.generations, seed=args.seed, ga=GAConfig(population_size=args.population),
-        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs), workers=args.workers,
+        fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs),
+        workers=args.workers,
         seed_baselines=not args.no_seed_baselines,
     )
     print(f"world {world.name}: {len(world.places)} places; {len(history.records)} history records; "
           f"cost {args.cost}; population {args.population}; seed {args.seed}")
     shown = False
+    bar = Progress("optimize", args.generations, unit="generations", style=progress_style(args.quiet))
 
     def report(record, baselines) -> None:
         nonlocal shown
@@ -83,12 +90,16 @@ def main() -> int:
         print(f"generation {record.generation + 1:3d}  best {record.best_cost:12.6g}  p {record.best_planning_s:10.5g}"
               f"  h {record.best_execution_s:10.5g}  mean {record.mean_cost:12.6g}  {record.seconds:7.2f} s  "
               f"new evaluations {record.new_evaluations}", flush=True)
+        bar.update(record.generation + 1, f"best {record.best_cost:.6g}")
 
-    result = run_optimize(world, history.records, settings, report)
+    with bar:
+        result = run_optimize(world, history.records, settings, report)
+        bar.finish()
     seconds = statistics.mean(r.seconds for r in result.records)
     print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
           f"{result.best_evaluation.cost:.6g}")
-    medians = side_by_side(world, history.records, result, settings.fitness, args.seed, max(1, args.remeasure))
+    medians = side_by_side(world, history.records, result, settings.fitness, args.seed, max(1, args.remeasure),
+                           args.quiet)
     print(f"side by side (median of {max(1, args.remeasure)} rounds): "
           + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
     best, rooms = medians.pop("best"), medians["rooms"]
