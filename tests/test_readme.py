@@ -2,7 +2,8 @@
 
 Every ``$ elvira-pddl ...`` line of the README's code blocks is run, block by block in order, from a scratch
 folder that sees the repository's ``problems/``; so is the ``elvira-pddl`` command of the README's first line.
-Commands that run long get a smaller budget (``CHEAPER``: same command, fewer runs or generations). The JSON
+Commands that run long get a smaller budget (``CHEAPER``: same command, fewer runs or generations); a command
+ending in ``> FILE`` has its stdout saved to FILE. The JSON
 samples of the file formats are loaded by the loaders they document, and the task sample is planned on the world
 sample with the hierarchy sample.
 """
@@ -49,13 +50,20 @@ def _first_line_command() -> str:
 
 
 def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """Run one README command in ``cwd``; a trailing ``> FILE`` saves its stdout there, as a shell would."""
     for long, short in CHEAPER.items():
         command = command.replace(long, short)
     command = command.replace("/tmp/", f"{cwd}/tmp/")
     argv = shlex.split(command)
     assert argv[0] == "elvira-pddl"
+    target = None
+    if len(argv) > 2 and argv[-2] == ">":
+        argv, target = argv[:-2], argv[-1]
     executable = Path(sys.executable).with_name("elvira-pddl")
-    return subprocess.run([str(executable), *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([str(executable), *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600)
+    if target is not None:
+        (cwd / target).write_text(run.stdout, encoding="utf-8")
+    return run
 
 
 @pytest.fixture
