@@ -60,7 +60,8 @@ def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     if len(argv) > 2 and argv[-2] == ">":
         argv, target = argv[:-2], argv[-1]
     executable = Path(sys.executable).with_name("elvira-pddl")
-    run = subprocess.run([str(executable), *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([str(executable), *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600,
+                         check=False)
     if target is not None:
         (cwd / target).write_text(run.stdout, encoding="utf-8")
     return run

@@ -93,18 +93,13 @@ def world_render(world_file: str, hierarchy: str, level: int, plan_file: str | N
     """Draw WORLD's place graph at its coordinates, coloured by the clusters of one level of a hierarchy, with
     a plan's route on top."""
     from elvira_pddl.figures import figure_format
-    from elvira_pddl.hierarchy.builders import resolve_hierarchy
+    from elvira_pddl.hierarchy.baselines import resolve_any_hierarchy
     from elvira_pddl.hierarchy.picture import read_plan_file, render_world
     from elvira_pddl.world import load_world
 
     figure_format(out)
     w = load_world(world_file)
-    if hierarchy == "community":
-        from elvira_pddl.hierarchy.baselines import community_hierarchy
-
-        h = community_hierarchy(w)
-    else:
-        h = resolve_hierarchy(w, hierarchy)
+    h = resolve_any_hierarchy(w, hierarchy)
     plan = read_plan_file(plan_file, w) if plan_file else None
     render_world(w, h, out, level, plan)
     clusters = h.levels[min(level, h.top)].graph.number_of_nodes()

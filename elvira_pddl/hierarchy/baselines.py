@@ -5,7 +5,7 @@ from __future__ import annotations
 import networkx as nx
 
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
-from elvira_pddl.hierarchy.builders import flat_hierarchy, rooms_hierarchy
+from elvira_pddl.hierarchy.builders import flat_hierarchy, resolve_hierarchy, rooms_hierarchy
 from elvira_pddl.world import World
 
 BASELINE_NAMES = ("flat", "rooms", "community")
@@ -46,3 +46,10 @@ def baseline_hierarchy(world: World, name: str, seed: int = 0) -> Hierarchy:
 def baseline_hierarchies(world: World, seed: int = 0) -> dict[str, Hierarchy]:
     """The baselines by name."""
     return {name: baseline_hierarchy(world, name, seed) for name in BASELINE_NAMES}
+
+
+def resolve_any_hierarchy(world: World, spec: str, seed: int = 0) -> Hierarchy:
+    """``flat``, ``rooms``, ``groups``, ``community`` (``seed``: community detection's) or a hierarchy file."""
+    if spec == "community":
+        return community_hierarchy(world, seed)
+    return resolve_hierarchy(world, spec)
