@@ -96,10 +96,10 @@ class Progress:
         self.completed = min(completed, self.total) if self.total is not None else completed
         if status is not None:
             self.status = status
-        if self.style is ProgressStyle.BAR:
+        if self._bar is not None:
             self._bar.update(self._task, completed=self.completed, status=self.status,
                              amount=self._amount_text())
-        elif self.style is ProgressStyle.LINES:
+        elif self.style is not ProgressStyle.QUIET:  # lines (or a bar used outside its ``with``)
             now = time.monotonic()
             done = self.total is not None and self.completed >= self.total
             if done and self._done_written:
@@ -127,9 +127,9 @@ class Progress:
 
     def log(self, message: str) -> None:
         """A line of its own (above the bar on a terminal)."""
-        if self.style is ProgressStyle.BAR:
+        if self._bar is not None:
             self._bar.console.print(message, markup=False, highlight=False, soft_wrap=True)
-        elif self.style is ProgressStyle.LINES:
+        elif self.style is not ProgressStyle.QUIET:
             self._write(message)
 
     # ----------------------------------------------------------------- text
