@@ -6,7 +6,9 @@ matplotlib is imported inside the functions, so importing this module costs noth
 * ``figure_format(path)``: the file format its suffix asks for (``BadInput`` for any other suffix);
 * ``save_figure(fig, path)``: write a Figure atomically in that format and close it;
 * ``coincident_groups(series)``: which series are equal (within a relative tolerance) at every point;
-* ``marker_offsets``: staggered marker positions, so coinciding lines each show their own markers;
+* ``coincidence_note(series)``: a note naming them, and the pairs equal at most points;
+* ``overlapping`` and ``marker_style``: staggered marker positions, so lines drawn on top of each other each
+  show their own markers;
 * ``legend_outside(ax)``: the legend to the right of the axes, never over the data.
 """
 
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import io
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,8 +26,10 @@ from elvira_pddl.fileio import write_bytes_atomic
 
 #: suffix -> matplotlib format name
 FIGURE_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
-#: relative difference under which two series count as the same line on a plot
+#: relative difference under which two values count as equal
 COINCIDE_RTOL = 1e-4
+#: fraction of an axis's span under which two lines are drawn on top of each other
+OVERLAP_OF_SPAN = 0.005
 
 
 def figure_format(path: str | Path) -> str:
@@ -62,24 +67,18 @@ def finite(values: Sequence[float]) -> list[float]:
     return [v for v in values if v is not None and math.isfinite(v)]
 
 
-def _same(a: Sequence[float], b: Sequence[float], rtol: float) -> bool:
-    if len(a) != len(b):
-        return False
-    for x, y in zip(a, b):
-        if not (math.isfinite(x) and math.isfinite(y)):
-            if x != y:
-                return False
-        elif abs(x - y) > rtol * max(abs(x), abs(y), 1e-12):
-            return False
-    return True
+def _same(a: Sequence[float], b: Sequence[float], rtol: float, atol: float = 0.0) -> bool:
+    return len(a) == len(b) and all(_close(x, y, rtol, atol) for x, y in zip(a, b))
 
 
-def coincident_groups(series: Mapping[str, Sequence[float]], rtol: float = COINCIDE_RTOL) -> list[list[str]]:
-    """Groups (of two or more labels, in the order given) of series equal within ``rtol`` at every point."""
+def coincident_groups(series: Mapping[str, Sequence[float]], rtol: float = COINCIDE_RTOL,
+                      atol: float = 0.0) -> list[list[str]]:
+    """Groups (of two or more labels, in the order given) of series equal within ``rtol`` (or ``atol``) at every
+    point."""
     groups: list[list[str]] = []
     for label, values in series.items():
         for group in groups:
-            if _same(series[group[0]], values, rtol):
+            if _same(series[group[0]], values, rtol, atol):
                 group.append(label)
                 break
         else:
@@ -88,10 +87,25 @@ def coincident_groups(series: Mapping[str, Sequence[float]], rtol: float = COINC
 
 
 def marker_offsets(index: int, count: int, points: int, marks: int = 12) -> tuple[int, int]:
-    """``markevery`` for series ``index`` of ``count``: about ``marks`` markers, staggered between series."""
+    """``markevery`` for series ``index`` of ``count`` that lie on top of each other: about ``marks`` markers
+    each, at different points for each series."""
     count = max(1, count)
     step = max(count, points // marks)
     return (min(max(points - 1, 0), index * step // count), step)
+
+
+def overlapping(series: Mapping[str, Sequence[float]], rtol: float = COINCIDE_RTOL, atol: float = 0.0,
+                at_least: float = 0.5) -> list[str]:
+    """The labels of the series equal to another one at ``at_least`` of the points or more."""
+    found = {x for a, b, f in coincidence_fractions(series, rtol, atol) if f >= at_least for x in (a, b)}
+    return [label for label in series if label in found]
+
+
+def marker_style(label: str, crowded: list[str], points: int, marks: int = 12) -> tuple[int, int]:
+    """``markevery`` for a series: staggered among the ``crowded`` (overlapping) ones, else regular."""
+    if label in crowded:
+        return marker_offsets(crowded.index(label), len(crowded), points, marks)
+    return (0, max(1, points // marks))
 
 
 def padded_limits(values: Sequence[float], fraction: float = 0.08, floor: float | None = None) -> tuple[float, float]:
@@ -133,8 +147,43 @@ def legend_outside(ax: Any, handles: list[Any] | None = None, labels: list[str] 
                      fontsize=fontsize, title=title, title_fontsize=fontsize, frameon=False)
 
 
-def coincidence_note(groups: list[list[str]]) -> str:
-    """A note saying which series coincide ('' when none do)."""
-    if not groups:
+def _close(x: float, y: float, rtol: float, atol: float = 0.0) -> bool:
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return x == y
+    return abs(x - y) <= max(atol, rtol * max(abs(x), abs(y), 1e-12))
+
+
+def coincidence_fractions(series: Mapping[str, Sequence[float]], rtol: float = COINCIDE_RTOL,
+                          atol: float = 0.0) -> list[tuple[str, str, float]]:
+    """For every pair of series (in the order given), the fraction of points where the two are equal."""
+    labels = list(series)
+    result = []
+    for i, a in enumerate(labels):
+        for b in labels[i + 1:]:
+            pairs = list(zip(series[a], series[b]))
+            if pairs:
+                result.append((a, b, sum(_close(x, y, rtol, atol) for x, y in pairs) / len(pairs)))
+    return result
+
+
+def overlap_tolerance(limits: tuple[float, float]) -> float:
+    """The distance under which two lines on an axis with ``limits`` are drawn on top of each other."""
+    return OVERLAP_OF_SPAN * abs(limits[1] - limits[0])
+
+
+def coincidence_note(series: Mapping[str, Sequence[float]], points: str = "points",
+                     rtol: float = COINCIDE_RTOL, atol: float = 0.0, at_least: float = 0.5, width: int = 44) -> str:
+    """A note (wrapped to ``width``) naming the series drawn on top of each other (equal within ``rtol``, or
+    closer than ``atol``): those that are at every point, and the pairs that are at ``at_least`` of the points or
+    more ('' when none are)."""
+    groups = coincident_groups(series, rtol, atol)
+    parts = [" = ".join(g) + f": at every one of the {points}" for g in groups]
+    grouped = [set(g) for g in groups]
+    for a, b, fraction in coincidence_fractions(series, rtol, atol):
+        if at_least <= fraction < 1 and not any({a, b} <= g for g in grouped):
+            parts.append(f"{a} = {b}: at {100 * fraction:.0f}% of the {points}")
+    if not parts:
         return ""
-    return "; ".join(" = ".join(g) for g in groups) + " (identical: drawn on top of each other)"
+    head = (f"Drawn on top of each other (less than {100 * OVERLAP_OF_SPAN:g}% of the axis apart):" if atol
+            else f"Drawn on top of each other where equal (within {100 * rtol:g}%):")
+    return "\n".join(textwrap.fill(text, width, subsequent_indent="  ") for text in (head, *parts))

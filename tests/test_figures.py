@@ -13,7 +13,16 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli import main
 from elvira_pddl.errors import UsageError
-from elvira_pddl.figures import coincident_groups, figure_format, marker_offsets, pyplot, save_figure
+from elvira_pddl.figures import (
+    coincidence_note,
+    coincident_groups,
+    figure_format,
+    marker_offsets,
+    marker_style,
+    overlapping,
+    pyplot,
+    save_figure,
+)
 from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
@@ -43,7 +52,9 @@ def legend_is_outside(fig, ax) -> bool:
 
 
 def texts(fig) -> str:
-    return "\n".join(t.get_text() for t in fig.findobj(lambda a: hasattr(a, "get_text")) if t.get_text())
+    """Every text of the figure, on one line (notes are wrapped)."""
+    found = " ".join(t.get_text() for t in fig.findobj(lambda a: hasattr(a, "get_text")) if t.get_text())
+    return " ".join(found.split())
 
 
 # --------------------------------------------------------------------------- shared helpers
@@ -71,6 +82,16 @@ def test_coincident_series_are_grouped_and_their_markers_staggered():
     starts = {marker_offsets(i, 4, 40)[0] for i in range(4)}
     assert len(starts) == 4  # each series has its own marker positions
     assert all(marker_offsets(i, 4, 40)[1] >= 4 for i in range(4))
+    # lines closer than a given distance (``atol``) count as drawn on top of each other
+    lines = {"a": [1.0, 2.0, 3.0], "b": [1.0, 2.00001, 3.0], "c": [1.0, 2.5, 3.5], "d": [5.0, 6.0, 7.0]}
+    assert overlapping(lines) == ["a", "b"]
+    assert overlapping(lines, atol=0.6) == ["a", "b", "c"]
+    assert marker_style("c", ["a", "b"], 40) == (0, 3) and marker_style("b", ["a", "b"], 40) != (0, 3)
+    note = " ".join(coincidence_note(lines, "steps", atol=0.6).split())
+    assert "a = b = c: at every one of the steps" in note and "d" not in note.split(":")[-1]
+    assert coincidence_note({"a": lines["a"], "c": lines["c"]}, "steps") == ""
+    assert "a = c: at 33% of the steps" in coincidence_note({"a": lines["a"], "c": lines["c"]}, "steps",
+                                                             at_least=0.3)
 
 
 # --------------------------------------------------------------------------- optimize --plot
@@ -109,11 +130,11 @@ def test_optimize_figure_numbers_generations_from_one_with_linear_plain_axes():
     assert labels == ["GA best", "GA population mean", "flat baseline", "rooms baseline", "community baseline"]
     assert top.get_ylabel() and bottom.get_ylabel() and bottom.get_xlabel() == "generation"
     assert "lab" in fig._suptitle.get_text() and "7 generations" in fig._suptitle.get_text()
-    # the GA's best ends equal to the flat baseline: a note says so, and both keep their own markers
-    assert "GA best = flat baseline" not in texts(fig)  # not equal at every generation
+    # the GA's best ends equal to the flat baseline (4 of 7 generations): a note says so
+    assert "GA best = flat baseline: at 57% of the generations" in texts(fig)
     same = _result([100.1] * 7, mean, {"flat": (100.1, 0.1, 100.0), "rooms": (100.4, 0.4, 100.0)})
     fig = drawn(optimize_figure(same, "lab", "time"))
-    assert "GA best = flat baseline" in texts(fig)
+    assert "GA best = flat baseline: at every one of the generations" in texts(fig)
     markers = {line.get_label(): line.get_markevery() for line in data_lines(fig.axes[0])}
     assert markers["GA best"] != markers["flat baseline"]
 
@@ -169,11 +190,13 @@ def test_fig10_shows_every_series_keys_the_task_arrows_and_names_coinciding_seri
     assert [t.get_text() for t in ax.get_legend().get_texts()].count("world change (anchoring)") == 1
     everything = texts(fig)
     assert "t1 = t1-stack-b12-on-b7" in everything and "t2 = t2-goto-r3-c" in everything  # the arrows' key
-    assert "ELVIRA: repaired GA, best = GA restarted at every world change, best" in everything
+    assert "ELVIRA: repaired GA, best = GA restarted at every world change, best: at every one" in everything
+    assert "= fixed rooms hierarchy" not in everything  # 0.2 s apart on a 2.7 s axis: visibly apart
     arrows = [a for a in ax.texts if a.get_text() in ("t1", "t2")]
     assert len(arrows) == 2
     marks = {line.get_label(): line.get_markevery() for line in lines if line.get_marker() not in ("None", None)}
-    assert len(set(marks.values())) == len(marks) == 3
+    assert len(marks) == 3  # the two lines on top of each other show their markers at different steps
+    assert marks["ELVIRA: repaired GA, best"] != marks["GA restarted at every world change, best"]
     y0, y1 = ax.get_ylim()
     assert y0 <= min(r["best_cost"] for r in rows) and y1 >= max(r["mean_cost"] for r in rows)
     x0, x1 = ax.get_xlim()

@@ -19,9 +19,10 @@ from typing import Any
 
 from elvira_pddl.figures import (
     coincidence_note,
-    coincident_groups,
     legend_outside,
-    marker_offsets,
+    marker_style,
+    overlap_tolerance,
+    overlapping,
     padded_limits,
     plain_axis,
     pyplot,
@@ -50,14 +51,17 @@ def task_labels(names: list[str]) -> dict[str, str]:
     return {name: f"T{k}" for k, name in enumerate(names, 1)}
 
 
-def _series(ax: Any, hours: list[float], series: dict[str, list[float]]) -> str:
-    compared = [label for label in series if label != MEAN]
+def _series(ax: Any, hours: list[float], series: dict[str, list[float]], limits: tuple[float, float]) -> str:
+    """Draw the series; the note on the ones drawn on top of each other (on an axis with ``limits``)."""
+    compared = {label: values for label, values in series.items() if label != MEAN}
+    near = overlap_tolerance(limits)
+    crowded = overlapping(compared, atol=near)
     for label, values in series.items():
         style = dict(STYLES[label])
         if "marker" in style:
-            style["markevery"] = marker_offsets(compared.index(label), len(compared), len(hours))
+            style["markevery"] = marker_style(label, crowded, len(hours))
         ax.plot(hours, values, label=label, **style)
-    return coincidence_note(coincident_groups({k: series[k] for k in compared}))
+    return coincidence_note(compared, "steps", atol=near)
 
 
 def _world_changes(ax: Any, rows: list[dict[str, Any]], label: bool) -> None:
@@ -74,10 +78,10 @@ def _time_axis(ax: Any, rows: list[dict[str, Any]]) -> None:
     ax.grid(True, alpha=0.3)
 
 
-def _note(ax: Any, text: str, y: float = 0.0) -> None:
+def _note(ax: Any, text: str, y: float) -> None:
+    """Text to the right of ``ax``, below the legend, its top at ``y`` (axes fraction)."""
     if text:
-        ax.text(1.02, y, text, transform=ax.transAxes, fontsize=7, va="bottom", ha="left", wrap=True,
-                color="dimgrey")
+        ax.text(1.02, y, text, transform=ax.transAxes, fontsize=7, va="top", ha="left", color="dimgrey")
 
 
 def cost_figure(rows: list[dict[str, Any]], first_command: dict[str, float]) -> Any:
@@ -88,8 +92,8 @@ def cost_figure(rows: list[dict[str, Any]], first_command: dict[str, float]) -> 
               RESTARTED: [r["restart_best_cost"] for r in rows], ROOMS: [r["rooms_cost"] for r in rows]}
     fig, ax = plt.subplots(figsize=(10, 4.8), dpi=110)
     _world_changes(ax, rows, label=True)
-    note = _series(ax, hours, series)
     low, high = padded_limits([v for values in series.values() for v in values], floor=0.0)
+    note = _series(ax, hours, series, (low, high))
     band = high + 0.10 * (high - low)
     ax.set_ylim(low, high + 0.22 * (high - low))
     ordered = sorted(first_command.items(), key=lambda kv: kv[1])
@@ -108,10 +112,9 @@ def cost_figure(rows: list[dict[str, Any]], first_command: dict[str, float]) -> 
                  fontsize=10)
     handles, names = ax.get_legend_handles_labels()
     legend_outside(ax, handles, names)
-    if ordered:
-        key = "arrows: first command of a task\n" + "\n".join(f"{labels[n]} = {n}" for n, _ in ordered)
-        ax.text(1.02, 0.42, key, transform=ax.transAxes, fontsize=7, va="top", ha="left")
-    _note(ax, note)
+    key = ("arrows: first command of a task\n" + "\n".join(f"{labels[n]} = {n}" for n, _ in ordered)
+           if ordered else "")
+    _note(ax, "\n\n".join(part for part in (key, note) if part), y=0.45)
     fig.tight_layout()
     return fig
 
@@ -126,8 +129,9 @@ def cost_per_place_figure(rows: list[dict[str, Any]]) -> Any:
     fig, (ax, places) = plt.subplots(2, 1, figsize=(10, 6.4), dpi=110, sharex=True,
                                      gridspec_kw={"height_ratios": [2.2, 1]})
     _world_changes(ax, rows, label=True)
-    note = _series(ax, hours, series)
-    ax.set_ylim(*padded_limits([v for values in series.values() for v in values], floor=0.0))
+    limits = padded_limits([v for values in series.values() for v in values], floor=0.0)
+    note = _series(ax, hours, series, limits)
+    ax.set_ylim(*limits)
     ax.set_ylabel("cost per place  [s / place]")
     plain_axis(ax.yaxis)
     percent = ax.secondary_yaxis("right", functions=(lambda v: 100.0 * v / reference,
@@ -138,9 +142,9 @@ def cost_per_place_figure(rows: list[dict[str, Any]]) -> Any:
                  fontsize=10)
     legend = legend_outside(ax)
     legend.set_bbox_to_anchor((1.12, 1.0))
-    ax.text(1.12, 0.0, (note + "\n\n" if note else "") +
-            f"100% = {reference:.4g} s per place\n(the rooms hierarchy, first step)", transform=ax.transAxes,
-            fontsize=7, va="bottom", ha="left", color="dimgrey", wrap=True)
+    ax.text(1.12, 0.74, f"100% = {reference:.4g} s per place\n(the rooms hierarchy, first step)" +
+            (f"\n\n{note}" if note else ""), transform=ax.transAxes, fontsize=7, va="top", ha="left",
+            color="dimgrey")
     _world_changes(places, rows, label=False)
     places.step(hours, [r["places"] for r in rows], where="post", color="0.3", lw=1.4, label="anchored places")
     places.set_ylabel("places")

@@ -14,11 +14,12 @@ from typing import Any
 
 from elvira_pddl.figures import (
     coincidence_note,
-    coincident_groups,
     finite,
     integer_axis,
     legend_outside,
-    marker_offsets,
+    marker_style,
+    overlap_tolerance,
+    overlapping,
     padded_limits,
     plain_axis,
     pyplot,
@@ -35,17 +36,16 @@ GA_MEAN = "GA population mean"
 def _panel(ax: Any, gens: list[int], series: dict[str, list[float]], styles: dict[str, dict[str, Any]],
            ylabel: str) -> str:
     """Draw ``series`` (label -> one value per generation) on ``ax``; the coincidence note."""
-    count = len(series)
-    for index, (label, values) in enumerate(series.items()):
-        style = dict(styles[label])
-        style.setdefault("markevery", marker_offsets(index, count, len(gens)))
-        ax.plot(gens, values, label=label, **style)
-    groups = coincident_groups(series)
-    ax.set_ylim(*padded_limits([v for values in series.values() for v in values], floor=0.0))
+    limits = padded_limits([v for values in series.values() for v in values], floor=0.0)
+    near = overlap_tolerance(limits)
+    crowded = overlapping(series, atol=near)
+    for label, values in series.items():
+        ax.plot(gens, values, label=label, markevery=marker_style(label, crowded, len(gens)), **styles[label])
+    ax.set_ylim(*limits)
     ax.set_ylabel(ylabel)
     plain_axis(ax.yaxis)
     ax.grid(True, alpha=0.3)
-    return coincidence_note(groups)
+    return coincidence_note(series, "generations", atol=near)
 
 
 def optimize_figure(result: OptimizeResult, world_name: str = "", cost_kind: str = "time") -> Any:
@@ -89,7 +89,7 @@ def optimize_figure(result: OptimizeResult, world_name: str = "", cost_kind: str
     last.set_xlim(0.5, max(gens, default=1) + 0.5)
     for ax, note in zip((a[0] for a in axes), notes):
         if note:
-            ax.text(1.02, 0.0, note, transform=ax.transAxes, fontsize=7, va="bottom", ha="left", wrap=True,
+            ax.text(1.02, 0.0, note, transform=ax.transAxes, fontsize=7, va="bottom", ha="left",
                     color="dimgrey")
     where = f" of {world_name}" if world_name else ""
     fig.suptitle(f"Hierarchy optimization{where} ({len(gens)} generations, cost: {cost_kind})", fontsize=11)
