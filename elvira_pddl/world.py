@@ -15,7 +15,7 @@ from typing import Any
 import networkx as nx
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import check_format, read_json, write_json_atomic, write_text_atomic
+from elvira_pddl.fileio import check_format, read_json, write_json_atomic
 from elvira_pddl.names import build_name_map
 
 FORMAT = "elvira-world"

@@ -227,11 +227,11 @@ HAND_CONFIGS = ["flat", "rooms-window", "rooms-whole", "groups-window", "groups-
 
 @pytest.mark.parametrize("goal_name", ["navigation", "buried-fetch", "stack-on-buried", "conjunction"])
 def test_handmade_goals_validate(handmade, goal_name):
-    """With unified-planning's in-process validation on (the CLI default): ``stats.validated`` is 1."""
+    """With unified-planning's in-process validation on (`--validate`): ``stats.validated`` is 1."""
     path, world_json, goals, exports = handmade
     goal = goals[goal_name]
     for label in HAND_CONFIGS:
-        code, out = plan_json(path, goal, *CONFIGS[label])
+        code, out = plan_json(path, goal, *CONFIGS[label], "--validate")
         assert code == 0, (label, out["message"])
         check_solved(world_json, exports[goal_name], out, goal)
         check_levels(out, "flat" if label == "flat" else "hpwa")

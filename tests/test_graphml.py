@@ -15,12 +15,13 @@ from hypothesis import strategies as st
 from elvira_pddl.cli import main
 from elvira_pddl.errors import BadInput
 from elvira_pddl.graphml import graphml_text, read_graphml, world_from_graphml, write_graphml
-from elvira_pddl.world import World, load_world, save_world
+from elvira_pddl.world import Place, World, load_world, save_world
 
 ROOT = Path(__file__).resolve().parents[1]
-#: any text XML 1.0 can hold: blanks, quotes, <, &, tabs, newlines, carriage returns, non-ASCII
-TEXT = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00\ufffe\uffff",
-                             min_codepoint=9).filter(lambda c: c in "\t\n\r" or ord(c) >= 32), min_size=1, max_size=8)
+#: any text a world may hold (no control characters: the loader refuses them) that XML must escape or encode:
+#: blanks, quotes, <, &, non-ASCII
+TEXT = st.text(st.characters(blacklist_categories=("Cs", "Cc"), blacklist_characters="\ufffe\uffff",
+                             min_codepoint=32), min_size=1, max_size=8)
 NUMBER = st.floats(allow_nan=False, allow_infinity=False, min_value=-1e6, max_value=1e6)
 
 
@@ -99,8 +100,10 @@ def test_bundled_worlds_round_trip_through_the_command_line(name: str, tmp_path:
 
 
 def test_characters_xml_cannot_hold_are_a_clear_error(tmp_path: Path) -> None:
-    world = World.from_dict({"places": [{"id": "a\x01b", "x": 0, "y": 0, "room": "r"}], "connections": [],
-                             "robot": "a\x01b"})
+    data = {"places": [{"id": "a\x01b", "x": 0, "y": 0, "room": "r"}], "connections": [], "robot": "a\x01b"}
+    with pytest.raises(BadInput, match="control characters"):  # a world file cannot hold them
+        World.from_dict(data)
+    world = World("w", {"a\x01b": Place("a\x01b", 0.0, 0.0, "r")}, [], {}, "a\x01b")  # a world built in code
     with pytest.raises(BadInput, match="U\\+0001"):
         write_graphml(world, tmp_path / "w.graphml")
     assert not (tmp_path / "w.graphml").exists()

@@ -20,6 +20,8 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli import main
 from elvira_pddl.history import read_history
+from elvira_pddl.optimize.fitness import FitnessConfig
+from elvira_pddl.optimize.kinds import CostKind
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "problems" / "tiny.json"
@@ -181,9 +183,8 @@ def test_a_checkpoint_with_a_missing_key_is_bad_input(tmp_path: Path) -> None:
     history = ROOT / "problems" / "elvira-start-history.jsonl"
     world = ROOT / "problems" / "elvira-start.json"
     checkpoint = tmp_path / "best.json.ckpt.json"
-    checkpoint.write_text(json.dumps({"format": "elvira-optimize-checkpoint", "fitness": {
-        "cost": "effort", "refinement": "whole", "window": 2, "timeout_s": 60.0, "engine": "fast",
-        "search": "wastar", "plan_costs": "learned"}}))
+    fitness = FitnessConfig(cost=CostKind.EFFORT).to_dict()  # what the command below runs with
+    checkpoint.write_text(json.dumps({"format": "elvira-optimize-checkpoint", "fitness": fitness}))
     code, _, err = run(["optimize", str(world), "--history", str(history), "--cost", "effort", "--workers", "1",
                         "--out", str(tmp_path / "best.json"), "--resume", "--generations", "1"])
     assert_one_line(code, err, 3)

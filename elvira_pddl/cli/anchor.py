@@ -12,7 +12,7 @@ from pathlib import Path
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
-from elvira_pddl.cli.types import RESOLUTION
+from elvira_pddl.cli.types import OUTPUT_FILE, RESOLUTION
 
 PathArg = click.Path(path_type=Path)
 
@@ -25,11 +25,11 @@ def anchor() -> None:
 @anchor.command("map", epilog=EPILOG)
 @click.argument("map_path", metavar="MAP", type=PathArg)
 @click.option("--resolution", type=RESOLUTION, help="Metres per pixel of a bare PNG/PGM map.")
-@click.option("--out", required=True, type=PathArg, help="World file to write.")
-@click.option("--render", type=PathArg,
+@click.option("--out", required=True, type=OUTPUT_FILE, help="World file to write.")
+@click.option("--render", type=OUTPUT_FILE,
               help=f"Picture of the rooms (with their ids), places and connections, a key and a scale bar. "
                    f"{FIGURE_HELP}")
-@click.option("--labels", type=PathArg,
+@click.option("--labels", type=OUTPUT_FILE,
               help="16-bit PNG of the segmentation, the map's size (room k = value k, 0 = none: looks black in a "
                    "viewer), and beside it STEM.preview.png in colour.")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON summary instead of a text line.")
@@ -75,7 +75,7 @@ def map_command(
 @anchor.command("boxes", epilog=EPILOG)
 @click.argument("world_path", metavar="WORLD", type=PathArg)
 @click.option("--observations", required=True, type=PathArg, help="JSON-lines file of camera frames.")
-@click.option("--out", required=True, type=PathArg, help="World file to write: WORLD with the boxes seen.")
+@click.option("--out", required=True, type=OUTPUT_FILE, help="World file to write: WORLD with the boxes seen.")
 @click.option("--config", type=PathArg, help="YAML with camera, colours, same_box, min_pixels.")
 @click.option("--map", "map_path", type=PathArg, help="The world's map, to find each box's room exactly.")
 @click.option("--resolution", type=RESOLUTION, help="Metres per pixel when --map is a bare image.")

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from elvira_pddl.cli.types import SEED
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
+from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 from elvira_pddl.errors import UsageError
 
 
@@ -28,7 +28,7 @@ def history() -> None:
 @click.option("--hierarchy", default="rooms", show_default=True, help="Hierarchy used to plan each run.")
 @click.option("--truth", "truth_file", type=click.Path(), default=None,
               help="Write (or, if it exists, read) the simulator's hidden true durations here.")
-@click.option("--out", required=True, type=click.Path(), help="History file (JSON Lines), appended to.")
+@click.option("--out", required=True, type=OUTPUT_FILE, help="History file (JSON Lines), appended to.")
 @click.option("--quiet", is_flag=True, help=QUIET_HELP)
 def history_generate(world_file: str, tasks_file: str | None, random_tasks: int | None, runs: int, seed: int,
                      hierarchy: str, truth_file: str | None, out: str, quiet: bool) -> None:
@@ -57,7 +57,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
         truth = TrueDurations.random(world, rng)
         if truth_file:
             save_truth(truth, truth_file)
-    planner = make_planner(get_engine("fast"), hierarchy)
+    planner = make_planner(get_engine(), hierarchy)
     with Progress("history", runs, unit="runs", style=progress_style(quiet)) as bar:
         records = generate_history(world, tasks, runs, rng, planner, truth,
                                    on_run=lambda r: bar.advance(1, f"{r.task}: {r.outcome}"))

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP, QUIET_HELP
-from elvira_pddl.cli.types import SECONDS, SEED
+from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement
@@ -51,11 +51,11 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--no-seed-baselines", is_flag=True, help="Start from random individuals only.")
 @click.option("--seed", default=0, show_default=True, type=SEED,
               help="Random seed of the GA (and of the community baseline).")
-@click.option("--out", default="hierarchy.json", show_default=True, type=click.Path(),
+@click.option("--out", default="hierarchy.json", show_default=True, type=OUTPUT_FILE,
               help="Best hierarchy (loadable by plan --hierarchy).")
-@click.option("--checkpoint", type=click.Path(), default=None, help="Checkpoint file (default: OUT.ckpt.json).")
+@click.option("--checkpoint", type=OUTPUT_FILE, default=None, help="Checkpoint file (default: OUT.ckpt.json).")
 @click.option("--resume", is_flag=True, help="Continue from the checkpoint.")
-@click.option("--plot", type=click.Path(), default=None,
+@click.option("--plot", type=OUTPUT_FILE, default=None,
               help=f"Figure of the GA's best and mean cost per generation against the baselines. {FIGURE_HELP}")
 @click.option("--quiet", is_flag=True, help=QUIET_HELP)
 @click.option("--json", "as_json", is_flag=True,

@@ -11,9 +11,10 @@ import click
 
 from elvira_pddl.cli.help import EPILOG, PLAN_EPILOG
 from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
+from elvira_pddl.cli.types import OUTPUT_FOLDER, FiniteFloat
 from elvira_pddl.domains.pddl import PddlProfile
-from elvira_pddl.cli.types import FiniteFloat
 from elvira_pddl.errors import UsageError
+from elvira_pddl.planner.registry import DEFAULT_ENGINE, ENGINE_NAMES
 from elvira_pddl.plans.records import PlanMethod, Refinement
 
 #: exit code of each planning status
@@ -28,10 +29,13 @@ _PLAIN = re.compile(r"^[^\s()]+$")
 @click.option("--method", type=click.Choice([m.value for m in PlanMethod]), default="hpwa", show_default=True,
               help="hpwa: plan at the top of the hierarchy and refine level by level; flat: one call on the "
                    "place graph.")
-@click.option("--engine", "engine_name", type=click.Choice(["fast", "up"]), default="fast", show_default=True,
-              help="fast: SAS+ written directly for Fast Downward; up: unified-planning's one-shot planner.")
+@click.option("--engine", "engine_name", type=click.Choice(ENGINE_NAMES), default=DEFAULT_ENGINE.value,
+              show_default=True,
+              help="inprocess: the compiled search in this process; fast: Fast Downward's search binary on SAS+ "
+                   "written directly; up: unified-planning's one-shot planner (the reference).")
 @click.option("--search", default="wastar", show_default=True,
-              help="wastar (cost-aware, default), lama-first (ignores costs), optimal (A* LM-cut), or a search string.")
+              help="wastar (cost-aware, default), greedy (coverage first), lama-first (ignores costs), optimal "
+                   "(A* LM-cut), or a Fast Downward search string (these last three run on Fast Downward).")
 @click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="window",
               show_default=True,
               help="HPWA: refine the plan above in chunks of --window moves (window), or the whole task per "
@@ -41,11 +45,14 @@ _PLAIN = re.compile(r"^[^\s()]+$")
 @click.option("--no-costs", is_flag=True, help="Unit action costs instead of distances.")
 @click.option("--timeout", default=300.0, show_default=True, type=FiniteFloat(0.01, 1.0e7),
               help="Seconds for the whole task (exit 4 when they run out).")
+@click.option("--validate", is_flag=True,
+              help="Also check the plan with unified-planning's validator (it is always checked on the full "
+                   "problem by the in-process simulator).")
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object, with the same keys whatever the outcome (see the README).")
 def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,
          hierarchy: str, method: str, engine_name: str, search: str, refinement: str, window: int,
-         no_prune: bool, no_costs: bool, timeout: float, as_json: bool) -> None:
+         no_prune: bool, no_costs: bool, timeout: float, validate: bool, as_json: bool) -> None:
     """Plan one task on WORLD and print the plan, one action a line."""
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
     from elvira_pddl.methods import plan_task
@@ -60,7 +67,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     chosen = PlanMethod(method)
     h = resolve_hierarchy(world, hierarchy) if chosen is PlanMethod.HPWA else None
     result = plan_task(world, goal, engine, h, chosen, timeout=timeout, prune=not no_prune,
-                       use_costs=not no_costs, refinement=Refinement(refinement), window=window)
+                       use_costs=not no_costs, validate=validate, refinement=Refinement(refinement), window=window)
     if as_json:
         click.echo(json.dumps(result.to_json()))
     elif result.solved:
@@ -87,7 +94,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
                    "package reads; strips: no costs, for pyperplan, the pddl package, PDDLGym.")
 @click.option("--no-costs", is_flag=True, help="Plain STRIPS: the same as --profile strips.")
 @click.option("--prune", is_flag=True, help="Keep only the boxes relevant to the goal.")
-@click.option("--out", "out_dir", required=True, type=click.Path(),
+@click.option("--out", "out_dir", required=True, type=OUTPUT_FOLDER,
               help="Folder for domain.pddl, problem.pddl and names.json (each PDDL object name -> its world or "
                    "hierarchy id).")
 def export(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_name: str | None,

@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
-from elvira_pddl.cli.types import SEED, FiniteFloat
+from elvira_pddl.cli.types import OUTPUT_FOLDER, SEED, FiniteFloat
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 
@@ -43,7 +43,7 @@ def _status(info: dict[str, Any]) -> str:
 @click.option("--quiet", is_flag=True, help=QUIET_HELP)
 @click.option("--figures", "figure_format", type=click.Choice(["png", "svg", "pdf"]), default="png",
               show_default=True, help="File format of fig10-cost and fig11-cost-per-place.")
-@click.option("--out", "out_dir", required=True, type=click.Path(),
+@click.option("--out", "out_dir", required=True, type=OUTPUT_FOLDER,
               help="Folder for steps.csv, the figures, history, events, summary and the checkpoint.")
 def simulate(scenario_name: str | None, hours: float | None, speedup: float | None, seed: int | None,
              cost: str | None, population: int | None, workers: int | None, resume: bool, quiet: bool,

@@ -39,3 +39,39 @@ SECONDS = FiniteFloat(0.0, 1.0e7, low_open=True)
 SEED = click.IntRange(0, 2**63 - 1)
 #: metres per pixel of a map: from 0.1 mm to 10 m
 RESOLUTION = FiniteFloat(1.0e-4, 10.0)
+
+
+class OutputFile(click.ParamType):
+    """A file the command will write: refused before any work when it is a folder, a device, a FIFO or a link."""
+
+    name = "file"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        from elvira_pddl.errors import OutputError
+        from elvira_pddl.fileio import check_output_target
+
+        try:
+            check_output_target(value)
+        except OutputError as exc:
+            self.fail(str(exc), param, ctx)
+        return value
+
+
+class OutputFolder(click.ParamType):
+    """A folder the command will write into: refused before any work when it exists as something else."""
+
+    name = "folder"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        from pathlib import Path
+
+        path = Path(value)
+        if path.is_symlink() and not path.is_dir():
+            self.fail(f"{path}: is a symbolic link that does not lead to a folder", param, ctx)
+        if path.exists() and not path.is_dir():
+            self.fail(f"{path}: exists and is not a folder", param, ctx)
+        return value
+
+
+OUTPUT_FILE = OutputFile()
+OUTPUT_FOLDER = OutputFolder()

@@ -7,8 +7,7 @@ import json
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
-from elvira_pddl.cli.types import SEED
-
+from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 
 
 @click.group(epilog=EPILOG)
@@ -22,7 +21,7 @@ def world() -> None:
 @click.option("--places", type=click.IntRange(1), help="Target number of places (default: 4-10 per room).")
 @click.option("--boxes", default=5, show_default=True, type=click.IntRange(0), help="Number of boxes.")
 @click.option("--name", help="The world's name (default: derived from the sizes and seed).")
-@click.option("--out", required=True, type=click.Path(), help="World file (JSON) to write.")
+@click.option("--out", required=True, type=OUTPUT_FILE, help="World file (JSON) to write.")
 def world_generate(rooms: int, seed: int, places: int | None, boxes: int, name: str | None, out: str) -> None:
     """Generate a seeded office-building world."""
     from elvira_pddl.generator import generate_world
@@ -55,7 +54,7 @@ def world_show(world_file: str, as_json: bool) -> None:
 
 @world.command("graphml", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
-@click.option("--out", required=True, type=click.Path(),
+@click.option("--out", required=True, type=OUTPUT_FILE,
               help="GraphML file to write (every place, connection, box stack, colour and the world version: "
                    "'world import-graphml' reads it back unchanged).")
 def world_graphml(world_file: str, out: str) -> None:
@@ -69,7 +68,7 @@ def world_graphml(world_file: str, out: str) -> None:
 
 @world.command("import-graphml", epilog=EPILOG)
 @click.argument("graphml_file", metavar="GRAPHML", type=click.Path())
-@click.option("--out", required=True, type=click.Path(), help="World file (JSON) to write.")
+@click.option("--out", required=True, type=OUTPUT_FILE, help="World file (JSON) to write.")
 def world_import_graphml(graphml_file: str, out: str) -> None:
     """Read a world back from GRAPHML (as 'world graphml' writes it, or from another tool: every node needs
     x, y and room, the graph a robot attribute)."""
@@ -90,7 +89,7 @@ def world_import_graphml(graphml_file: str, out: str) -> None:
               help="The level whose clusters colour the places (0: no clusters).")
 @click.option("--plan", "plan_file", type=click.Path(), default=None,
               help="A plan to draw as a route: the output of 'plan --json' saved to a file.")
-@click.option("--out", required=True, type=click.Path(), help=f"Picture to write. {FIGURE_HELP}")
+@click.option("--out", required=True, type=OUTPUT_FILE, help=f"Picture to write. {FIGURE_HELP}")
 def world_render(world_file: str, hierarchy: str, level: int, plan_file: str | None, out: str) -> None:
     """Draw WORLD's place graph at its coordinates, coloured by the clusters of one level of a hierarchy, with
     a plan's route on top."""

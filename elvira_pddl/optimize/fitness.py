@@ -34,6 +34,7 @@ from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.planner.base import Engine
+from elvira_pddl.planner.registry import DEFAULT_ENGINE, EngineName
 from elvira_pddl.plans.records import PlanMethod, Refinement, TaskPlan
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
@@ -54,7 +55,7 @@ class FitnessConfig:
     refinement: Refinement = Refinement.WHOLE
     window: int = 2
     timeout_s: float = 60.0
-    engine: str = "fast"
+    engine: EngineName = DEFAULT_ENGINE
     search: str = "wastar"
     plan_costs: PlanCosts = PlanCosts.LEARNED
 
@@ -63,6 +64,7 @@ class FitnessConfig:
         object.__setattr__(self, "cost", CostKind(self.cost))
         object.__setattr__(self, "refinement", Refinement(self.refinement))
         object.__setattr__(self, "plan_costs", PlanCosts(self.plan_costs))
+        object.__setattr__(self, "engine", EngineName(self.engine))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: enums as their names."""

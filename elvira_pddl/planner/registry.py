@@ -6,6 +6,7 @@ unified-planning never imports it.
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable
 
 from elvira_pddl.errors import UsageError
@@ -30,10 +31,19 @@ def _up(search: str) -> Engine:
     return UpEngine(search=search)
 
 
-_ENGINES: dict[str, Callable[[str], Engine]] = {"inprocess": _inprocess, "fast": _fast, "up": _up}
-ENGINE_NAMES: tuple[str, ...] = tuple(_ENGINES)
+class EngineName(enum.StrEnum):
+    """The engines: the compiled in-process search, Fast Downward's search binary, unified-planning's planner."""
+
+    INPROCESS = "inprocess"
+    FAST = "fast"
+    UP = "up"
+
+
+_ENGINES: dict[str, Callable[[str], Engine]] = {EngineName.INPROCESS: _inprocess, EngineName.FAST: _fast,
+                                                 EngineName.UP: _up}
+ENGINE_NAMES: tuple[str, ...] = tuple(e.value for e in EngineName)
 #: The engine commands plan with unless told otherwise.
-DEFAULT_ENGINE = "inprocess"
+DEFAULT_ENGINE = EngineName.INPROCESS
 
 
 def get_engine(name: str = DEFAULT_ENGINE, search: str = "wastar") -> Engine:
