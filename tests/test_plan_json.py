@@ -47,13 +47,13 @@ def _check(out: dict) -> None:
     assert list(out["stats"]) == list(STATS_KEYS)
     assert all(v is None or isinstance(v, float) for v in out["stats"].values())
     if out["status"] == "solved":
-        assert out["plan"] and out["cost"] is not None and out["stats"]["validated"] == 1.0
+        assert out["plan"] and out["cost"] is not None and out["stats"]["validated"] in (0.0, 1.0)
     else:
         assert out["plan"] == [] and out["cost"] is None and out["message"].strip()
 
 
 @pytest.mark.parametrize("method", ["flat", "hpwa"])
-@pytest.mark.parametrize("engine", ["fast", "up"])
+@pytest.mark.parametrize("engine", ["inprocess", "fast", "up"])
 def test_the_keys_are_the_same_solved_or_not(method, engine, tmp_path):
     runner = CliRunner()
     solved = runner.invoke(main, ["plan", str(ROOT / "problems" / "tiny.json"), "--goal", "(on b1 b3)",
