@@ -37,3 +37,9 @@ class PlannerFailure(ElviraError):
     """The planner crashed or returned something we cannot use (exit 5)."""
 
     exit_code = 5
+
+
+class ClusterError(ElviraError):
+    """The Dask cluster cannot be reached or went away during the run (exit 6)."""
+
+    exit_code = 6

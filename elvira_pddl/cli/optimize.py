@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement
@@ -41,6 +42,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
+@click.option("--cluster", default=None, metavar="ADDRESS", help=CLUSTER_HELP)
 @click.option("--decay", "decay_half_life", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
 @click.option("--no-seed-baselines", is_flag=True, help="Start from random individuals only.")
@@ -53,14 +55,15 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--json", "as_json", is_flag=True)
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
              population: int, selection: str, cost: str, refinement: str, plan_costs: str, workers: int | None,
-             decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
-             resume: bool, plot: str | None, as_json: bool) -> None:
+             cluster: str | None, decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str,
+             checkpoint: str | None, resume: bool, plot: str | None, as_json: bool) -> None:
     """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
     from elvira_pddl.hierarchy.ga.loop import GAConfig
     from elvira_pddl.optimize.fitness import FitnessConfig
     from elvira_pddl.optimize.run import OptimizeSettings, plot_costs, run_optimize
     from elvira_pddl.world import load_world
 
+    check_cluster(cluster, workers)
     world = load_world(world_file)
     records = _read_history(history_file)
     if generations is None and time_budget is None:
@@ -72,8 +75,8 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection),
-        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement), plan_costs=PlanCosts(plan_costs)), workers=workers,
-        decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
+        fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement), plan_costs=PlanCosts(plan_costs)),
+        workers=workers, cluster=cluster, decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,
     )
     total = generations

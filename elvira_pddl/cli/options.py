@@ -23,6 +23,21 @@ goal_options: list[Callable] = [
     click.option("--task", "task_name", help="The name of a task in --tasks."),
 ]
 
+CLUSTER_HELP = ("Evaluate on a Dask cluster: tcp://HOST:PORT (a running scheduler) or local:N (N worker processes "
+                "here); needs the distributed extra (docs/distributed.md).")
+
+
+def check_cluster(cluster: str | None, workers: int | None) -> None:
+    """``UsageError`` for a malformed ``--cluster`` address, or one given with ``--workers``."""
+    if cluster is None:
+        return
+    from elvira_pddl.optimize.address import ClusterAddress
+
+    ClusterAddress.parse(cluster)
+    if workers is not None:
+        raise UsageError("--workers is for the local pool: with --cluster the cluster's workers evaluate "
+                         "(local:N for N of them)")
+
 
 def with_options(options: list[Callable]) -> Callable:
     """Apply several click options to a command, in order."""

@@ -9,6 +9,7 @@ from typing import Any
 
 import click
 
+from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 
@@ -43,18 +44,20 @@ def _progress(info: dict[str, Any]) -> None:
 @click.option("--population", type=click.IntRange(2), default=None, help="GA population (default 15).")
 @click.option("--workers", type=click.IntRange(1), default=None,
               help="Evaluation processes (default: cores + 1, which keeps the cores busy while planners start).")
+@click.option("--cluster", default=None, metavar="ADDRESS", help=CLUSTER_HELP)
 @click.option("--resume", is_flag=True, help="Require a checkpoint in --out (one there is always continued).")
 @click.option("--quiet", is_flag=True, help="No progress lines on stderr.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
               help="Folder for steps.csv, the figures, history, events, summary and the checkpoint.")
 def simulate(scenario_name: str | None, hours: float | None, speedup: float | None, seed: int | None,
-             cost: str | None, population: int | None, workers: int | None, resume: bool, quiet: bool,
-             out_dir: str) -> None:
+             cost: str | None, population: int | None, workers: int | None, cluster: str | None,
+             resume: bool, quiet: bool, out_dir: str) -> None:
     """Run the life-long scenario: exploration, tasks and hierarchy optimization (repaired GA, restarted GA,
     rooms hierarchy); write one CSV row per optimizer step and the Figs. 10-11 plots; resumable."""
     from elvira_pddl.lifelong.scenario import build_scenario, scenario_config
     from elvira_pddl.lifelong.simulation import RunOptions, Simulation, checkpoint_config, read_checkpoint
 
+    check_cluster(cluster, workers)
     out = Path(out_dir)
     data = read_checkpoint(out)
     overrides = {"hours": hours, "seed": seed, "cost": cost, "population": population}
@@ -72,7 +75,7 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
         config = replace(saved, hours=hours or saved.hours)
         if not quiet:
             click.echo(f"resuming {out} at simulated {_clock(data['scheduler']['now'])}", err=True)
-    options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, speedup=speedup,
+    options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, cluster=cluster, speedup=speedup,
                          progress=None if quiet else _progress)
     scenario = build_scenario(config)
     simulation = Simulation.open(scenario, out, options, data)

@@ -30,7 +30,8 @@ from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
 from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
 from elvira_pddl.hierarchy.ga.references import from_anchor_form, to_anchor_form
 from elvira_pddl.optimize.context import FitnessContext
-from elvira_pddl.optimize.pool import Baseline, EvaluationPool
+from elvira_pddl.optimize.evaluator import Evaluator
+from elvira_pddl.optimize.jobs import Baseline
 
 
 def carry_over(individual: Individual, old: IndexedGraph, new: IndexedGraph) -> Individual:
@@ -63,7 +64,7 @@ class LifelongOptimizers:
     at world changes; restart k draws its fresh population from seed ``[seed, k]``.
     """
 
-    def __init__(self, evaluator: EvaluationPool, config: GAConfig, seed: int) -> None:
+    def __init__(self, evaluator: Evaluator, config: GAConfig, seed: int) -> None:
         self.evaluator = evaluator
         self.config = config
         self.seed = seed
@@ -98,7 +99,7 @@ class LifelongOptimizers:
         if context.key != self.context_key or self.rooms is None:
             self.rooms = self.evaluator.evaluate([Baseline("rooms")])[0]
         self.context_key, self.ground_key = context.key, context.ground_key
-        with ThreadPoolExecutor(2) as threads:  # both generations' jobs share the evaluation pool
+        with ThreadPoolExecutor(2) as threads:  # both generations' jobs share the evaluator
             repaired, restart = threads.map(GeneticOptimizer.step, (self.repaired, self.restart))
         for optimizer in (self.repaired, self.restart):
             del optimizer.history[:-1]

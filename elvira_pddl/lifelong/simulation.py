@@ -55,9 +55,9 @@ from elvira_pddl.lifelong.scenario import Scenario, ScenarioConfig
 from elvira_pddl.lifelong.scheduler import RealTimeClock, Scheduler, SimulatedClock
 from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.evaluator import open_evaluator
 from elvira_pddl.optimize.fitness import FitnessConfig
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
-from elvira_pddl.optimize.pool import EvaluationPool
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.plans.records import PlanMethod, Refinement
 from elvira_pddl.tasks import Task
@@ -73,9 +73,11 @@ PLAN_TIMEOUT_S = 60.0
 
 @dataclass
 class RunOptions:
-    """How to run (not what): evaluation processes, real-time speed-up, progress callback, early stop."""
+    """How to run (not what): evaluation processes (or a Dask cluster's address), real-time speed-up, progress
+    callback, early stop."""
 
     workers: int = 2
+    cluster: str | None = None
     speedup: float | None = None
     progress: Callable[[dict[str, Any]], None] | None = None
     stop_after_steps: int | None = None
@@ -120,7 +122,7 @@ class Simulation:
                              ("optimizer", cfg.optimizer_period_s)):
             self.scheduler.every(name, period, priority=PRIORITY[name])
         self.fitness = FitnessConfig(cost=CostKind(cfg.cost))
-        self.evaluator = EvaluationPool(self.fitness, options.workers, out / ".contexts")
+        self.evaluator = open_evaluator(self.fitness, options.workers, options.cluster, out / ".contexts")
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
         self.plan_cache = SubproblemCache(keep_across_versions=True)

@@ -27,8 +27,9 @@ from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
 from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
 from elvira_pddl.history import HistoryRecord, task_frequencies, task_names
 from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.evaluator import open_evaluator
 from elvira_pddl.optimize.fitness import FitnessConfig
-from elvira_pddl.optimize.pool import Baseline, EvaluationPool
+from elvira_pddl.optimize.jobs import Baseline
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
@@ -45,7 +46,8 @@ def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | 
 
 @dataclass
 class OptimizeSettings:
-    """Everything a run needs besides the world and the history."""
+    """Everything a run needs besides the world and the history (``cluster``: a Dask address instead of the
+    local pool of ``workers`` processes, see ``optimize.evaluator``)."""
 
     generations: int | None = 30
     time_budget_s: float | None = None
@@ -53,6 +55,7 @@ class OptimizeSettings:
     ga: GAConfig = field(default_factory=GAConfig)
     fitness: FitnessConfig = field(default_factory=FitnessConfig)
     workers: int | None = None
+    cluster: str | None = None
     decay_half_life_s: float | None = None
     seed_baselines: bool = True
     out: Path | None = None
@@ -122,7 +125,7 @@ def run_optimize(
     model = ExecutionCostModel.learn(records, world)
     ground = world.graph()
     workers = max(1, settings.workers if settings.workers is not None else (os.cpu_count() or 1))
-    with EvaluationPool(settings.fitness, workers) as pool:
+    with open_evaluator(settings.fitness, workers, settings.cluster) as pool:
         pool.set_context(FitnessContext.make(world, tuple(tasks), model, settings.fitness.plan_costs))
 
         def evaluate(batch: list[Individual]) -> list[Evaluation]:

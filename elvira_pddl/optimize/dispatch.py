@@ -1,0 +1,114 @@
+"""The half of an evaluator that every backend shares: what to send, what to reuse, what to wait for.
+
+A backend (the local process pool, a Dask cluster) says only how a context reaches its workers (``_publish``)
+and how a job is run (``_submit``, returning something with a ``result()``); ``Dispatcher`` does the rest.
+
+A hierarchy is identified by its decoded levels (which node goes to which cluster, level by level): distinct
+individuals often decode to the same AH-graph (e.g. every one-seed chromosome makes one cluster of everything).
+The **plan memo** keeps, per hierarchy, the HPWA plan of each task for the context's ``plan_key`` (the scene,
+and the cost model when the planner plans on learned driving times); the plans do not depend on the task
+frequencies, so when only those change a known hierarchy is re-scored from its plans, by a worker, without
+planning. Scores are reused as they are within one context. Planning times travel with the plans, so a
+re-scored hierarchy keeps the planning time it was measured with.
+
+``evaluate`` may be called from several threads at once (the life-long run's two GAs): a hierarchy that another
+call is already scoring is waited for, not scored twice.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Hashable, Sequence
+from typing import Protocol, Self
+
+from elvira_pddl.hierarchy.ga.decode import decode_hierarchy
+from elvira_pddl.hierarchy.ga.records import Evaluation
+from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.fitness import FitnessConfig
+from elvira_pddl.optimize.jobs import Baseline, Job, Outcome, Plans, Scored
+
+MEMO_LIMIT = 5000  # hierarchies whose plans are kept
+
+
+class Pending(Protocol):
+    """A job on its way: ``result()`` waits for its outcome (or raises the job's error)."""
+
+    def result(self) -> Outcome: ...
+
+
+class Dispatcher:
+    """Scores individuals and baselines of the current context through a backend's ``_publish``/``_submit``."""
+
+    def __init__(self, config: FitnessConfig) -> None:
+        self.config = config
+        self.context: FitnessContext | None = None
+        self._plans: dict[Hashable, Plans] = {}
+        self._scores: dict[Hashable, Evaluation] = {}
+        self._running: dict[Hashable, Pending] = {}
+        self._lock = threading.Lock()
+        self.jobs = self.reused = 0
+
+    # ----------------------------------------------------------------- the backend's part
+    def _publish(self, context: FitnessContext) -> None:
+        """Make ``context`` available to the workers (every job of the previous one has finished)."""
+        raise NotImplementedError
+
+    def _submit(self, job: Job) -> Pending:
+        """Start ``job`` on a worker."""
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Release the workers."""
+
+    # ----------------------------------------------------------------- shared
+    def set_context(self, context: FitnessContext) -> None:
+        """Score from now on against ``context`` (published once to the workers)."""
+        if self.context is not None and context.key == self.context.key:
+            return
+        self._publish(context)
+        if self.context is None or context.plan_key != self.context.plan_key or len(self._plans) > MEMO_LIMIT:
+            self._plans.clear()
+        self._scores.clear()
+        self.context = context
+
+    def _identity(self, item: Scored) -> Hashable:
+        """What the evaluation depends on besides the context: the decoded levels, or the baseline."""
+        assert self.context is not None
+        if isinstance(item, Baseline):
+            return item
+        return tuple(level.owner for level in decode_hierarchy(item, self.context.ground).levels[1:])
+
+    def evaluate(self, items: Sequence[Scored]) -> list[Evaluation]:
+        """One evaluation per item, in order (see the module docstring)."""
+        assert self.context is not None, "set a context first"
+        ids = [self._identity(item) for item in items]
+        waiting: dict[Hashable, Pending] = {}
+        submitted = 0
+        with self._lock:
+            for i, item in zip(ids, items):
+                if i in self._scores or i in waiting:
+                    continue
+                if i not in self._running:
+                    self._running[i] = self._submit(Job(self.context.key, item, self._plans.get(i, {})))
+                    submitted += 1
+                waiting[i] = self._running[i]
+            self.jobs += submitted
+            self.reused += len(items) - submitted
+        try:
+            for i, pending in waiting.items():
+                evaluation, plans = pending.result()
+                with self._lock:
+                    self._scores[i], self._plans[i] = evaluation, plans
+                    self._running.pop(i, None)
+        finally:
+            with self._lock:  # a job that failed is not waited for again
+                for i in waiting:
+                    if i not in self._scores:
+                        self._running.pop(i, None)
+        return [self._scores[i] for i in ids]
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
