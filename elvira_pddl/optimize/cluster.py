@@ -23,6 +23,7 @@ import uuid
 from concurrent.futures import CancelledError
 from typing import Any
 
+import dask.config
 from distributed import Client, Future, KilledWorker, LocalCluster, WorkerPlugin, get_worker
 from distributed.comm.core import CommClosedError
 
@@ -40,6 +41,10 @@ from elvira_pddl.optimize.jobs import (
     context_payload,
 )
 
+#: Dask settings for a local cluster's processes: no statistical profiler, slower monitors (the defaults cost
+#: 0.09 of a core with the cluster idle, these 0.02; see docs/distributed.md for a cluster's workers).
+QUIET_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.system-monitor.interval": "2s",
+                "distributed.worker.memory.monitor-interval": "2s", "distributed.admin.tick.interval": "200ms"}
 CONNECT_TIMEOUT_S = 10.0
 CLOSE_TIMEOUT_S = 10.0
 #: What a lost scheduler looks like to the client.
@@ -123,10 +128,11 @@ class ClusterEvaluator(Dispatcher):
         _quiet_logs()
         try:
             if address.local_workers:
-                self._cluster = LocalCluster(n_workers=address.local_workers, threads_per_worker=1,
-                                             processes=True, host="127.0.0.1", dashboard_address=None,
-                                             silence_logs=logging.CRITICAL)
-                self.client = Client(self._cluster, set_as_default=False)
+                with dask.config.set(QUIET_CONFIG):
+                    self._cluster = LocalCluster(n_workers=address.local_workers, threads_per_worker=1,
+                                                 processes=True, host="127.0.0.1", dashboard_address=None,
+                                                 silence_logs=logging.CRITICAL)
+                    self.client = Client(self._cluster, set_as_default=False)
             else:
                 self.client = Client(address.scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
         except _LOST as exc:
