@@ -119,8 +119,8 @@ class _Pending:
 class ClusterEvaluator(Dispatcher):
     """Scores individuals and baselines on the workers of a Dask cluster (see the module docstring)."""
 
-    def __init__(self, config: FitnessConfig, address: ClusterAddress) -> None:
-        super().__init__(config)
+    def __init__(self, config: FitnessConfig, address: ClusterAddress, remember_plans: bool = True) -> None:
+        super().__init__(config, remember_plans)
         self.address = address
         self.lock = threading.Lock()
         self.bytes_sent = self.bytes_received = self.context_bytes = 0

@@ -9,7 +9,8 @@ The **plan memo** keeps, per hierarchy, the HPWA plan of each task for the conte
 and the cost model when the planner plans on learned driving times); the plans do not depend on the task
 frequencies, so when only those change a known hierarchy is re-scored from its plans, by a worker, without
 planning. Scores are reused as they are within one context. Planning times travel with the plans, so a
-re-scored hierarchy keeps the planning time it was measured with.
+re-scored hierarchy keeps the planning time it was measured with. A caller that keeps one context for good
+(``optimize``) says ``remember_plans=False``, and the workers send back evaluations only.
 
 ``evaluate`` may be called from several threads at once (the life-long run's two GAs): a hierarchy that another
 call is already scoring is waited for, not scored twice.
@@ -39,8 +40,9 @@ class Pending(Protocol):
 class Dispatcher:
     """Scores individuals and baselines of the current context through a backend's ``_publish``/``_submit``."""
 
-    def __init__(self, config: FitnessConfig) -> None:
+    def __init__(self, config: FitnessConfig, remember_plans: bool = True) -> None:
         self.config = config
+        self.remember_plans = remember_plans
         self.context: FitnessContext | None = None
         self._plans: dict[Hashable, Plans] = {}
         self._scores: dict[Hashable, Evaluation] = {}
@@ -89,7 +91,8 @@ class Dispatcher:
                 if i in self._scores or i in waiting:
                     continue
                 if i not in self._running:
-                    self._running[i] = self._submit(Job(self.context.key, item, self._plans.get(i, {})))
+                    self._running[i] = self._submit(Job(self.context.key, item, self._plans.get(i, {}),
+                                                             self.remember_plans))
                     submitted += 1
                 waiting[i] = self._running[i]
             self.jobs += submitted

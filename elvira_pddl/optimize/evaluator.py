@@ -40,13 +40,14 @@ class Evaluator(Protocol):
 
 
 def open_evaluator(config: FitnessConfig, workers: int = 1, cluster: ClusterAddress | str | None = None,
-                   directory: Path | None = None) -> Evaluator:
+                   directory: Path | None = None, remember_plans: bool = True) -> Evaluator:
     """The local pool of ``workers`` processes (context files in ``directory``), or the Dask cluster at
-    ``cluster`` (``ClusterError`` when it cannot be reached)."""
+    ``cluster`` (``ClusterError`` when it cannot be reached). ``remember_plans=False`` for a caller that never
+    changes its context (see ``optimize.dispatch``)."""
     if cluster is None:
         from elvira_pddl.optimize.pool import EvaluationPool
 
-        return EvaluationPool(config, workers, directory)
+        return EvaluationPool(config, workers, directory, remember_plans)
     address = cluster if isinstance(cluster, ClusterAddress) else ClusterAddress.parse(cluster)
     try:
         from elvira_pddl.optimize.cluster import ClusterEvaluator
@@ -55,4 +56,4 @@ def open_evaluator(config: FitnessConfig, workers: int = 1, cluster: ClusterAddr
             raise
         raise UsageError(f"--cluster needs Dask ({exc.name} is not installed): "
                          "pip install 'elvira-pddl[distributed]'") from None
-    return ClusterEvaluator(config, address)
+    return ClusterEvaluator(config, address, remember_plans)

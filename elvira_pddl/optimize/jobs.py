@@ -45,7 +45,8 @@ Scored = Individual | Baseline
 Plans = dict[tuple[Atom, ...], TaskPlan]
 #: A context in plain data: the world's and the cost model's dictionaries and the weighted tasks.
 ContextPayload = tuple[dict[str, Any], tuple[Task, ...], dict[str, Any]]
-#: What a job returns: the evaluation and the plans of every task (those it was given and those it made).
+#: What a job returns: the evaluation and the plans of every task (those it was given and those it made; none
+#: unless the job asked for them).
 Outcome = tuple[Evaluation, Plans]
 
 KEEP_CONTEXTS = 2  # contexts a worker keeps loaded
@@ -53,11 +54,13 @@ KEEP_CONTEXTS = 2  # contexts a worker keeps loaded
 
 @dataclass(frozen=True)
 class Job:
-    """Score ``item`` against the context ``key``, reusing the ``plans`` already known for its hierarchy."""
+    """Score ``item`` against the context ``key``, reusing the ``plans`` already known for its hierarchy; return
+    the plans of every task only when ``return_plans`` (they are what a later context may re-score from)."""
 
     key: str
     item: Scored
     plans: Plans
+    return_plans: bool = True
 
 
 def context_payload(context: FitnessContext) -> ContextPayload:
@@ -106,4 +109,5 @@ class WorkerState:
             hierarchy = baseline_hierarchy(evaluator.plan_world, job.item.name, job.item.seed)
         else:
             hierarchy = evaluator.hierarchy(decode_world(job.item, ground))
-        return evaluator.evaluate(hierarchy), evaluator.known
+        evaluation = evaluator.evaluate(hierarchy)
+        return evaluation, evaluator.known if job.return_plans else {}

@@ -65,9 +65,10 @@ def _run(path: str, job: Job) -> Outcome:
 class EvaluationPool(Dispatcher):
     """Scores individuals and baselines of the current context on ``workers`` processes (1: in this process)."""
 
-    def __init__(self, config: FitnessConfig, workers: int = 2, directory: Path | None = None) -> None:
+    def __init__(self, config: FitnessConfig, workers: int = 2, directory: Path | None = None,
+                 remember_plans: bool = True) -> None:
         """Context files go to ``directory`` (emptied first; default: a new temporary folder, removed on close)."""
-        super().__init__(config)
+        super().__init__(config, remember_plans)
         if directory is None:
             self._dir = Path(tempfile.mkdtemp(prefix="elvira-contexts-"))
         else:

@@ -125,7 +125,7 @@ def run_optimize(
     model = ExecutionCostModel.learn(records, world)
     ground = world.graph()
     workers = max(1, settings.workers if settings.workers is not None else (os.cpu_count() or 1))
-    with open_evaluator(settings.fitness, workers, settings.cluster) as pool:
+    with open_evaluator(settings.fitness, workers, settings.cluster, remember_plans=False) as pool:
         pool.set_context(FitnessContext.make(world, tuple(tasks), model, settings.fitness.plan_costs))
 
         def evaluate(batch: list[Individual]) -> list[Evaluation]:
