@@ -48,7 +48,8 @@ class Dispatcher:
         self._scores: dict[Hashable, Evaluation] = {}
         self._running: dict[Hashable, Pending] = {}
         self._lock = threading.Lock()
-        self.jobs = self.reused = 0
+        self.jobs = self.reused = 0  # jobs run; items answered without a job
+        self.job_cpu_s = 0.0  # CPU seconds the jobs took on the workers (planner processes included)
 
     # ----------------------------------------------------------------- the backend's part
     def _publish(self, context: FitnessContext) -> None:
@@ -99,9 +100,10 @@ class Dispatcher:
             self.reused += len(items) - submitted
         try:
             for i, pending in waiting.items():
-                evaluation, plans = pending.result()
+                evaluation, plans, cpu_s = pending.result()
                 with self._lock:
                     self._scores[i], self._plans[i] = evaluation, plans
+                    self.job_cpu_s += cpu_s
                     self._running.pop(i, None)
         finally:
             with self._lock:  # a job that failed is not waited for again

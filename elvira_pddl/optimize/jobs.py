@@ -10,6 +10,8 @@ evaluations.
 
 from __future__ import annotations
 
+import os
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -45,9 +47,9 @@ Scored = Individual | Baseline
 Plans = dict[tuple[Atom, ...], TaskPlan]
 #: A context in plain data: the world's and the cost model's dictionaries and the weighted tasks.
 ContextPayload = tuple[dict[str, Any], tuple[Task, ...], dict[str, Any]]
-#: What a job returns: the evaluation and the plans of every task (those it was given and those it made; none
-#: unless the job asked for them).
-Outcome = tuple[Evaluation, Plans]
+#: What a job returns: the evaluation, the plans of every task (those it was given and those it made; none
+#: unless the job asked for them) and the CPU seconds the job took (see ``job_cpu_seconds``).
+Outcome = tuple[Evaluation, Plans, float]
 
 KEEP_CONTEXTS = 2  # contexts a worker keeps loaded
 
@@ -61,6 +63,13 @@ class Job:
     item: Scored
     plans: Plans
     return_plans: bool = True
+
+
+def job_cpu_seconds() -> float:
+    """CPU time of this thread plus that of the finished child processes (the planner's): with one job at a time
+    per process, what a job costs is the difference of two readings."""
+    times = os.times()
+    return time.thread_time() + times.children_user + times.children_system
 
 
 def context_payload(context: FitnessContext) -> ContextPayload:
@@ -103,6 +112,7 @@ class WorkerState:
 
     def run(self, job: Job, payload: Callable[[], ContextPayload]) -> Outcome:
         """Score the job's item; ``payload`` gives the job's context when it is not loaded yet."""
+        start = job_cpu_seconds()
         evaluator, ground = self.scorer(job.key, payload)
         evaluator.known = dict(job.plans)
         if isinstance(job.item, Baseline):
@@ -110,4 +120,4 @@ class WorkerState:
         else:
             hierarchy = evaluator.hierarchy(decode_world(job.item, ground))
         evaluation = evaluator.evaluate(hierarchy)
-        return evaluation, evaluator.known if job.return_plans else {}
+        return evaluation, evaluator.known if job.return_plans else {}, job_cpu_seconds() - start
