@@ -77,6 +77,7 @@ class Run:
     config: str
     bests: list[float] = field(default_factory=list)
     best: Any = None
+    baselines: dict[str, float] = field(default_factory=dict)
     wall_s: float = 0.0
     steady_wall_s: float = 0.0
     steady_cpu_s: float = 0.0
@@ -167,6 +168,7 @@ def one_run(world: World, records: list, args: argparse.Namespace, config: str,
     finally:
         optimize_run.open_evaluator = OPEN  # type: ignore[assignment]
     run.best = result.best_individual.to_obj()
+    run.baselines = {name: evaluation.cost for name, evaluation in result.baselines.items()}
     run.context_bytes = getattr(probe.evaluator, "context_bytes", 0)
     run.workers = 2 if config == "pool" else int(config.split(":")[1])
     print(f"  {config:8} {'killed ' + str(run.killed) + ' in flight ' if kill_generation else ''}"
@@ -211,7 +213,8 @@ def main() -> int:
                 faults.append(one_run(world, records, args, config, kill_generation=args.fault_generation))
 
     reference = runs["pool"][0]
-    same = all(run.bests == reference.bests and run.best == reference.best for rs in runs.values() for run in rs)
+    same = all(run.bests == reference.bests and run.best == reference.best and run.baselines == reference.baselines
+               for rs in runs.values() for run in rs)
     fault_same = all(f.bests == reference.bests and f.best == reference.best and f.killed > 0 for f in faults)
 
     def med(config: str, key: str) -> float:
@@ -230,7 +233,8 @@ def main() -> int:
     fault_cpus = [f.cpu_s / clean.cpu_s for f, clean in zip(faults, runs["local:2"])]
     fault_wall = statistics.median(fault_walls)
 
-    print(f"same bests and best hierarchy on pool, local:2, local:1 in every round: {same}")
+    print(f"per-generation bests {[round(b, 6) for b in reference.bests]}, baselines {reference.baselines}")
+    print(f"same bests, best hierarchy and baselines on pool, local:2, local:1 in every round: {same}")
     print(f"CPU per evaluation: pool {1000 * med('pool', 'cpu_per_eval'):.1f} ms, local:2 "
           f"{1000 * med('local:2', 'cpu_per_eval'):.1f} ms, local:1 {1000 * med('local:1', 'cpu_per_eval'):.1f} ms;"
           f" throughput local:2 / pool (per CPU second) {cpu_ratio:.3f}, per wall second {spread(wall_ratios)}")

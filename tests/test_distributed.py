@@ -222,6 +222,22 @@ def test_without_cluster_nothing_of_dask_is_imported(setting, tmp_path) -> None:
     assert done.stdout.strip() == "[]", done.stdout
 
 
+_COMMUNITY = """
+import hashlib, json
+from elvira_pddl.generator import generate_world
+from elvira_pddl.hierarchy.baselines import community_hierarchy
+maps = community_hierarchy(generate_world(40, 3, n_boxes=1), 1).parent_maps()
+print(len(maps), hashlib.sha256(json.dumps(maps, sort_keys=True).encode()).hexdigest())
+"""
+
+
+def test_the_community_baseline_is_the_same_in_every_interpreter() -> None:
+    """Workers are other interpreters, with their own string hashing: what they build must not depend on it."""
+    outputs = {subprocess.run([sys.executable, "-c", _COMMUNITY], capture_output=True, text=True, check=True,
+                              env={**os.environ, "PYTHONHASHSEED": seed}).stdout for seed in ("1", "2")}
+    assert len(outputs) == 1 and int(next(iter(outputs)).split()[0]) >= 2, outputs
+
+
 SIMULATE = ["simulate", "--scenario", "small", "--seed", "2", "--hours", "0.1", "--population", "4", "--cost",
             "effort", "--quiet"]
 

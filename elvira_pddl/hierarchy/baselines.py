@@ -25,7 +25,8 @@ def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hier
         parent = {n: f"m{level}-{i}" for i, members in enumerate(ordered) for n in members}
         maps.append(parent)
         upper = nx.Graph()
-        upper.add_nodes_from(set(parent.values()))
+        upper.add_nodes_from(f"m{level}-{i}" for i in range(len(ordered)))  # in order: Louvain's result
+        # depends on the node order, and a set's order on the interpreter's string hashing
         upper.add_edges_from((parent[a], parent[b]) for a, b in graph.edges if parent[a] != parent[b])
         graph = upper
         level += 1
