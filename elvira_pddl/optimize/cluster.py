@@ -109,6 +109,8 @@ class _Pending:
         except KilledWorker as exc:
             raise ClusterError(f"an evaluation was lost with its worker too many times ({exc})") from None
         except _LOST as exc:
+            if self.future.status == "error":  # the evaluation's own error, raised on the worker
+                raise
             raise self.owner.lost(exc) from None
         with self.owner.lock:
             self.owner.bytes_received += len(data)
