@@ -135,7 +135,7 @@ _SCHEDULER = """
 import sys, time
 from distributed import LocalCluster
 cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
-                       dashboard_address=None)
+                       dashboard_address="127.0.0.1:0")
 print(cluster.scheduler_address, flush=True)
 while True:
     time.sleep(1)

@@ -137,6 +137,7 @@ def _watch_children(stop: threading.Event, seen: dict) -> None:
 @pytest.mark.parametrize("engine_name", list(ENGINES))
 def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
     psutil = pytest.importorskip("psutil")
+    before = {child.pid for child in psutil.Process().children(recursive=True)}  # e.g. multiprocessing's tracker
     seen: dict = {}
     stop = threading.Event()
     watcher = threading.Thread(target=_watch_children, args=(stop, seen))
@@ -150,6 +151,7 @@ def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
         watcher.join()
     assert result.status is PlanStatus.TIMEOUT
     assert elapsed < 10
+    seen = {pid: proc for pid, proc in seen.items() if pid not in before}
     assert seen, "the planner process was never seen"
     for proc in seen.values():
         try:
@@ -157,7 +159,7 @@ def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
         except psutil.NoSuchProcess:
             running = False
         assert not running, f"planner process {proc.pid} still running"
-    assert psutil.Process().children() == [], "a planner process was left unreaped"
+    assert {child.pid for child in psutil.Process().children()} <= before, "a planner process was left unreaped"
 
 
 @pytest.mark.parametrize("engine_name", list(ENGINES))

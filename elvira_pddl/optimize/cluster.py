@@ -132,7 +132,7 @@ class ClusterEvaluator(Dispatcher):
             if address.local_workers:
                 with dask.config.set(QUIET_CONFIG):
                     self._cluster = LocalCluster(n_workers=address.local_workers, threads_per_worker=1,
-                                                 processes=True, host="127.0.0.1", dashboard_address=None,
+                                                 processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                                  silence_logs=logging.CRITICAL)
                     self.client = Client(self._cluster, set_as_default=False)
             else:
