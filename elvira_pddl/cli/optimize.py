@@ -10,6 +10,7 @@ import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP, QUIET_HELP
 from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
+from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement
@@ -46,6 +47,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Evaluation processes (default: cores).")
+@click.option("--cluster", default=None, metavar="ADDRESS", help=CLUSTER_HELP)
 @click.option("--decay", "decay_half_life", type=SECONDS, default=None,
               help="Half-life in seconds of the recency decay of task frequencies.")
 @click.option("--no-seed-baselines", is_flag=True, help="Start from random individuals only.")
@@ -63,8 +65,8 @@ def _read_history(path: str) -> list[HistoryRecord]:
                    "per-generation records, tasks, seconds, out, checkpoint.")
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
              population: int, selection: str, cost: str, refinement: str, plan_costs: str, workers: int | None,
-             decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str, checkpoint: str | None,
-             resume: bool, plot: str | None, quiet: bool, as_json: bool) -> None:
+             cluster: str | None, decay_half_life: float | None, no_seed_baselines: bool, seed: int, out: str,
+             checkpoint: str | None, resume: bool, plot: str | None, quiet: bool, as_json: bool) -> None:
     """Optimize the hierarchy of WORLD for the tasks of a history (the GA of the ELVIRA paper)."""
     from elvira_pddl.figures import figure_format
     from elvira_pddl.hierarchy.ga.loop import GAConfig
@@ -76,6 +78,7 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
 
     if plot:
         figure_format(plot)
+    check_cluster(cluster, workers)
     world = load_world(world_file)
     records = _read_history(history_file)
     if generations is None and time_budget is None:
@@ -88,7 +91,7 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection),
         fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement),
-                              plan_costs=PlanCosts(plan_costs)), workers=workers,
+                              plan_costs=PlanCosts(plan_costs)), workers=workers, cluster=cluster,
         decay_half_life_s=decay_half_life, seed_baselines=not no_seed_baselines, out=out_path,
         checkpoint=ckpt, resume=resume,
     )

@@ -11,6 +11,7 @@ import click
 
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
 from elvira_pddl.cli.types import OUTPUT_FOLDER, SEED, FiniteFloat
+from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 
@@ -39,6 +40,7 @@ def _status(info: dict[str, Any]) -> str:
 @click.option("--population", type=click.IntRange(2), default=None, help="GA population (default 15).")
 @click.option("--workers", type=click.IntRange(1), default=None,
               help="Evaluation processes (default: cores + 1, which keeps the cores busy while planners start).")
+@click.option("--cluster", default=None, metavar="ADDRESS", help=CLUSTER_HELP)
 @click.option("--resume", is_flag=True, help="Require a checkpoint in --out (one there is always continued).")
 @click.option("--quiet", is_flag=True, help=QUIET_HELP)
 @click.option("--figures", "figure_format", type=click.Choice(["png", "svg", "pdf"]), default="png",
@@ -46,14 +48,15 @@ def _status(info: dict[str, Any]) -> str:
 @click.option("--out", "out_dir", required=True, type=OUTPUT_FOLDER,
               help="Folder for steps.csv, the figures, history, events, summary and the checkpoint.")
 def simulate(scenario_name: str | None, hours: float | None, speedup: float | None, seed: int | None,
-             cost: str | None, population: int | None, workers: int | None, resume: bool, quiet: bool,
-             figure_format: str, out_dir: str) -> None:
+             cost: str | None, population: int | None, workers: int | None, cluster: str | None,
+             resume: bool, quiet: bool, figure_format: str, out_dir: str) -> None:
     """Run the life-long scenario: exploration, tasks and hierarchy optimization (repaired GA, restarted GA,
     rooms hierarchy); write one CSV row per optimizer step and the Figs. 10-11 plots; resumable."""
     from elvira_pddl.lifelong.scenario import build_scenario, scenario_config
     from elvira_pddl.lifelong.simulation import RunOptions, Simulation, checkpoint_config, read_checkpoint
     from elvira_pddl.progress import Progress, progress_style
 
+    check_cluster(cluster, workers)
     out = Path(out_dir)
     data = read_checkpoint(out)
     overrides = {"hours": hours, "seed": seed, "cost": cost, "population": population}
@@ -78,8 +81,8 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
     def progress(info: dict[str, Any]) -> None:
         bar.update(info["t_s"], _status(info))
 
-    options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, speedup=speedup, progress=progress,
-                         figure_suffix=f".{figure_format}")
+    options = RunOptions(workers=workers or (os.cpu_count() or 2) + 1, cluster=cluster, speedup=speedup,
+                         progress=progress, figure_suffix=f".{figure_format}")
     scenario = build_scenario(config)
     with bar:
         simulation = Simulation.open(scenario, out, options, data)
