@@ -193,3 +193,21 @@ def structure_of(source: str, what: str) -> Iterator[None]:
         raise BadInput(f"{source}: not a usable {what} (missing key {exc})") from None
     except (TypeError, ValueError, AttributeError, IndexError) as exc:
         raise BadInput(f"{source}: not a usable {what} ({type(exc).__name__}: {exc})"[:400]) from None
+
+
+class AnonymousFile:
+    """Bytes in an unnamed in-memory file (``memfd``) that other processes of this user read through its
+    ``path`` (``/proc/PID/fd/N``) while it is open; it vanishes when closed or when this process ends, however it
+    ends, so nothing is ever left on disk."""
+
+    def __init__(self, data: bytes) -> None:
+        self.fd = os.memfd_create("elvira-context", 0)
+        view = memoryview(data)
+        while view:
+            view = view[os.write(self.fd, view):]
+        self.path = f"/proc/{os.getpid()}/fd/{self.fd}"
+
+    def close(self) -> None:
+        if self.fd >= 0:
+            os.close(self.fd)
+            self.fd = -1

@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP, QUIET_HELP
-from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
 from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
+from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.plans.records import Refinement

@@ -10,8 +10,8 @@ from typing import Any
 import click
 
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
-from elvira_pddl.cli.types import OUTPUT_FOLDER, SEED, FiniteFloat
 from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
+from elvira_pddl.cli.types import OUTPUT_FOLDER, SEED, FiniteFloat
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind
 

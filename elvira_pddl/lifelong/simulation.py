@@ -123,7 +123,7 @@ class Simulation:
                              ("optimizer", cfg.optimizer_period_s)):
             self.scheduler.every(name, period, priority=PRIORITY[name])
         self.fitness = FitnessConfig(cost=CostKind(cfg.cost))
-        self.evaluator = open_evaluator(self.fitness, options.workers, options.cluster, out / ".contexts")
+        self.evaluator = open_evaluator(self.fitness, options.workers, options.cluster)
         self.optimizers = LifelongOptimizers(self.evaluator, GAConfig(population_size=cfg.population), cfg.seed)
         self.engine = get_engine(self.fitness.engine, self.fitness.search)
         self.plan_cache = SubproblemCache(keep_across_versions=True)

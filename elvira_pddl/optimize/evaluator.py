@@ -10,7 +10,6 @@ the bit) and so the same runs.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Protocol, Self
 
 from elvira_pddl.errors import UsageError
@@ -40,14 +39,14 @@ class Evaluator(Protocol):
 
 
 def open_evaluator(config: FitnessConfig, workers: int = 1, cluster: ClusterAddress | str | None = None,
-                   directory: Path | None = None, remember_plans: bool = True) -> Evaluator:
-    """The local pool of ``workers`` processes (context files in ``directory``), or the Dask cluster at
+                   remember_plans: bool = True) -> Evaluator:
+    """The local pool of ``workers`` processes, or the Dask cluster at
     ``cluster`` (``ClusterError`` when it cannot be reached). ``remember_plans=False`` for a caller that never
     changes its context (see ``optimize.dispatch``)."""
     if cluster is None:
         from elvira_pddl.optimize.pool import EvaluationPool
 
-        return EvaluationPool(config, workers, directory, remember_plans)
+        return EvaluationPool(config, workers, remember_plans)
     address = cluster if isinstance(cluster, ClusterAddress) else ClusterAddress.parse(cluster)
     try:
         from elvira_pddl.optimize.cluster import ClusterEvaluator

@@ -3,8 +3,9 @@
 ``optimize`` uses it with one context for the whole run; the life-long run sets a new context at every optimizer
 step and both of its GA variants submit to the same pool, so their jobs share the cores.
 
-A new context is written once to a file (its pickled payload); each job names its context and a worker loads
-the file the first time it meets that name. So a context change costs one small file, not new processes, and
+A new context is written once to an anonymous in-memory file (its pickled payload; ``fileio.AnonymousFile``,
+which no kill can leave behind); each job names its context and a worker loads the file, through
+``/proc/PID/fd/N``, the first time it meets that name. So a context change costs one small file, not new processes, and
 every worker keeps its state (``jobs.WorkerState``: warm engine, subproblem cache kept across world versions)
 for the whole run. With ``workers=1`` the jobs run in this process, on the same code.
 
@@ -17,12 +18,10 @@ from __future__ import annotations
 import multiprocessing
 import os
 import pickle
-import shutil
 import signal
-import tempfile
 from concurrent.futures import Future, ProcessPoolExecutor
-from pathlib import Path
 
+from elvira_pddl.fileio import AnonymousFile
 from elvira_pddl.lifetime import die_with_parent
 from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.dispatch import Dispatcher
@@ -58,16 +57,8 @@ def _run(path: str, job: Job) -> Outcome:
 class EvaluationPool(Dispatcher):
     """Scores individuals and baselines of the current context on ``workers`` processes (1: in this process)."""
 
-    def __init__(self, config: FitnessConfig, workers: int = 2, directory: Path | None = None,
-                 remember_plans: bool = True) -> None:
-        """Context files go to ``directory`` (emptied first; default: a new temporary folder, removed on close)."""
+    def __init__(self, config: FitnessConfig, workers: int = 2, remember_plans: bool = True) -> None:
         super().__init__(config, remember_plans)
-        if directory is None:
-            self._dir = Path(tempfile.mkdtemp(prefix="elvira-contexts-"))
-        else:
-            shutil.rmtree(directory, ignore_errors=True)
-            directory.mkdir(parents=True)
-            self._dir = directory
         self._local: WorkerState | None = None
         self._executor: ProcessPoolExecutor | None = None
         if workers <= 1:
@@ -76,36 +67,39 @@ class EvaluationPool(Dispatcher):
             self._executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                                                  initializer=_init, initargs=(config, os.getpid()))
             self._executor.submit(_ready).result()
-        self._file = ""
+        self._file: AnonymousFile | None = None
+
+    @property
+    def _path(self) -> str:
+        assert self._file is not None, "set a context first"
+        return self._file.path
 
     def _publish(self, context: FitnessContext) -> None:
-        path = self._dir / f"{context.key}.pickle"
-        tmp = path.with_suffix(".tmp")
-        tmp.write_bytes(pickle.dumps(context_payload(context)))
-        tmp.replace(path)
-        if self._file:  # every job of the previous context has finished
-            Path(self._file).unlink(missing_ok=True)
-        self._file = str(path)
+        previous, self._file = self._file, AnonymousFile(pickle.dumps(context_payload(context)))
+        if previous is not None:  # every job of the previous context has finished
+            previous.close()
 
     def _submit(self, job: Job) -> Future[Outcome]:
         if self._executor is not None:
-            return self._executor.submit(_run, self._file, job)
+            return self._executor.submit(_run, self._path, job)
         assert self._local is not None
         future: Future[Outcome] = Future()
         try:
-            path = self._file
+            path = self._path
             future.set_result(self._local.run(job, lambda: _read(path)))
         except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future, as a process would
             future.set_exception(exc)
         return future
 
     def close(self, abandon: bool = False) -> None:
-        """Stop the workers and delete the context files; with ``abandon`` (an error or a signal is unwinding
-        the run) the workers are killed at once instead of finishing their jobs."""
+        """Stop the workers and drop the context file; with ``abandon`` (an error or a signal is unwinding the run)
+        the workers are killed at once instead of finishing their jobs."""
         if self._executor is not None:
             if abandon:
                 for process in list(getattr(self._executor, "_processes", {}).values()):
                     process.kill()
             self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
-        shutil.rmtree(self._dir, ignore_errors=True)
+        if self._file is not None:
+            self._file.close()
+            self._file = None

@@ -1,8 +1,12 @@
 """Run Fast Downward's ``downward`` search binary on a SAS+ task, safely under a time limit.
 
-Every call runs in a fresh temporary directory (so concurrent calls never share a ``sas_plan``), in its own
-process group, and is killed with SIGKILL and reaped if it outlives its wall-clock limit. The process's own CPU time
-(user + system, from ``wait4``) is reported with its result.
+The task, the plan and the process's output go through anonymous in-memory files (``memfd``; the planner writes
+its plan to ``/proc/self/fd/N``), so concurrent calls never share a ``sas_plan``, no folder is ever created, and
+nothing is left on disk whatever happens to either process. The planner runs in its own process group, is killed
+with SIGKILL and reaped if it outlives its wall-clock limit, and gets SIGKILL from the kernel if the thread that
+started it dies (``kill -9`` of the command included). Feeding the task never blocks: the planner reads it from
+a file, so the deadline holds from the start. The process's own CPU time (user + system, from ``wait4``) is
+reported with its result.
 """
 
 from __future__ import annotations
@@ -20,8 +24,7 @@ from pathlib import Path
 
 from elvira_pddl.domains.problem import Action
 from elvira_pddl.errors import PlannerFailure
-
-PLAN_FILE = "sas_plan"
+from elvira_pddl.lifetime import preexec_die_with_parent
 
 
 @dataclass
@@ -53,36 +56,51 @@ def parse_plan(text: str) -> list[Action]:
     return [tuple(line.strip()[1:-1].split()) for line in text.splitlines() if line.startswith("(")]
 
 
+def _anonymous_file(name: str) -> int:
+    """A file descriptor of an unnamed file that vanishes with its last descriptor."""
+    try:
+        return os.memfd_create(f"elvira-fd-{name}", 0)
+    except (AttributeError, OSError):
+        with tempfile.TemporaryFile(prefix="elvira-fd-") as handle:
+            return os.dup(handle.fileno())  # the file stays alive through the duplicate
+
+
+def _read_all(fd: int) -> str:
+    os.lseek(fd, 0, os.SEEK_SET)
+    chunks = []
+    while chunk := os.read(fd, 1 << 20):
+        chunks.append(chunk)
+    return b"".join(chunks).decode("utf-8", errors="replace")
+
+
 def run_downward(sas: str, search: str, kill_after: float | None) -> DownwardRun:
     """Run ``downward --search <search>`` with ``sas`` on stdin; kill it after ``kill_after`` seconds."""
-    with tempfile.TemporaryDirectory(prefix="elvira-fd-") as workdir:
-        cmd = [downward_binary(), "--search", search, "--internal-plan-file", PLAN_FILE]
-        out_path, err_path = Path(workdir) / "stdout", Path(workdir) / "stderr"
-        with open(out_path, "w") as out, open(err_path, "w") as err:
-            proc = subprocess.Popen(cmd, cwd=workdir, stdin=subprocess.PIPE, stdout=out, stderr=err, text=True,
-                                    process_group=0)
-        start = time.perf_counter()
+    start = time.perf_counter()
+    fds = {name: _anonymous_file(name) for name in ("task", "plan", "stdout", "stderr")}
+    try:
+        data = sas.encode("utf-8")
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fds["task"], view):]
+        os.lseek(fds["task"], 0, os.SEEK_SET)
+        cmd = [downward_binary(), "--search", search, "--internal-plan-file", f"/proc/self/fd/{fds['plan']}"]
+        proc = subprocess.Popen(cmd, cwd=tempfile.gettempdir(), stdin=fds["task"], stdout=fds["stdout"],
+                                stderr=fds["stderr"], pass_fds=(fds["plan"],), process_group=0,
+                                # one prctl call, resolved before any fork: no lock, no allocation, no import
+                                preexec_fn=preexec_die_with_parent)  # noqa: PLW1509
         try:
-            _feed(proc, sas)
             killed, cpu_s = _wait(proc, None if kill_after is None else start + kill_after)
         finally:
             if proc.returncode is None:
                 _kill_group(proc)
                 proc.wait()
-        plan_path = Path(workdir) / PLAN_FILE
-        plan = parse_plan(plan_path.read_text()) if plan_path.exists() else None
-        stdout, stderr = out_path.read_text(), err_path.read_text()
+        plan_text = _read_all(fds["plan"])
+        plan = parse_plan(plan_text) if plan_text else None
+        stdout, stderr = _read_all(fds["stdout"]), _read_all(fds["stderr"])
+    finally:
+        for fd in fds.values():
+            os.close(fd)
     return DownwardRun(None if killed else proc.returncode, stdout, stderr, plan, killed, cpu_s)
-
-
-def _feed(proc: subprocess.Popen, text: str) -> None:
-    """Write the task to the planner's stdin and close it (a planner that died early is not an error here)."""
-    assert proc.stdin is not None
-    try:
-        proc.stdin.write(text)
-        proc.stdin.close()
-    except BrokenPipeError:
-        pass
 
 
 def _wait(proc: subprocess.Popen, deadline: float | None) -> tuple[bool, float | None]:
