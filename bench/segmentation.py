@@ -2,10 +2,21 @@
 
 Usage: python bench/segmentation.py MAPS_DIR [--furnished] [--resolution 0.05]
                                      [--resolution-scale K [--downsample nearest|min]]
+                                     [--robustness [--seed S]] [--param NAME=VALUE ...]
 
 Scores every ``NAME.png`` that has a ``NAME_gt_segmentation.png`` beside it (with ``--furnished``, the map
 ``NAME_furnitures.png`` against the same ground truth). Prints one line per map, then
-``RESULT maps=<n> precision=<mean %> recall=<mean %> seconds_per_map=<mean>``.
+``RESULT maps=<n> precision=<mean %> recall=<mean %> seconds_per_map=<mean> cpu_per_map=<mean>``: seconds are
+wall-clock, cpu the process's CPU time (all threads), both of the segmentation alone.
+
+``--robustness`` also scores the variants of every map of ``elvira_pddl.anchoring.variants`` (rotations,
+resolutions 0.025-0.1 m, speckle noise, missing wall pixels, furniture clutter; the noise drawn from
+``--seed``), one line per variant with the means over the maps, and ends with
+``RESULT maps=<n> precision=<plain> recall=<plain> robust_precision=<mean over variants and maps>
+robust_recall=<...> variants=<k> seconds_per_map=<...> cpu_per_map=<...>`` (times of the plain maps; each
+variant line gives its own CPU time per map). OpenCV runs on one thread, so that CPU time is the work done.
+
+``--param NAME=VALUE`` overrides a field of ``SegmentationParams`` (the ablations of docs/anchoring.md).
 
 ``--resolution-scale K`` checks robustness to the map's resolution: the free mask and the ground-truth image
 are both downsampled by the integer factor K (the map then has K times the resolution in metres per pixel).
@@ -18,14 +29,18 @@ drop. The protocol's 100-pixel minimum region size is kept in pixels.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 
 from elvira_pddl.anchoring.gridmap import OccupancyGrid, load_map_image
+from elvira_pddl.anchoring.params import SegmentationParams
 from elvira_pddl.anchoring.rooms import segment_rooms
 from elvira_pddl.anchoring.scoring import (
     GT_FREE_GREY,
@@ -33,6 +48,7 @@ from elvira_pddl.anchoring.scoring import (
     read_ground_truth,
     score_segmentation,
 )
+from elvira_pddl.anchoring.variants import Variant, standard_variants
 from elvira_pddl.errors import BadInput, ElviraError
 
 GT_SUFFIX = "_gt_segmentation.png"
@@ -58,7 +74,7 @@ def downsample(mask: np.ndarray, factor: int, how: str) -> np.ndarray:
     if how == "nearest":
         return cv2.resize(mask.astype(np.uint8), (cols, rows), interpolation=cv2.INTER_NEAREST) > 0
     blocks = mask[: rows * factor, : cols * factor].reshape(rows, factor, cols, factor)
-    return blocks.all(axis=(1, 3))
+    return np.asarray(blocks.all(axis=(1, 3)))
 
 
 def load_pair(image: Path, gt: Path, resolution: float, factor: int, how: str) -> tuple[OccupancyGrid, np.ndarray]:
@@ -74,6 +90,61 @@ def load_pair(image: Path, gt: Path, resolution: float, factor: int, how: str) -
     return coarse, ground_truth_rooms(rooms.astype(np.uint8) * 255)
 
 
+@dataclass(frozen=True)
+class MapScore:
+    """One segmented map: precision and recall in percent, segment and room counts, wall and CPU seconds."""
+
+    precision: float
+    recall: float
+    segments: int
+    rooms: int
+    seconds: float
+    cpu: float
+
+
+def parse_params(overrides: list[str]) -> SegmentationParams:
+    """``SegmentationParams`` with ``NAME=VALUE`` overrides (numbers, or true/false for flags)."""
+    fields = {f.name: f for f in dataclasses.fields(SegmentationParams)}
+    values: dict[str, Any] = {}
+    for item in overrides:
+        name, _, text = item.partition("=")
+        if name not in fields or not text:
+            raise ValueError(f"--param {item!r}: expected NAME=VALUE with NAME one of {', '.join(fields)}")
+        if fields[name].type in (bool, "bool"):
+            if text.lower() not in ("true", "false"):
+                raise ValueError(f"--param {item!r}: {name} is true or false")
+            values[name] = text.lower() == "true"
+        else:
+            try:
+                values[name] = float(text)
+            except ValueError:
+                raise ValueError(f"--param {item!r}: {name} is a number") from None
+    return dataclasses.replace(SegmentationParams(), **values)
+
+
+def score_map(grid: OccupancyGrid, truth: np.ndarray, params: SegmentationParams | None = None) -> MapScore:
+    """Segment ``grid`` and score the labels against the ground-truth room labels ``truth``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    rooms = segment_rooms(grid, params)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    score = score_segmentation(rooms.labels, truth)
+    return MapScore(100 * score.precision, 100 * score.recall, score.segments, score.rooms, wall, cpu)
+
+
+def variant_pair(grid: OccupancyGrid, gt: Path, variant: Variant, rng: np.random.Generator
+                 ) -> tuple[OccupancyGrid, np.ndarray]:
+    """The map and its ground truth transformed by ``variant``."""
+    grey = cv2.imread(str(gt), cv2.IMREAD_GRAYSCALE)
+    if grey is None:
+        raise BadInput(f"{gt}: cannot read the ground-truth image")
+    free, rooms, res = variant(grid.free, grey > GT_FREE_GREY, grid.resolution, rng)
+    return OccupancyGrid(free, res, grid.origin, grid.source), ground_truth_rooms(rooms.astype(np.uint8) * 255)
+
+
+def mean(values: list[float]) -> float:
+    return sum(values) / len(values)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; exit 0, or 2 when the folder holds no benchmark map, 3 on unreadable files."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -84,35 +155,53 @@ def main(argv: list[str] | None = None) -> int:
                         help="downsample map and ground truth by the integer factor K (default 1)")
     parser.add_argument("--downsample", choices=("nearest", "min"), default="nearest",
                         help="how --resolution-scale reduces the masks (default nearest)")
+    parser.add_argument("--robustness", action="store_true",
+                        help="also score the rotated, rescaled, noisy and cluttered variants of every map")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the noise variants (default 0)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a SegmentationParams field (repeatable), e.g. table_area=0 for an ablation")
     args = parser.parse_args(argv)
+    cv2.setNumThreads(1)  # CPU time is the measure on a shared machine: no OpenCV worker threads spinning
+    try:
+        params = parse_params(args.param)
+    except ValueError as exc:
+        parser.error(str(exc))
     if args.resolution_scale < 1:
         parser.error("--resolution-scale must be at least 1")
     pairs = benchmark_pairs(args.maps_dir, args.furnished)
     if not pairs:
         print(f"error: no NAME.png with NAME{GT_SUFFIX} in {args.maps_dir}", file=sys.stderr)
         return 2
-    precision, recall, seconds = [], [], []
+    plain: list[MapScore] = []
+    robust: dict[str, list[MapScore]] = {}
     try:
         for name, image, gt in pairs:
             grid, truth = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
-            start = time.perf_counter()
-            rooms = segment_rooms(grid)
-            seconds.append(time.perf_counter() - start)
-            score = score_segmentation(rooms.labels, truth)
-            precision.append(100 * score.precision)
-            recall.append(100 * score.recall)
-            print(
-                f"{name:24s} precision={precision[-1]:5.1f} recall={recall[-1]:5.1f} "
-                f"rooms={score.segments}/{score.rooms} seconds={seconds[-1]:.2f}"
-            )
+            plain.append(score_map(grid, truth, params))
+            s = plain[-1]
+            print(f"{name:24s} precision={s.precision:5.1f} recall={s.recall:5.1f} "
+                  f"rooms={s.segments}/{s.rooms} seconds={s.seconds:.2f} cpu={s.cpu:.2f}")
+        if args.robustness:
+            for v, (vname, variant) in enumerate(standard_variants().items()):
+                runs = robust.setdefault(vname, [])
+                for m, (name, image, gt) in enumerate(pairs):
+                    grid, _ = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
+                    rng = np.random.default_rng([args.seed, v, m])
+                    runs.append(score_map(*variant_pair(grid, gt, variant, rng), params))
+                counts = " ".join(f"{r.segments}/{r.rooms}" for r in runs)
+                print(f"variant {vname:16s} precision={mean([r.precision for r in runs]):5.1f} "
+                      f"recall={mean([r.recall for r in runs]):5.1f} rooms={counts} "
+                      f"cpu={mean([r.cpu for r in runs]):.2f}")
     except ElviraError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
-    n = len(pairs)
-    print(
-        f"RESULT maps={n} precision={sum(precision) / n:.1f} recall={sum(recall) / n:.1f} "
-        f"seconds_per_map={sum(seconds) / n:.2f}"
-    )
+    line = f"RESULT maps={len(plain)} precision={mean([s.precision for s in plain]):.1f} " \
+           f"recall={mean([s.recall for s in plain]):.1f} "
+    if robust:
+        variants = [r for runs in robust.values() for r in runs]
+        line += f"robust_precision={mean([r.precision for r in variants]):.1f} " \
+                f"robust_recall={mean([r.recall for r in variants]):.1f} variants={len(robust)} "
+    print(line + f"seconds_per_map={mean([s.seconds for s in plain]):.2f} cpu_per_map={mean([s.cpu for s in plain]):.2f}")
     return 0
 
 

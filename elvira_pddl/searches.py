@@ -15,6 +15,7 @@ plateau that lama-first's landmarks avoid, and the other way round), both again,
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -24,8 +25,14 @@ from elvira_pddl.errors import UsageError
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planner.registry import get_engine
 
-#: The seconds the first stage of ``auto`` (weighted A*) may take before the greedy stage takes over.
+#: The memory (MB) the first stage of ``auto`` (weighted A*) may fill before the greedy stage takes over, on
+#: engines with a memory cap (the in-process engine: about 3,400 states a MB on box-domain tasks): a budget
+#: that does not depend on the machine's load, so that a run scored by effort is the same run every time.
+WASTAR_BUDGET_MB = 1.0
+#: The seconds the first stage may take on engines without a memory cap.
 WASTAR_BUDGET_S = 0.25
+#: On engines with a memory cap, a stage's time budget is this many times ``budget_s``: only a safety net.
+MEMORY_SAFETY = 8.0
 #: The seconds each greedy search of the second stage may take; the third stage shares what is left.
 GREEDY_BUDGET_S = 2.0
 #: Fast Downward's lazy greedy search on FF with unit costs: the "greedy" of engines that do not name it.
@@ -36,18 +43,20 @@ GREEDY_FD = ("let(hff,eval_modify_costs(ff(),cost_type=one),"
 @dataclass(frozen=True)
 class Stage:
     """Searches run one after the other on the same problem, each within ``budget_s`` seconds (None: an equal
-    share of the time left, among this stage's searches still to run); the cheapest plan found wins, improved by
-    ``domains.improve`` when ``improve``."""
+    share of the time left, among this stage's searches still to run) or, on engines with a memory cap (a field
+    ``max_memory_mb``) when ``memory_mb`` is set, within that memory (and ``MEMORY_SAFETY`` times the time);
+    the cheapest plan found wins, improved by ``domains.improve`` when ``improve``."""
 
     searches: tuple[str, ...]
     budget_s: float | None = None
     improve: bool = False
+    memory_mb: float | None = None
 
 
 #: Portfolio name -> its stages, in order.
 PORTFOLIOS: dict[str, tuple[Stage, ...]] = {
     "auto": (
-        Stage(("wastar",), WASTAR_BUDGET_S),
+        Stage(("wastar",), WASTAR_BUDGET_S, memory_mb=WASTAR_BUDGET_MB),
         Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True),
         Stage(("lama-first", "greedy"), None, improve=True),
     ),
@@ -106,10 +115,13 @@ class PortfolioEngine:
                 left = None if timeout is None else timeout - (time.perf_counter() - start)
                 if left is not None and left <= 0.0:
                     break
-                if stage.budget_s is None:
+                budget = stage.budget_s
+                if budget is not None and stage.memory_mb is not None and hasattr(engine, "max_memory_mb"):
+                    budget *= MEMORY_SAFETY  # the memory cap is the budget, the time a safety net
+                if budget is None:
                     limit = None if left is None else left / (len(engines) - position)
                 else:
-                    limit = stage.budget_s if left is None else min(stage.budget_s, left)
+                    limit = budget if left is None else min(budget, left)
                 last = engine.solve(problem, limit)
                 tally.add(last)
                 if last.status is PlanStatus.SOLVED:
@@ -146,14 +158,18 @@ class PortfolioEngine:
                           tally.cpu if tally.measured else None)
 
 
-def _stage_engine(engine: str, search: str) -> Engine | None:
-    """``search`` on ``engine``, or None when the engine does not run it; "greedy" is Fast Downward's lazy greedy
-    string where the engine has no search of that name but takes search strings."""
+def _stage_engine(engine: str, search: str, memory_mb: float | None = None) -> Engine | None:
+    """``search`` on ``engine`` (with its memory cap set to ``memory_mb`` when it has one), or None when the
+    engine does not run it; "greedy" is Fast Downward's lazy greedy string where the engine has no search of that
+    name but takes search strings."""
     for name in (search, GREEDY_FD) if search == "greedy" else (search,):
         try:
-            return get_engine(engine, name)
+            made = get_engine(engine, name)
         except UsageError:
             continue
+        if memory_mb is not None and dataclasses.is_dataclass(made) and hasattr(made, "max_memory_mb"):
+            made = dataclasses.replace(made, max_memory_mb=memory_mb)  # type: ignore[type-var]
+        return made
     return None
 
 
@@ -166,7 +182,8 @@ def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
         return get_engine(engine, search)
     kept: list[tuple[Stage, tuple[Engine, ...]]] = []
     for stage in stages:
-        engines = tuple(e for e in (_stage_engine(engine, s) for s in stage.searches) if e is not None)
+        engines = tuple(e for e in (_stage_engine(engine, s, stage.memory_mb) for s in stage.searches)
+                        if e is not None)
         if engines:
             kept.append((stage, engines))
     if not kept:

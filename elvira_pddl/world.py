@@ -16,7 +16,7 @@ import networkx as nx
 
 from elvira_pddl.capacity import paused_gc
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import check_format, read_json, write_json_atomic, write_text_atomic
+from elvira_pddl.fileio import check_format, read_json, write_json_atomic
 from elvira_pddl.names import build_name_map
 from elvira_pddl.sites import check_sites
 
@@ -154,15 +154,6 @@ class World:
         """Build and validate a world from its JSON form; raise ``BadInput`` with a one-line reason."""
         with paused_gc():
             return _parse_world(data, source)
-
-    def to_graphml(self, path: str | Path) -> None:
-        """Write the place graph, with boxes as node attributes, as GraphML."""
-        g = self.graph().copy()
-        for node in g.nodes:
-            g.nodes[node]["boxes"] = " ".join(b for b in sorted(self.boxes) if self.box_place(b) == node)
-        g.graph["robot"] = self.robot
-        g.graph["name"] = self.name
-        write_text_atomic(path, "\n".join(nx.generate_graphml(g)) + "\n")
 
 
 def _node_attributes(p: Place) -> dict[str, Any]:

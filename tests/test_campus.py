@@ -187,7 +187,7 @@ def test_site_hierarchy_needs_a_campus() -> None:
 def test_plan_with_the_site_hierarchy(tmp_path: Path, campus: World) -> None:
     path = tmp_path / "c.json"
     save_world(campus, path)
-    result = CliRunner().invoke(main, ["plan", str(path), "--hierarchy", "site", "--json",
+    result = CliRunner().invoke(main, ["plan", str(path), "--hierarchy", "site", "--json", "--validate",
                                        "--goal", "(box-at b1 bld1-f2-r3-c)"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.output)

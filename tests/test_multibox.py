@@ -199,11 +199,12 @@ def test_unsolvable_is_final_and_a_portfolio_names_its_engine() -> None:
 
 
 def test_make_engine_names() -> None:
-    auto = make_engine("fast")
+    auto = make_engine("inprocess")
     assert isinstance(auto, PortfolioEngine) and auto.search == "auto"
     assert [len(e) for e in auto.engines] == [1, 2, 2]
+    assert auto.engines[0][0].max_memory_mb == 1.0  # type: ignore[attr-defined]  # a deterministic budget
     up = make_engine("up", "auto")
-    assert isinstance(up, PortfolioEngine) and [len(e) for e in up.engines] == [1, 1, 1]  # up runs no greedy
+    assert isinstance(up, PortfolioEngine) and all(e.name == "up" for stage in up.engines for e in stage)
     assert not isinstance(make_engine("fast", "wastar"), PortfolioEngine)
     with pytest.raises(UsageError):
         make_engine("fast", "nonsense")

@@ -196,7 +196,8 @@ def test_history_generate_cli(tmp_path, setting):
 
 def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting):
     from elvira_pddl.optimize.context import FitnessContext
-    from elvira_pddl.optimize.pool import Baseline, EvaluationPool
+    from elvira_pddl.optimize.jobs import Baseline
+    from elvira_pddl.optimize.pool import EvaluationPool
 
     world, records, _ = setting
     tasks = tuple(tasks_from_history(records))

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import click
 
+from elvira_pddl.cli.help import EPILOG
+from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 
-@click.group()
+
+@click.group(epilog=EPILOG)
 def tasks() -> None:
     """Task files: draw random tasks for a world."""
 
 
-@tasks.command("generate")
+@tasks.command("generate", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--random", "count", required=True, type=click.IntRange(1), help="How many tasks.")
 @click.option("--max-boxes", default=1, show_default=True, type=click.IntRange(1, 10),
@@ -21,8 +24,8 @@ def tasks() -> None:
 @click.option("--kind", "kinds", multiple=True,
               type=click.Choice(["stack", "fetch", "goto", "move", "tower", "clear"]),
               help="Only tasks of these kinds (repeat for more; default: every kind the options allow).")
-@click.option("--seed", required=True, type=int)
-@click.option("--out", required=True, type=click.Path(), help="Task file (JSON).")
+@click.option("--seed", required=True, type=SEED, help="Random seed: the same world and seed give the same tasks.")
+@click.option("--out", required=True, type=OUTPUT_FILE, help="Task file (JSON) to write.")
 def tasks_generate(world_file: str, count: int, max_boxes: int, min_boxes: int, kinds: tuple[str, ...], seed: int,
                    out: str) -> None:
     """Draw random tasks for WORLD and write them as a task file."""

@@ -6,7 +6,13 @@ from __future__ import annotations
 import networkx as nx
 
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
-from elvira_pddl.hierarchy.builders import flat_hierarchy, groups_hierarchy, rooms_hierarchy, site_hierarchy
+from elvira_pddl.hierarchy.builders import (
+    flat_hierarchy,
+    groups_hierarchy,
+    resolve_hierarchy,
+    rooms_hierarchy,
+    site_hierarchy,
+)
 from elvira_pddl.world import World
 
 BASELINE_NAMES = ("flat", "rooms", "groups", "site", "community")
@@ -26,7 +32,8 @@ def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hier
         parent = {n: f"m{level}-{i}" for i, members in enumerate(ordered) for n in members}
         maps.append(parent)
         upper = nx.Graph()
-        upper.add_nodes_from(set(parent.values()))
+        upper.add_nodes_from(f"m{level}-{i}" for i in range(len(ordered)))  # in order: Louvain's result
+        # depends on the node order, and a set's order on the interpreter's string hashing
         upper.add_edges_from((parent[a], parent[b]) for a, b in graph.edges if parent[a] != parent[b])
         graph = upper
         level += 1
@@ -57,3 +64,11 @@ def baseline_hierarchy(world: World, name: str, seed: int = 0) -> Hierarchy:
 def baseline_hierarchies(world: World, seed: int = 0) -> dict[str, Hierarchy]:
     """The baselines that apply to ``world`` (``baseline_names``), by name."""
     return {name: baseline_hierarchy(world, name, seed) for name in baseline_names(world)}
+
+
+def resolve_any_hierarchy(world: World, spec: str, seed: int = 0) -> Hierarchy:
+    """``flat``, ``rooms``, ``groups``, ``site``, ``community`` (``seed``: community detection's) or a
+    hierarchy file."""
+    if spec == "community":
+        return community_hierarchy(world, seed)
+    return resolve_hierarchy(world, spec)

@@ -34,6 +34,7 @@ from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
 from elvira_pddl.planner.base import Engine, PlanStatus
+from elvira_pddl.planner.registry import DEFAULT_ENGINE, EngineName
 from elvira_pddl.plans.records import PlanMethod, Refinement, TaskPlan
 from elvira_pddl.searches import DEFAULT_SEARCH, make_engine
 from elvira_pddl.tasks import Task
@@ -57,7 +58,7 @@ class FitnessConfig:
     refinement: Refinement = Refinement.WHOLE
     window: int = 2
     timeout_s: float = 60.0
-    engine: str = "fast"
+    engine: EngineName = DEFAULT_ENGINE
     search: str = DEFAULT_SEARCH
     plan_costs: PlanCosts = PlanCosts.LEARNED
     #: an evaluation stops once its cost passes this many times the best cost known (None: never; see
@@ -69,6 +70,7 @@ class FitnessConfig:
         object.__setattr__(self, "cost", CostKind(self.cost))
         object.__setattr__(self, "refinement", Refinement(self.refinement))
         object.__setattr__(self, "plan_costs", PlanCosts(self.plan_costs))
+        object.__setattr__(self, "engine", EngineName(self.engine))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: enums as their names."""

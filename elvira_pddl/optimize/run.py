@@ -27,8 +27,9 @@ from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
 from elvira_pddl.hierarchy.ga.records import Evaluation, GenerationRecord
 from elvira_pddl.history import HistoryRecord, task_frequencies, task_names
 from elvira_pddl.optimize.context import FitnessContext
+from elvira_pddl.optimize.evaluator import open_evaluator
 from elvira_pddl.optimize.fitness import FitnessConfig
-from elvira_pddl.optimize.pool import Baseline, EvaluationPool
+from elvira_pddl.optimize.jobs import Baseline
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
@@ -47,7 +48,8 @@ def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | 
 
 @dataclass
 class OptimizeSettings:
-    """Everything a run needs besides the world and the history."""
+    """Everything a run needs besides the world and the history (``cluster``: a Dask address instead of the
+    local pool of ``workers`` processes, see ``optimize.evaluator``)."""
 
     generations: int | None = 30
     time_budget_s: float | None = None
@@ -55,6 +57,7 @@ class OptimizeSettings:
     ga: GAConfig = field(default_factory=GAConfig)
     fitness: FitnessConfig = field(default_factory=FitnessConfig)
     workers: int | None = None
+    cluster: str | None = None
     decay_half_life_s: float | None = None
     seed_baselines: bool = True
     out: Path | None = None
@@ -126,7 +129,7 @@ def run_optimize(
     model = ExecutionCostModel.learn(records, world)
     ground = world.graph()
     workers = max(1, settings.workers if settings.workers is not None else (os.cpu_count() or 1))
-    with EvaluationPool(settings.fitness, workers) as pool:
+    with open_evaluator(settings.fitness, workers, settings.cluster, remember_plans=False) as pool:
         pool.set_context(FitnessContext.make(world, tuple(tasks), model, settings.fitness.plan_costs))
 
         def evaluate(batch: list[Individual]) -> list[Evaluation]:
@@ -181,30 +184,3 @@ def run_optimize(
     return OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
                           time.perf_counter() - start, list(opt.cache.values()))
 
-
-def plot_costs(result: OptimizeResult, path: Path) -> None:
-    """Best and mean cost per generation, with the baselines' costs as horizontal lines (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    gens = [r.generation for r in result.records]
-    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
-    ax.plot(gens, [r.best_cost for r in result.records], label="GA best", color="tab:blue", lw=2)
-    ax.plot(gens, [r.mean_cost for r in result.records], label="GA mean", color="tab:blue", ls="--", alpha=0.6)
-    colours = {"flat": "tab:red", "rooms": "tab:green", "groups": "tab:purple", "site": "tab:brown",
-               "community": "tab:orange"}
-    for name, ev in result.baselines.items():
-        ax.axhline(ev.cost, color=colours.get(name, "grey"), ls=":", label=f"{name} baseline")
-    ax.set_xlabel("generation")
-    ax.set_ylabel("cost: sum of freq * (p + h)  [s]")
-    ax.set_yscale("log")
-    ax.legend(fontsize=8)
-    ax.set_title("hierarchy optimization")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
