@@ -180,6 +180,11 @@ def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
     stages = PORTFOLIOS.get(search)
     if stages is None:
         return get_engine(engine, search)
+    return portfolio_engine(engine, stages, search)
+
+
+def portfolio_engine(engine: str, stages: tuple[Stage, ...], name: str) -> PortfolioEngine:
+    """The portfolio of ``stages`` on ``engine``, each stage keeping the searches the engine runs."""
     kept: list[tuple[Stage, tuple[Engine, ...]]] = []
     for stage in stages:
         engines = tuple(e for e in (_stage_engine(engine, s, stage.memory_mb) for s in stage.searches)
@@ -188,5 +193,5 @@ def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
             kept.append((stage, engines))
     if not kept:
         get_engine(engine)  # an unknown engine name: the registry's error
-        raise UsageError(f"engine {engine!r} runs none of the searches of {search!r}")
-    return PortfolioEngine(tuple(e for _, e in kept), tuple(s for s, _ in kept), search)
+        raise UsageError(f"engine {engine!r} runs none of the searches of {name!r}")
+    return PortfolioEngine(tuple(e for _, e in kept), tuple(s for s, _ in kept), name)

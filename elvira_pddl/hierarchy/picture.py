@@ -26,7 +26,8 @@ from elvira_pddl.world import World
 #: colours for clusters (neighbouring clusters never share one while the colouring needs at most ten)
 PALETTE = ("#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#b07aa1", "#76b7b2", "#edc948", "#ff9da7", "#9c755f",
            "#86bcb6")
-KIND_MARKERS = {"room-centre": ("s", "room centre"), "door": ("D", "door"), "place": ("o", "other place")}
+KIND_MARKERS = {"room-centre": ("s", "room centre"), "door": ("D", "door"), "place": ("o", "other place"),
+                "stairs": ("P", "stairs"), "lift": ("X", "lift")}
 TAKE = ("pick-up", "unstack")
 LEAVE = ("put-down", "stack")
 #: at most this many clusters get their id written on the picture
