@@ -53,3 +53,17 @@ def preexec_die_with_parent() -> None:
     """For ``subprocess.Popen(preexec_fn=...)``: the child gets SIGKILL when the thread that started it ends
     (Linux ties PDEATHSIG to the parent thread; our planner calls wait in the thread that started them)."""
     _prctl_pdeathsig()
+
+
+def seconds_since_start() -> float:
+    """Wall seconds since this process started (interpreter start-up and imports included): what a whole-command
+    time limit is measured from. Falls back to 0 where ``/proc`` cannot tell."""
+    try:
+        with open("/proc/self/stat", "rb") as handle:
+            fields = handle.read().rsplit(b")", 1)[1].split()
+        started = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # field 22 of stat(5), after pid and comm
+        with open("/proc/uptime", "rb") as handle:
+            uptime = float(handle.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+    return max(0.0, uptime - started)

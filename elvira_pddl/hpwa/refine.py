@@ -55,10 +55,14 @@ class _Context:
     process_cpu: float | None = 0.0  # None once a call could not measure its planner process
     cached_cpu: float = 0.0
 
-    def remaining(self) -> float | None:
+    def remaining(self, nodes: int) -> float | None:
+        """Seconds left for the next planner call; ``_Failed`` (a timeout) once the task's deadline has passed."""
         if self.deadline is None:
             return None
-        return max(0.01, self.deadline - time.perf_counter())
+        left = self.deadline - time.perf_counter()
+        if left <= 0:
+            raise _Failed(PlanResult(PlanStatus.TIMEOUT, message="time limit reached"), nodes)
+        return left
 
     def record(self, level: int) -> LevelRecord:
         if level not in self.records:
@@ -98,7 +102,7 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     result = ctx.cache.get(engine_key(ctx.engine), compiled.problem) if ctx.cache is not None else None
     cached = result is not None
     if result is None:
-        result = ctx.engine.solve(compiled.problem, ctx.remaining())
+        result = ctx.engine.solve(compiled.problem, ctx.remaining(len(nodes)))
         if ctx.cache is not None:
             ctx.cache.put(engine_key(ctx.engine), compiled.problem, result)
     ctx.planner_time += result.planning_time_s

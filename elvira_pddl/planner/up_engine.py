@@ -4,15 +4,23 @@ The reference path: PDDL written by UP, Fast Downward's Python driver and transl
 are up-fast-downward's ``fast-downward`` and ``fast-downward-opt`` with the translator's output kept in UP's
 per-call temporary directory (``up_fd``), so calls in separate processes are independent; calls from threads
 of one process run one at a time (see ``domains.up_env``).
+
+Unified-planning does not hold its time limit (its translator runs on past it: minutes on a large task), so with a
+limit every call runs in a forked child process in a process group of its own, which is killed, translator and
+search included, when the limit (plus ``KILL_MARGIN_S``) has passed: the limit is hard.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import re
+import signal
 import subprocess
 import time
 import warnings
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 
 from unified_planning.engines import PlanGenerationResultStatus as UpStatus
 from unified_planning.engines.results import LogLevel, PlanGenerationResult
@@ -47,6 +55,8 @@ _TRANSLATE_DONE = re.compile(r"^Done! \[[0-9.]+s CPU, ([0-9.]+)s wall-clock\]", 
 _MESSAGE_TAIL = 400
 #: how long to wait for a timed-out planner, which UP only sends SIGTERM, to exit
 _REAP_WAIT_S = 2.0
+#: how long after the limit a call's process group is killed if UP has not stopped by itself
+KILL_MARGIN_S = 0.05
 
 
 @dataclass
@@ -61,7 +71,32 @@ class UpEngine:
             raise UsageError(f"unknown search {self.search!r} for the up engine: use {', '.join(UP_PLANNERS)}")
 
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
-        """Plan for ``problem`` with UP; a fresh UP planner per call (UP keeps the running process on it)."""
+        """Plan for ``problem`` with UP; a fresh UP planner per call (UP keeps the running process on it), in a
+        child process killed at the limit when there is one."""
+        if timeout is None:
+            return self._solve_here(problem, None)
+        start = time.perf_counter()
+        context = multiprocessing.get_context("fork")
+        receiver, sender = context.Pipe(duplex=False)
+        child = context.Process(target=_child, args=(self, problem, timeout, sender, os.getpid()), daemon=True)
+        child.start()
+        sender.close()
+        try:
+            if receiver.poll(max(0.0, timeout + KILL_MARGIN_S - (time.perf_counter() - start))):
+                try:
+                    result: PlanResult = receiver.recv()
+                except EOFError:  # the child died without an answer
+                    result = PlanResult(PlanStatus.ERROR, message="the unified-planning process died")
+            else:
+                result = PlanResult(PlanStatus.TIMEOUT, message="time limit reached")
+        finally:
+            receiver.close()
+            _kill_group(child.pid)
+            child.join()
+        result.planning_time_s = time.perf_counter() - start
+        return result
+
+    def _solve_here(self, problem: PlanningProblem, timeout: float | None) -> PlanResult:
         start = time.perf_counter()
         with UP_LOCK:
             quiet_environment()
@@ -83,6 +118,29 @@ class UpEngine:
             result = _result(problem, up_result)
         result.planning_time_s = time.perf_counter() - start
         return result
+
+
+def _child(engine: UpEngine, problem: PlanningProblem, timeout: float, sender: Connection, parent: int) -> None:
+    """The body of a limited call: its own process group (killed whole at the limit), gone with its parent."""
+    from elvira_pddl.lifetime import die_with_parent
+
+    os.setpgid(0, 0)
+    die_with_parent(parent)
+    try:
+        result = engine._solve_here(problem, timeout)
+    except BaseException as exc:  # noqa: BLE001 - any failure is the caller's ERROR, not a lost call
+        result = PlanResult(PlanStatus.ERROR, message=f"unified-planning failed: {type(exc).__name__}: {exc}")
+    sender.send(result)
+    sender.close()
+
+
+def _kill_group(pid: int | None) -> None:
+    if pid is None:
+        return
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
 
 
 def _result(problem: PlanningProblem, up_result: PlanGenerationResult) -> PlanResult:
