@@ -1,0 +1,49 @@
+"""The one call through which PDDL planning reaches a search engine: ``solve_task(task, timeout)``.
+
+Today it is Fast Downward's ``downward`` binary on the task's text form; an in-process engine replaces the body
+of ``solve_task`` and nothing else changes.
+"""
+
+from __future__ import annotations
+
+import time
+
+from elvira_pddl.errors import PlannerFailure
+from elvira_pddl.planner import fdlog
+from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.downward import run_downward
+from elvira_pddl.planner.fast_engine import KILL_MARGIN_S, search_string
+from elvira_pddl.planner.sastask import SasTask, sas_task_text
+
+#: the search used unless told otherwise (``fast_engine.SEARCHES``: wastar, lama-first, optimal)
+DEFAULT_SEARCH = "wastar"
+
+
+def solve_task(task: SasTask, timeout: float | None, search: str = DEFAULT_SEARCH) -> PlanResult:
+    """Solve a SAS+ task; the plan's actions are the operator names split at spaces.
+
+    ``cpu_time_s`` is this thread's time plus the search process's; a planner that cannot run is an ``ERROR``.
+    """
+    start, cpu0 = time.perf_counter(), time.thread_time()
+    text = sas_task_text(task)
+    limit = None if timeout is None else max(0.01, timeout - (time.perf_counter() - start))
+    try:
+        run = run_downward(text, search_string(search, limit), None if limit is None else limit + KILL_MARGIN_S)
+    except (OSError, PlannerFailure) as exc:
+        return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start, message=str(exc))
+    log = fdlog.parse_search_log(run.stdout, run.exit_code)
+    stats = log.stats()
+    if not run.killed and run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:
+        result = PlanResult(PlanStatus.SOLVED, plan=run.plan, planner_cost=log.plan_cost, stats=stats)
+    elif run.killed or log.timed_out:
+        result = PlanResult(PlanStatus.TIMEOUT, stats=stats, message="time limit reached")
+    elif log.unsolvable:
+        result = PlanResult(PlanStatus.UNSOLVABLE, stats=stats)
+    else:
+        tail = (run.stderr.strip() or run.stdout.strip())[-400:]
+        result = PlanResult(PlanStatus.ERROR, stats=stats, message=f"downward exited with {run.exit_code}: {tail}")
+    result.planning_time_s = time.perf_counter() - start
+    if run.cpu_s is not None:
+        result.stats["process_cpu_s"] = run.cpu_s
+    result.cpu_time_s = time.thread_time() - cpu0 + (run.cpu_s or 0.0)
+    return result
