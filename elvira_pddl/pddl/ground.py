@@ -9,17 +9,18 @@ when deletes are ignored. ``sas.py`` turns the result into a ``SasTask``.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from itertools import product
+from operator import itemgetter
+from typing import NamedTuple
 
 from elvira_pddl.pddl.syntax import EQUALITY, ActionSchema, Atom, Domain, Problem
 
 Fact = tuple[str, tuple[str, ...]]
 
 
-@dataclass(frozen=True)
-class GroundAction:
+class GroundAction(NamedTuple):
     """One reachable action instance: its name and arguments, and its fluent conditions and effects."""
 
     schema: str
@@ -82,6 +83,19 @@ class _Facts:
 
 # an argument: a parameter index (>= 0) or a constant object name
 _Arg = int | str
+_Getter = Callable[[tuple], tuple]
+
+
+def _getter(args: tuple[_Arg, ...]) -> _Getter:
+    """A function from a binding (one value per parameter) to the atom's arguments."""
+    if all(isinstance(a, int) for a in args):
+        if not args:
+            return lambda b: ()
+        if len(args) == 1:
+            i = args[0]
+            return lambda b: (b[i],)
+        return itemgetter(*args)  # type: ignore[return-value]
+    return lambda b: tuple(a if isinstance(a, str) else b[a] for a in args)
 
 
 @dataclass
@@ -99,6 +113,11 @@ class _Schema:
     fluent_neg: list[tuple[str, tuple[_Arg, ...]]]
     add: list[tuple[str, tuple[_Arg, ...]]]
     delete: list[tuple[str, tuple[_Arg, ...]]]
+    compiled: tuple[list[tuple[str, _Getter]], ...] = ()
+
+    def compile_getters(self) -> None:
+        self.compiled = tuple([(p, _getter(a)) for p, a in atoms] for atoms in (
+            self.fluent_pos, self.fluent_neg, self.add, self.delete, self.static_neg))
 
 
 def _compile(action: ActionSchema, fluents: frozenset[str], objects_of: Mapping[str, list[str]]) -> _Schema:
@@ -123,6 +142,7 @@ def _compile(action: ActionSchema, fluents: frozenset[str], objects_of: Mapping[
             (s.fluent_neg if atom[0] in fluents else s.static_neg).append((atom[0], args(atom)))
     s.add = [(p, args((p, a))) for p, a in action.add]
     s.delete = [(p, args((p, a))) for p, a in action.delete]
+    s.compile_getters()
     return s
 
 
@@ -142,18 +162,16 @@ class _Grounder:
         todo = list(atoms)
         while todo and bindings:
             bound = {i for i, v in enumerate(bindings[0]) if v is not None}
-            best = max(range(len(todo)), key=lambda k: (
-                sum(1 for a in todo[k][1] if isinstance(a, str) or a in bound),
-                -len(self.facts.by_pred.get(todo[k][0], ()))))
+            best = min(range(len(todo)), key=lambda k: self._fanout(todo[k], bound))
             pred, args = todo.pop(best)
             fixed = tuple(k for k, a in enumerate(args) if isinstance(a, str) or a in bound)
             free = [(k, a) for k, a in enumerate(args) if not (isinstance(a, str) or a in bound)]
             index = self.facts.index(pred, fixed)
             out: list[tuple[str | None, ...]] = []
             sets = schema.domain_sets
+            key_of = _getter(tuple(args[k] for k in fixed))
             for b in bindings:
-                key = tuple(_value(args[k], b) for k in fixed)
-                for fact in index.get(key, ()):
+                for fact in index.get(key_of(b), ()):
                     nb = list(b)
                     ok = True
                     for k, pi in free:
@@ -184,6 +202,17 @@ class _Grounder:
             bindings = full
         return bindings
 
+    def _fanout(self, atom: tuple[str, tuple[_Arg, ...]], bound: set[int]) -> float:
+        """Expected matches of ``atom`` per binding, given the bound parameters (smallest joins first)."""
+        pred, args = atom
+        n = len(self.facts.by_pred.get(pred, ()))
+        fixed = tuple(k for k, a in enumerate(args) if isinstance(a, str) or a in bound)
+        if not fixed:
+            return float(n)
+        if len(fixed) == len(args):
+            return 0.0
+        return n / max(1, len(self.facts.index(pred, fixed)))
+
     def accept(self, schema: _Schema, binding: tuple[str | None, ...]) -> bool:
         """Static negative preconditions and (in)equalities hold (parameters already have the right types)."""
         for a, b in schema.equal:
@@ -192,18 +221,17 @@ class _Grounder:
         for a, b in schema.unequal:
             if _value(a, binding) == _value(b, binding):
                 return False
-        for pred, args in schema.static_neg:
-            if tuple(_value(a, binding) for a in args) in self.static.by_pred.get(pred, ()):
+        for pred, get in schema.compiled[4]:
+            if get(binding) in self.static.by_pred.get(pred, ()):
                 return False
         return True
 
 
 def _instantiate(schema: _Schema, b: tuple[str | None, ...]) -> GroundAction:
-    def facts(atoms: list[tuple[str, tuple[_Arg, ...]]]) -> tuple[Fact, ...]:
-        return tuple((p, tuple(_value(a, b) for a in args)) for p, args in atoms)
-
-    return GroundAction(schema.action.name, tuple(b), facts(schema.fluent_pos),  # type: ignore[arg-type]
-                        facts(schema.fluent_neg), facts(schema.add), facts(schema.delete))
+    pos, neg, add, delete, _ = schema.compiled
+    return GroundAction(schema.action.name, b,  # type: ignore[arg-type]
+                        tuple([(p, g(b)) for p, g in pos]), tuple([(p, g(b)) for p, g in neg]),
+                        tuple([(p, g(b)) for p, g in add]), tuple([(p, g(b)) for p, g in delete]))
 
 
 def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from elvira_pddl.pddl.engine import DEFAULT_SEARCH, solve_task
 from elvira_pddl.pddl.ground import ground
+from elvira_pddl.pddl.project import prune_unreachable
 from elvira_pddl.pddl.result import CallRecord, PddlPlan, Step
 from elvira_pddl.pddl.sas import encode
 from elvira_pddl.pddl.scenegraph import SceneGraph
@@ -55,10 +56,11 @@ class _Run:
         return None if self.deadline is None else self.deadline - time.perf_counter()
 
     def solve(self, domain: Domain, problem: Problem, level: int, widened: int,
-              scope: Scope | None) -> tuple[PlanStatus, list[Step], str]:
-        """Ground the (scoped) problem and search it; (status, plan, message)."""
+              scope: Scope | None, project: Iterable[str]) -> tuple[PlanStatus, list[Step], str]:
+        """Ground the (scoped) problem, drop actions a projection on ``project`` rules out, search it."""
         t0 = time.perf_counter()
         g = ground(domain, problem, None if scope is None else scope.keep, None if scope is None else scope.image)
+        g = prune_unreachable(g, project)
         record = CallRecord(level, widened, g.objects, len(g.actions), "unsolvable", 0, 0.0, 0.0)
         self.calls.append(record)
         if not g.goal_possible:
@@ -90,7 +92,7 @@ def plan_flat(domain: Domain, problem: Problem, timeout: float | None = None,
               search: str = DEFAULT_SEARCH) -> PddlPlan:
     """Ground the whole problem and search it."""
     run = _Run(timeout, search)
-    status, plan, message = run.solve(domain, problem, 0, 0, None)
+    status, plan, message = run.solve(domain, problem, 0, 0, None, problem.objects)
     return run.finish(status, plan, "flat", message)
 
 
@@ -143,7 +145,8 @@ def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: floa
     for level in range(graph.top, -1, -1):
         steps = _widenings(graph, level, used, anchors, relevant, everything)
         for widened, (nodes, objects) in enumerate(steps):
-            status, plan, message = run.solve(domain, problem, level, widened, _scope(graph, level, nodes, objects))
+            status, plan, message = run.solve(domain, problem, level, widened, _scope(graph, level, nodes, objects),
+                                              objects & pruned)
             if status is PlanStatus.SOLVED or status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
                 break
         if status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
@@ -151,7 +154,7 @@ def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: floa
         if status is not PlanStatus.SOLVED:
             if level == 0:  # the last widening at the ground level is the whole problem
                 return run.finish(status, [], "hpwa", message)
-            status, plan, message = run.solve(domain, problem, 0, len(WIDENINGS), None)
+            status, plan, message = run.solve(domain, problem, 0, len(WIDENINGS), None, pruned)
             return run.finish(status, plan, "hpwa", message)
         used = _used(graph, plan, level, anchors)
     return run.finish(PlanStatus.SOLVED, plan, "hpwa")
