@@ -8,9 +8,11 @@ nodes the plan above used (and of the nodes where the goal's objects are), and o
 ground-level plan is the answer: its actions touch only objects of its scope, and every fact about those is the
 same as in the full problem, so it is a plan of the full problem.
 
-A refinement that fails is widened: the neighbours of the used nodes above are added, then every node of the
-level, then every object; when even that fails at an abstract level (an abstraction can lose plans, e.g. through
-negative preconditions), the whole problem is planned flat. So HPWA finds a plan whenever flat planning does.
+The ground level is refined in windows (``window.py``): a few subgoals of the plan above at a time, each over
+the few nodes and objects they touch. A refinement that fails is widened: the neighbours of the used nodes above
+are added, then every node of the level, then every object (at the ground level: the whole problem, planned as
+one); when even that fails at an abstract level (an abstraction can lose plans, e.g. through negative
+preconditions), the whole problem is planned flat. So HPWA finds a plan whenever flat planning does.
 """
 
 from __future__ import annotations
@@ -20,16 +22,19 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from elvira_pddl.pddl.engine import DEFAULT_SEARCH, solve_task
-from elvira_pddl.pddl.ground import ground
+from elvira_pddl.pddl.ground import Fact, GroundAction, ground
 from elvira_pddl.pddl.project import prune_unreachable
 from elvira_pddl.pddl.result import CallRecord, PddlPlan, Step
 from elvira_pddl.pddl.sas import encode
 from elvira_pddl.pddl.scenegraph import SceneGraph
 from elvira_pddl.pddl.syntax import Domain, Problem
+from elvira_pddl.pddl.window import refine_windows
 from elvira_pddl.planner.base import PlanStatus
 
 #: widening steps of a refinement: the used nodes above, with their neighbours, every node, every object
 WIDENINGS = ("used", "neighbours", "level", "all")
+#: subgoals (picks, placements, openings...) of the abstract plan per ground-level window
+DEFAULT_WINDOW = 2
 
 
 @dataclass
@@ -44,7 +49,8 @@ class Scope:
 class _Run:
     """One planning run: deadline, CPU accounting and the records of every call."""
 
-    def __init__(self, timeout: float | None, search: str) -> None:
+    def __init__(self, domain: Domain, timeout: float | None, search: str) -> None:
+        self.domain = domain
         self.start = time.perf_counter()
         self.cpu0 = time.process_time()
         self.deadline = None if timeout is None else self.start + timeout
@@ -55,35 +61,54 @@ class _Run:
     def remaining(self) -> float | None:
         return None if self.deadline is None else self.deadline - time.perf_counter()
 
-    def solve(self, domain: Domain, problem: Problem, level: int, widened: int,
-              scope: Scope | None, project: Iterable[str]) -> tuple[PlanStatus, list[Step], str]:
-        """Ground the (scoped) problem, drop actions a projection on ``project`` rules out, search it."""
+    def solve(self, problem: Problem, level: int, widened: int, scope: Scope | None,
+              project: Iterable[str]) -> tuple[PlanStatus, list[GroundAction], str, frozenset[Fact]]:
+        """Ground the (scoped) problem, drop actions a projection on ``project`` rules out, search it.
+
+        Returns the status, the plan as ground actions, a message and the grounded initial state.
+        """
         t0 = time.perf_counter()
-        g = ground(domain, problem, None if scope is None else scope.keep, None if scope is None else scope.image)
+        g = ground(self.domain, problem, None if scope is None else scope.keep,
+                   None if scope is None else scope.image)
         g = prune_unreachable(g, project)
         record = CallRecord(level, widened, g.objects, len(g.actions), "unsolvable", 0, 0.0, 0.0)
         self.calls.append(record)
+        init = frozenset(g.init)
         if not g.goal_possible:
             record.ground_s = time.perf_counter() - t0
-            return PlanStatus.UNSOLVABLE, [], "goal unreachable"
+            return PlanStatus.UNSOLVABLE, [], "goal unreachable", init
         task = encode(g).task
         record.actions = len(task.operators)
         record.ground_s = time.perf_counter() - t0
         left = self.remaining()
         if left is not None and left <= 0:
             record.status = PlanStatus.TIMEOUT.value
-            return PlanStatus.TIMEOUT, [], "time limit reached while grounding"
+            return PlanStatus.TIMEOUT, [], "time limit reached while grounding", init
         result = solve_task(task, left, self.search)
         record.search_s = result.planning_time_s
         record.status = result.status.value
         record.plan_length = len(result.plan)
         record.expanded = result.stats.get("expanded")  # type: ignore[assignment]
         self.search_cpu += float(result.stats.get("process_cpu_s", 0.0) or 0.0)
-        return result.status, [tuple(step) for step in result.plan], result.message
+        if result.status is not PlanStatus.SOLVED:
+            return result.status, [], result.message, init
+        by_name: dict[str, list[int]] = {}
+        for k, step in enumerate(result.plan):
+            by_name.setdefault(" ".join(step), []).append(k)
+        plan: list[GroundAction | None] = [None] * len(result.plan)
+        for act in g.actions:
+            for k in by_name.get(act.name, ()):
+                plan[k] = act
+        if any(a is None for a in plan):
+            return PlanStatus.ERROR, [], "the planner returned an action that is not in the task", init
+        return PlanStatus.SOLVED, plan, "", init  # type: ignore[return-value]
 
-    def finish(self, status: PlanStatus, plan: list[Step], method: str, message: str = "") -> PddlPlan:
+    def finish(self, status: PlanStatus, plan: list[GroundAction] | list[Step], method: str,
+               message: str = "") -> PddlPlan:
         searches = sum(c.search_s for c in self.calls)
-        return PddlPlan(status, plan if status is PlanStatus.SOLVED else [], method,
+        steps = [a if isinstance(a, tuple) and not isinstance(a, GroundAction) else (a.schema, *a.args)
+                 for a in plan]
+        return PddlPlan(status, steps if status is PlanStatus.SOLVED else [], method,  # type: ignore[arg-type]
                         time.perf_counter() - self.start, time.process_time() - self.cpu0 + self.search_cpu,
                         self.calls, message, {"search_wall_s": round(searches, 6), "calls": len(self.calls)})
 
@@ -91,22 +116,26 @@ class _Run:
 def plan_flat(domain: Domain, problem: Problem, timeout: float | None = None,
               search: str = DEFAULT_SEARCH) -> PddlPlan:
     """Ground the whole problem and search it."""
-    run = _Run(timeout, search)
-    status, plan, message = run.solve(domain, problem, 0, 0, None, problem.objects)
+    run = _Run(domain, timeout, search)
+    status, plan, message, _ = run.solve(problem, 0, 0, None, problem.objects)
     return run.finish(status, plan, "flat", message)
 
 
 def relevant_objects(domain: Domain, problem: Problem, graph: SceneGraph) -> set[str]:
     """Objects of the ``prune`` types that the goal names, and those sharing an initial fact with one of them."""
-    prune = graph.mapping.prune
-    below = domain.subtypes()
-    pruned = {o for o, t in problem.objects.items() if any(t in below[p] for p in prune)}
+    pruned = _pruned(domain, problem, graph)
     goal = {a for _, args in problem.goal_pos + problem.goal_neg for a in args if a in pruned}
     result = set(goal)
     for _, args in problem.init:
         if any(a in goal for a in args):
             result.update(a for a in args if a in pruned)
     return result
+
+
+def _pruned(domain: Domain, problem: Problem, graph: SceneGraph) -> set[str]:
+    below = domain.subtypes()
+    prune = graph.mapping.prune
+    return {o for o, t in problem.objects.items() if any(t in below[p] for p in prune)}
 
 
 def _scope(graph: SceneGraph, level: int, nodes: Iterable[str], objects: set[str]) -> Scope:
@@ -122,31 +151,44 @@ def _scope(graph: SceneGraph, level: int, nodes: Iterable[str], objects: set[str
     return Scope(keep, image, nodes)
 
 
-def _used(graph: SceneGraph, plan: list[Step], level: int, anchors: Iterable[str]) -> set[str]:
-    used = {a for step in plan for a in step[1:] if graph.level_of.get(a) == level}
+def _used(graph: SceneGraph, plan: list[GroundAction], level: int, anchors: Iterable[str]) -> set[str]:
+    used = {a for act in plan for a in act.args if graph.level_of.get(a) == level}
     used.update(graph.ancestor(n, level) for n in anchors if graph.level_of[n] <= level)
     return used
 
 
 def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: float | None = None,
-              search: str = DEFAULT_SEARCH) -> PddlPlan:
-    """Plan with HPWA over ``graph`` (see the module docstring); the plan is in the problem's action names."""
-    run = _Run(timeout, search)
-    hierarchy_objects = set(graph.level_of)
-    below = domain.subtypes()
-    prune = graph.mapping.prune
-    pruned = {o for o, t in problem.objects.items() if any(t in below[p] for p in prune)}
-    others = {o for o in problem.objects if o not in hierarchy_objects and o not in pruned}
+              search: str = DEFAULT_SEARCH, window: int | None = DEFAULT_WINDOW,
+              levels: Iterable[int] | None = None) -> PddlPlan:
+    """Plan with HPWA over ``graph`` (see the module docstring); the plan is in the problem's action names.
+
+    ``levels`` are the abstract levels planned, top first (default: every level above the ground);
+    ``window`` is the number of subgoals per ground-level window (None: refine the ground level as a whole).
+    """
+    run = _Run(domain, timeout, search)
+    pruned = _pruned(domain, problem, graph)
+    others = {o for o in problem.objects if o not in graph.level_of and o not in pruned}
     relevant = relevant_objects(domain, problem, graph) | others
     anchors = [graph.anchor[o] for o in relevant if o in graph.anchor]
     everything = relevant | pruned
+    abstract = sorted(set(range(1, graph.top + 1) if levels is None else levels) - {0}, reverse=True)
     used: set[str] = set(graph.nodes[graph.top])
-    plan: list[Step] = []
-    for level in range(graph.top, -1, -1):
-        steps = _widenings(graph, level, used, anchors, relevant, everything)
-        for widened, (nodes, objects) in enumerate(steps):
-            status, plan, message = run.solve(domain, problem, level, widened, _scope(graph, level, nodes, objects),
-                                              objects & pruned)
+    plan: list[GroundAction] = []
+    init: frozenset[Fact] = frozenset()
+    above = graph.top
+    for level in abstract + [0]:
+        if level == 0 and window is not None and abstract:
+            status, steps, message = refine_windows(
+                problem, domain.fluent_predicates(), graph, above, plan, init, window, others,
+                lambda sub, nodes, objects, widened: _window_call(run, graph, sub, nodes, objects, widened, pruned))
+            if status is PlanStatus.SOLVED:
+                return run.finish(status, steps, "hpwa")
+            if status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
+                return run.finish(status, [], "hpwa", message)
+        steps_k = _widenings(graph, level, above, used, anchors, relevant, everything)
+        for widened, (nodes, objects) in enumerate(steps_k):
+            status, plan, message, init = run.solve(problem, level, widened, _scope(graph, level, nodes, objects),
+                                                    objects & pruned)
             if status is PlanStatus.SOLVED or status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
                 break
         if status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
@@ -154,15 +196,22 @@ def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: floa
         if status is not PlanStatus.SOLVED:
             if level == 0:  # the last widening at the ground level is the whole problem
                 return run.finish(status, [], "hpwa", message)
-            status, plan, message = run.solve(domain, problem, 0, len(WIDENINGS), None, pruned)
+            status, plan, message, _ = run.solve(problem, 0, len(WIDENINGS), None, pruned)
             return run.finish(status, plan, "hpwa", message)
         used = _used(graph, plan, level, anchors)
+        above = level
     return run.finish(PlanStatus.SOLVED, plan, "hpwa")
 
 
-def _widenings(graph: SceneGraph, level: int, used_above: set[str], anchors: list[str], relevant: set[str],
-               everything: set[str]) -> list[tuple[set[str], set[str]]]:
-    """(nodes of ``level``, objects) of each widening step, without repeats."""
+def _window_call(run: _Run, graph: SceneGraph, sub: Problem, nodes: set[str], objects: set[str], widened: int,
+                 pruned: set[str]) -> tuple[PlanStatus, list[Step], str, dict[str, GroundAction]]:
+    status, plan, message, _ = run.solve(sub, 0, widened, _scope(graph, 0, nodes, objects), objects & pruned)
+    return status, [(a.schema, *a.args) for a in plan], message, {a.name: a for a in plan}
+
+
+def _widenings(graph: SceneGraph, level: int, above: int, used_above: set[str], anchors: list[str],
+               relevant: set[str], everything: set[str]) -> list[tuple[set[str], set[str]]]:
+    """(nodes of ``level``, objects) of each widening step, without repeats (``used_above`` are of ``above``)."""
     everyone = set(graph.nodes[level])
     if level == graph.top:
         candidates = [(everyone, relevant), (everyone, everything)]
@@ -174,9 +223,13 @@ def _widenings(graph: SceneGraph, level: int, used_above: set[str], anchors: lis
             parent = graph.parent.get(n)
             if parent is not None:
                 wider.update(graph.children[parent])
+
+        def below(nodes: set[str]) -> set[str]:
+            return {d for n in nodes for d in graph.descendants(n) if graph.level_of[d] == level}
+
         candidates = [
-            ({c for n in used_above for c in graph.children.get(n, ())} | own, relevant),
-            ({c for n in wider for c in graph.children.get(n, ())} | own, relevant),
+            (below(used_above) | own, relevant),
+            (below(wider) | own, relevant),
             (everyone, relevant),
             (everyone, everything),
         ]

@@ -1,0 +1,107 @@
+"""Window refinement: turn an abstract plan into ground actions a few abstract subgoals at a time.
+
+The abstract plan is cut after every ``window``-th action that changes a fact without hierarchy nodes in it
+(picking, placing, opening: a *subgoal*). Each chunk is planned on the ground level from the state the chunks
+before it reached, over the nodes its abstract actions use (and where its objects are now), with the objects
+it touches, to the goal that those facts are as the abstract plan has them after the chunk (the last chunk
+adds the problem's goal). A chunk that fails is widened to the neighbours of its nodes; when that fails too,
+the caller plans the rest as one problem. Chunks keep each search small: a few rooms and one or two items.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+from elvira_pddl.pddl.ground import Fact, GroundAction
+from elvira_pddl.pddl.scenegraph import SceneGraph
+from elvira_pddl.pddl.syntax import Problem
+from elvira_pddl.planner.base import PlanStatus
+
+Step = tuple[str, ...]
+#: (problem, level-0 nodes, objects, widening step) -> (status, plan, message, ground actions by name)
+Solver = Callable[[Problem, set[str], set[str], int], tuple[PlanStatus, list[Step], str, dict[str, GroundAction]]]
+
+
+@dataclass
+class Chunk:
+    """Abstract actions of one chunk and the abstract state after them."""
+
+    steps: list[GroundAction]
+    after: frozenset[Fact]
+
+
+def apply(state: set[Fact] | frozenset[Fact], act: GroundAction) -> set[Fact]:
+    """The state after ``act`` (add after delete)."""
+    return (set(state) - set(act.delete)) | set(act.add)
+
+
+def chunks(plan: list[GroundAction], start: frozenset[Fact], graph: SceneGraph, window: int) -> list[Chunk]:
+    """The abstract plan cut after every ``window``-th subgoal action."""
+    out: list[Chunk] = []
+    state = set(start)
+    current: list[GroundAction] = []
+    events = 0
+    for act in plan:
+        state = apply(state, act)
+        current.append(act)
+        if any(not _positional(f, graph) for f in act.add + act.delete):
+            events += 1
+            if events == window:
+                out.append(Chunk(current, frozenset(state)))
+                current, events = [], 0
+    if current or not out:
+        out.append(Chunk(current, frozenset(state)))
+    return out
+
+
+def _positional(fact: Fact, graph: SceneGraph) -> bool:
+    return any(a in graph.level_of for a in fact[1])
+
+
+def refine_windows(problem: Problem, fluents: frozenset[str], graph: SceneGraph, level: int,
+                   plan: list[GroundAction], abstract_init: frozenset[Fact], window: int, always: set[str],
+                   solve: Solver) -> tuple[PlanStatus, list[Step], str]:
+    """The ground plan for ``plan`` (actions of ``level``), chunk by chunk; a failed chunk ends with its status."""
+    static = frozenset(f for f in problem.init if f[0] not in fluents)
+    state = {f for f in problem.init if f[0] in fluents}
+    result: list[Step] = []
+    parts = chunks(plan, abstract_init, graph, window)
+    anchors = {p for p, _, _ in graph.mapping.anchors}
+    for i, chunk in enumerate(parts):
+        used = {a for act in chunk.steps for a in act.args if graph.level_of.get(a) == level}
+        objects = {a for act in chunk.steps for a in act.args if a not in graph.level_of} | always
+        goal_pos = [f for f in chunk.after if not _positional(f, graph) and _within(f, objects)]
+        goal_neg = [f for f in state if not _positional(f, graph) and _within(f, objects) and f not in chunk.after]
+        if i == len(parts) - 1:
+            goal_pos += [f for f in problem.goal_pos if f not in goal_pos]
+            goal_neg += [f for f in problem.goal_neg if f not in goal_neg]
+            objects |= {a for _, args in problem.goal_pos + problem.goal_neg for a in args
+                        if a not in graph.level_of}
+        here = {args[n] for pred, args in state if pred in anchors
+                for p, o, n in graph.mapping.anchors if p == pred and args[o] in objects}
+        used |= {graph.ancestor(n, level) for n in here if graph.level_of[n] <= level}
+        sub = replace(problem, init=static | frozenset(state), goal_pos=tuple(goal_pos), goal_neg=tuple(goal_neg))
+        status, steps, message = PlanStatus.UNSOLVABLE, [], ""
+        for widened, nodes in enumerate((used, _with_neighbours(graph, used))):
+            ground_nodes = {d for n in nodes for d in graph.descendants(n) if graph.level_of[d] == 0}
+            status, steps, message, actions = solve(sub, ground_nodes, objects, widened)
+            if status is not PlanStatus.UNSOLVABLE:
+                break
+        if status is not PlanStatus.SOLVED:
+            return status, result, message
+        for step in steps:
+            state = apply(state, actions[" ".join(step)])
+        result.extend(steps)
+    return PlanStatus.SOLVED, result, ""
+
+
+def _within(fact: Fact, objects: set[str]) -> bool:
+    return all(a in objects for a in fact[1])
+
+
+def _with_neighbours(graph: SceneGraph, nodes: set[str]) -> set[str]:
+    wider = set(nodes)
+    for n in nodes:
+        wider.update(graph.neighbours.get(n, ()))
+    return wider
