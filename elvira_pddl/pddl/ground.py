@@ -84,6 +84,8 @@ class _Facts:
 # an argument: a parameter index (>= 0) or a constant object name
 _Arg = int | str
 _Getter = Callable[[tuple], tuple]
+#: one join step: predicate, bound positions, (position, parameter) pairs it binds, key of a binding
+_Step = tuple[str, tuple[int, ...], tuple[tuple[int, int], ...], _Getter]
 
 
 def _getter(args: tuple[_Arg, ...]) -> _Getter:
@@ -155,28 +157,43 @@ class _Grounder:
         self.schemas = schemas
         self.facts = facts  # static facts and the fluent facts reached so far
         self.static = static
+        self.orders: dict[object, list[_Step]] = {}
 
-    def join(self, schema: _Schema, atoms: list[tuple[str, tuple[_Arg, ...]]],
-             bindings: list[tuple[str | None, ...]]) -> list[tuple[str | None, ...]]:
-        """Extend ``bindings`` through ``atoms`` (most-bound atom first), then by type over the rest."""
+    def _order(self, atoms: list[tuple[str, tuple[_Arg, ...]]], bound: set[int]) -> list[_Step]:
+        """The join steps for ``atoms`` given the bound parameters: smallest expected fan-out first."""
         todo = list(atoms)
-        while todo and bindings:
-            bound = {i for i, v in enumerate(bindings[0]) if v is not None}
+        bound = set(bound)
+        steps = []
+        while todo:
             best = min(range(len(todo)), key=lambda k: self._fanout(todo[k], bound))
             pred, args = todo.pop(best)
             fixed = tuple(k for k, a in enumerate(args) if isinstance(a, str) or a in bound)
-            free = [(k, a) for k, a in enumerate(args) if not (isinstance(a, str) or a in bound)]
+            free = tuple((k, a) for k, a in enumerate(args) if not (isinstance(a, str) or a in bound))
+            steps.append((pred, fixed, free, _getter(tuple(args[k] for k in fixed))))
+            bound.update(a for _, a in free)  # type: ignore[misc]
+        return steps
+
+    def join(self, schema: _Schema, atoms: list[tuple[str, tuple[_Arg, ...]]],
+             bindings: list[tuple[str | None, ...]], key: object) -> list[tuple[str | None, ...]]:
+        """Extend ``bindings`` through ``atoms`` (in an order cached under ``key``), then by type over the rest."""
+        if not bindings:
+            return []
+        steps = self.orders.get(key)
+        if steps is None:
+            steps = self._order(atoms, {i for i, v in enumerate(bindings[0]) if v is not None})
+            self.orders[key] = steps
+        sets = schema.domain_sets
+        for pred, fixed, free, key_of in steps:
+            if not bindings:
+                break
             index = self.facts.index(pred, fixed)
             out: list[tuple[str | None, ...]] = []
-            sets = schema.domain_sets
-            key_of = _getter(tuple(args[k] for k in fixed))
             for b in bindings:
                 for fact in index.get(key_of(b), ()):
                     nb = list(b)
                     ok = True
                     for k, pi in free:
                         obj = fact[k]
-                        assert isinstance(pi, int)
                         if nb[pi] is None:
                             if obj not in sets[pi]:
                                 ok = False
@@ -294,7 +311,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
     for schema in schemas:  # actions without fluent preconditions: once
         if not schema.fluent_pos:
             empty = (None,) * len(schema.domains)
-            emit(schema, grounder.join(schema, schema.static_pos, [empty]), new)
+            emit(schema, grounder.join(schema, schema.static_pos, [empty], (id(schema), -1)), new)
     while delta:
         for schema in schemas:
             for j, (pred, args) in enumerate(schema.fluent_pos):
@@ -320,7 +337,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
                     if ok:
                         starts.append(tuple(nb))
                 rest = schema.static_pos + schema.fluent_pos[:j] + schema.fluent_pos[j + 1:]
-                emit(schema, grounder.join(schema, rest, starts), new)
+                emit(schema, grounder.join(schema, rest, starts, (id(schema), j)), new)
         delta = {}
         for pred, argset in new.items():
             for args in argset:

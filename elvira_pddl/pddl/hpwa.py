@@ -49,8 +49,9 @@ class Scope:
 class _Run:
     """One planning run: deadline, CPU accounting and the records of every call."""
 
-    def __init__(self, domain: Domain, timeout: float | None, search: str) -> None:
+    def __init__(self, domain: Domain, timeout: float | None, search: str, top_search: str | None = None) -> None:
         self.domain = domain
+        self.top_search = top_search or search
         self.start = time.perf_counter()
         self.cpu0 = time.process_time()
         self.deadline = None if timeout is None else self.start + timeout
@@ -62,7 +63,7 @@ class _Run:
         return None if self.deadline is None else self.deadline - time.perf_counter()
 
     def solve(self, problem: Problem, level: int, widened: int, scope: Scope | None,
-              project: Iterable[str]) -> tuple[PlanStatus, list[GroundAction], str, frozenset[Fact]]:
+              project: Iterable[str], top: bool = False) -> tuple[PlanStatus, list[GroundAction], str, frozenset[Fact]]:
         """Ground the (scoped) problem, drop actions a projection on ``project`` rules out, search it.
 
         Returns the status, the plan as ground actions, a message and the grounded initial state.
@@ -84,7 +85,7 @@ class _Run:
         if left is not None and left <= 0:
             record.status = PlanStatus.TIMEOUT.value
             return PlanStatus.TIMEOUT, [], "time limit reached while grounding", init
-        result = solve_task(task, left, self.search)
+        result = solve_task(task, left, self.top_search if top else self.search)
         record.search_s = result.planning_time_s
         record.status = result.status.value
         record.plan_length = len(result.plan)
@@ -159,13 +160,13 @@ def _used(graph: SceneGraph, plan: list[GroundAction], level: int, anchors: Iter
 
 def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: float | None = None,
               search: str = DEFAULT_SEARCH, window: int | None = DEFAULT_WINDOW,
-              levels: Iterable[int] | None = None) -> PddlPlan:
+              levels: Iterable[int] | None = None, top_search: str | None = None) -> PddlPlan:
     """Plan with HPWA over ``graph`` (see the module docstring); the plan is in the problem's action names.
 
     ``levels`` are the abstract levels planned, top first (default: every level above the ground);
     ``window`` is the number of subgoals per ground-level window (None: refine the ground level as a whole).
     """
-    run = _Run(domain, timeout, search)
+    run = _Run(domain, timeout, search, top_search)
     pruned = _pruned(domain, problem, graph)
     others = {o for o in problem.objects if o not in graph.level_of and o not in pruned}
     relevant = relevant_objects(domain, problem, graph) | others
@@ -188,7 +189,7 @@ def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: floa
         steps_k = _widenings(graph, level, above, used, anchors, relevant, everything)
         for widened, (nodes, objects) in enumerate(steps_k):
             status, plan, message, init = run.solve(problem, level, widened, _scope(graph, level, nodes, objects),
-                                                    objects & pruned)
+                                                    objects & pruned, top=level == abstract[0])
             if status is PlanStatus.SOLVED or status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
                 break
         if status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):

@@ -110,7 +110,7 @@ def encode(grounding: Grounding, *, relevance: bool = True) -> SasEncoding:
         for i, f in enumerate(group):
             fact_value[f] = (var, i)
         none_value[var] = len(values)
-        values.append(f"NegatedAtom {group[0][0]}-none")
+        values.append("<none of those>")
         variables.append(tuple(values))
         names.append(f"var{var}")
         initial.append(true[0] if true else none_value[var])

@@ -73,11 +73,12 @@ def refine_windows(problem: Problem, fluents: frozenset[str], graph: SceneGraph,
         objects = {a for act in chunk.steps for a in act.args if a not in graph.level_of} | always
         goal_pos = [f for f in chunk.after if not _positional(f, graph) and _within(f, objects)]
         goal_neg = [f for f in state if not _positional(f, graph) and _within(f, objects) and f not in chunk.after]
-        if i == len(parts) - 1:
-            goal_pos += [f for f in problem.goal_pos if f not in goal_pos]
-            goal_neg += [f for f in problem.goal_neg if f not in goal_neg]
-            objects |= {a for _, args in problem.goal_pos + problem.goal_neg for a in args
-                        if a not in graph.level_of}
+        if i == len(parts) - 1:  # the problem's goal, where the chunks before have not reached it
+            extra_pos = [f for f in problem.goal_pos if f not in goal_pos and (f not in state or _within(f, objects))]
+            extra_neg = [f for f in problem.goal_neg if f not in goal_neg and (f in state or _within(f, objects))]
+            goal_pos += extra_pos
+            goal_neg += extra_neg
+            objects |= {a for _, args in extra_pos + extra_neg for a in args if a not in graph.level_of}
         here = {args[n] for pred, args in state if pred in anchors
                 for p, o, n in graph.mapping.anchors if p == pred and args[o] in objects}
         used |= {graph.ancestor(n, level) for n in here if graph.level_of[n] <= level}
