@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from elvira_pddl.pddl.engine import DEFAULT_SEARCH, solve_task
 from elvira_pddl.pddl.ground import Fact, GroundAction, ground
@@ -28,13 +28,16 @@ from elvira_pddl.pddl.result import CallRecord, PddlPlan, Step
 from elvira_pddl.pddl.sas import encode
 from elvira_pddl.pddl.scenegraph import SceneGraph
 from elvira_pddl.pddl.syntax import Domain, Problem
-from elvira_pddl.pddl.window import refine_windows
+from elvira_pddl.pddl.agenda import next_batch, positions
+from elvira_pddl.pddl.window import apply, exact_predicates, refine_windows
 from elvira_pddl.planner.base import PlanStatus
 
 #: widening steps of a refinement: the used nodes above, with their neighbours, every node, every object
 WIDENINGS = ("used", "neighbours", "level", "all")
 #: subgoals (picks, placements, openings...) of the abstract plan per ground-level window
-DEFAULT_WINDOW = 2
+DEFAULT_WINDOW = 4
+#: goal facts per agenda step
+DEFAULT_BATCH = 2
 
 
 @dataclass
@@ -160,28 +163,107 @@ def _used(graph: SceneGraph, plan: list[GroundAction], level: int, anchors: Iter
 
 def plan_hpwa(domain: Domain, problem: Problem, graph: SceneGraph, timeout: float | None = None,
               search: str = DEFAULT_SEARCH, window: int | None = DEFAULT_WINDOW,
-              levels: Iterable[int] | None = None, top_search: str | None = None) -> PddlPlan:
+              levels: Iterable[int] | None = None, top_search: str | None = None,
+              batch: int | None = DEFAULT_BATCH) -> PddlPlan:
     """Plan with HPWA over ``graph`` (see the module docstring); the plan is in the problem's action names.
 
-    ``levels`` are the abstract levels planned, top first (default: every level above the ground);
-    ``window`` is the number of subgoals per ground-level window (None: refine the ground level as a whole).
+    ``levels`` are the abstract levels planned, top first (default: the top level only); ``window`` is the
+    number of subgoals per ground-level window (None: refine the ground level as a whole); ``batch`` the goal
+    facts per agenda step (None: the whole goal at once).
     """
     run = _Run(domain, timeout, search, top_search)
+    if batch is not None and levels is None:
+        steps = _plan_agenda(run, domain, problem, graph, batch, window)
+        if steps is not None:
+            return run.finish(PlanStatus.SOLVED, steps, "hpwa")
+        if run.remaining() is not None and run.remaining() <= 0:  # type: ignore[operator]
+            return run.finish(PlanStatus.TIMEOUT, [], "hpwa", "time limit reached")
+    return _plan_joint(run, domain, problem, graph, window, levels)
+
+
+def _plan_agenda(run: _Run, domain: Domain, problem: Problem, graph: SceneGraph, batch: int,
+                 window: int | None) -> list[Step] | None:
+    """Plan the goal a batch at a time (``agenda.py``): top level, then ground windows, from the state reached.
+
+    None when a batch fails (the caller then plans the goal jointly, which is complete).
+    """
+    fluents = domain.fluent_predicates()
+    static = frozenset(f for f in problem.init if f[0] not in fluents)
+    state = {f for f in problem.init if f[0] in fluents}
+    pruned = _pruned(domain, problem, graph)
+    others = {o for o in problem.objects if o not in graph.level_of and o not in pruned}
+    movable = {args[o] for pred, o, _ in graph.mapping.anchors if pred in fluents
+               for p, args in problem.init if p == pred}
+    agent = next(iter(sorted(o for o in others if o in graph.anchor)), None)
+    goal = list(problem.goal_pos)
+    remaining = [f for f in goal if f not in state]
+    steps: list[Step] = []
+    top = graph.top
+    while remaining:
+        chosen = next_batch(graph, remaining, state, agent, batch, movable)
+        current = replace(problem, init=static | frozenset(state))
+        objects = _closure({a for f in chosen for a in f[1] if a in pruned}, state, pruned, movable) | others
+        sub = replace(current, goal_pos=tuple(f for f in goal if all(a in objects or a in graph.level_of
+                                                                       for a in f[1])), goal_neg=())
+        nodes = set(graph.nodes[top])
+        status, plan, _, init = run.solve(sub, top, 0, _scope(graph, top, nodes, objects), objects & pruned,
+                                          top=True)
+        if status is not PlanStatus.SOLVED:
+            return None
+        if window is None:
+            used = _used(graph, plan, top, [w for o, w in positions(graph, state).items() if o in objects])
+            ground_nodes = {d for n in used for d in graph.descendants(n) if graph.level_of[d] == 0}
+            status, sub_plan, _, _ = run.solve(sub, 0, 0, _scope(graph, 0, ground_nodes, objects), objects & pruned)
+            if status is not PlanStatus.SOLVED:
+                return None
+            new = [(a.schema, *a.args) for a in sub_plan]
+            for act in sub_plan:
+                state = apply(state, act)
+        else:
+            status, new, _, state = refine_windows(
+                sub, fluents, graph, top, plan, init, window, others,
+                lambda p, n, o, w: _window_call(run, graph, p, n, o, w, pruned),
+                exact_predicates(domain.predicates, graph, top))
+            if status is not PlanStatus.SOLVED:
+                return None
+        steps.extend(new)
+        remaining = [f for f in goal if f not in state]
+        if any(f in state for f in problem.goal_neg):
+            return None
+    if any(f in state for f in problem.goal_neg):
+        return None
+    return steps
+
+
+def _closure(objects: set[str], state: set[Fact], pruned: set[str], movable: set[str]) -> set[str]:
+    """``objects`` and the pruned objects sharing a fact of ``state`` with one of its movable objects."""
+    result = set(objects)
+    moving = objects & movable
+    for _, args in state:
+        if any(a in moving for a in args):
+            result.update(a for a in args if a in pruned)
+    return result
+
+
+def _plan_joint(run: _Run, domain: Domain, problem: Problem, graph: SceneGraph, window: int | None,
+                levels: Iterable[int] | None) -> PddlPlan:
+    """The whole goal at once: every abstract level in turn, then the ground level (windows), widening."""
     pruned = _pruned(domain, problem, graph)
     others = {o for o in problem.objects if o not in graph.level_of and o not in pruned}
     relevant = relevant_objects(domain, problem, graph) | others
     anchors = [graph.anchor[o] for o in relevant if o in graph.anchor]
     everything = relevant | pruned
-    abstract = sorted(set(range(1, graph.top + 1) if levels is None else levels) - {0}, reverse=True)
+    abstract = sorted(set([graph.top] if levels is None else levels) - {0}, reverse=True)
     used: set[str] = set(graph.nodes[graph.top])
     plan: list[GroundAction] = []
     init: frozenset[Fact] = frozenset()
     above = graph.top
     for level in abstract + [0]:
         if level == 0 and window is not None and abstract:
-            status, steps, message = refine_windows(
+            status, steps, message, _ = refine_windows(
                 problem, domain.fluent_predicates(), graph, above, plan, init, window, others,
-                lambda sub, nodes, objects, widened: _window_call(run, graph, sub, nodes, objects, widened, pruned))
+                lambda sub, nodes, objects, widened: _window_call(run, graph, sub, nodes, objects, widened, pruned),
+                exact_predicates(domain.predicates, graph, above))
             if status is PlanStatus.SOLVED:
                 return run.finish(status, steps, "hpwa")
             if status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):

@@ -4,8 +4,9 @@ The abstract plan is cut after every ``window``-th action that changes a fact wi
 (picking, placing, opening: a *subgoal*). Each chunk is planned on the ground level from the state the chunks
 before it reached, over the nodes its abstract actions use (and where its objects are now), with the objects
 it touches, to the goal that those facts are as the abstract plan has them after the chunk (the last chunk
-adds the problem's goal). A chunk that fails is widened to the neighbours of its nodes; when that fails too,
-the caller plans the rest as one problem. Chunks keep each search small: a few rooms and one or two items.
+adds the problem's goal); facts whose arguments are not collapsed at the abstract level (the robot in a room,
+an item held) mean the same on the ground, so they are the goal. A chunk that fails is widened to the
+neighbours of its nodes, then to every node; when that fails too, the caller plans the rest as one problem. Chunks keep each search small: a few rooms and one or two items.
 """
 
 from __future__ import annotations
@@ -59,10 +60,19 @@ def _positional(fact: Fact, graph: SceneGraph) -> bool:
     return any(a in graph.level_of for a in fact[1])
 
 
+def exact_predicates(predicates: dict[str, tuple[str, ...]], graph: SceneGraph, level: int) -> set[str]:
+    """Predicates whose facts mean the same at ``level`` as on the ground: no argument of a collapsed type."""
+    below = set(graph.mapping.levels[:level])
+    return {p for p, types in predicates.items() if not below.intersection(types)}
+
+
 def refine_windows(problem: Problem, fluents: frozenset[str], graph: SceneGraph, level: int,
                    plan: list[GroundAction], abstract_init: frozenset[Fact], window: int, always: set[str],
-                   solve: Solver) -> tuple[PlanStatus, list[Step], str]:
-    """The ground plan for ``plan`` (actions of ``level``), chunk by chunk; a failed chunk ends with its status."""
+                   solve: Solver, exact: set[str]) -> tuple[PlanStatus, list[Step], str, set[Fact]]:
+    """The ground plan for ``plan`` (actions of ``level``) chunk by chunk, and the fluent state it reaches.
+
+    A chunk that fails ends the refinement with its status.
+    """
     static = frozenset(f for f in problem.init if f[0] not in fluents)
     state = {f for f in problem.init if f[0] in fluents}
     result: list[Step] = []
@@ -71,11 +81,14 @@ def refine_windows(problem: Problem, fluents: frozenset[str], graph: SceneGraph,
     for i, chunk in enumerate(parts):
         used = {a for act in chunk.steps for a in act.args if graph.level_of.get(a) == level}
         objects = {a for act in chunk.steps for a in act.args if a not in graph.level_of} | always
-        goal_pos = [f for f in chunk.after if not _positional(f, graph) and _within(f, objects)]
-        goal_neg = [f for f in state if not _positional(f, graph) and _within(f, objects) and f not in chunk.after]
+        # the chunk's goal: the facts that mean the same at both levels, as the abstract plan has them after it
+        goal_pos = [f for f in chunk.after if f[0] in exact and _within(f, objects, graph)]
+        goal_neg = [f for f in state if f[0] in exact and _within(f, objects, graph) and f not in chunk.after]
         if i == len(parts) - 1:  # the problem's goal, where the chunks before have not reached it
-            extra_pos = [f for f in problem.goal_pos if f not in goal_pos and (f not in state or _within(f, objects))]
-            extra_neg = [f for f in problem.goal_neg if f not in goal_neg and (f in state or _within(f, objects))]
+            extra_pos = [f for f in problem.goal_pos
+                         if f not in goal_pos and (f not in state or _within(f, objects, graph))]
+            extra_neg = [f for f in problem.goal_neg
+                         if f not in goal_neg and (f in state or _within(f, objects, graph))]
             goal_pos += extra_pos
             goal_neg += extra_neg
             objects |= {a for _, args in extra_pos + extra_neg for a in args if a not in graph.level_of}
@@ -84,21 +97,21 @@ def refine_windows(problem: Problem, fluents: frozenset[str], graph: SceneGraph,
         used |= {graph.ancestor(n, level) for n in here if graph.level_of[n] <= level}
         sub = replace(problem, init=static | frozenset(state), goal_pos=tuple(goal_pos), goal_neg=tuple(goal_neg))
         status, steps, message = PlanStatus.UNSOLVABLE, [], ""
-        for widened, nodes in enumerate((used, _with_neighbours(graph, used))):
+        for widened, nodes in enumerate((used, _with_neighbours(graph, used), set(graph.nodes[level]))):
             ground_nodes = {d for n in nodes for d in graph.descendants(n) if graph.level_of[d] == 0}
             status, steps, message, actions = solve(sub, ground_nodes, objects, widened)
             if status is not PlanStatus.UNSOLVABLE:
                 break
         if status is not PlanStatus.SOLVED:
-            return status, result, message
+            return status, result, message, state
         for step in steps:
             state = apply(state, actions[" ".join(step)])
         result.extend(steps)
-    return PlanStatus.SOLVED, result, ""
+    return PlanStatus.SOLVED, result, "", state
 
 
-def _within(fact: Fact, objects: set[str]) -> bool:
-    return all(a in objects for a in fact[1])
+def _within(fact: Fact, objects: set[str], graph: SceneGraph) -> bool:
+    return all(a in objects or a in graph.level_of for a in fact[1])
 
 
 def _with_neighbours(graph: SceneGraph, nodes: set[str]) -> set[str]:
