@@ -11,12 +11,14 @@ import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from elvira_pddl.errors import BadInput, ElviraError, PlannerFailure, UsageError
-from elvira_pddl.world import World, load_world
+
+if TYPE_CHECKING:  # the world model pulls in networkx: imported by the commands that read a world
+    from elvira_pddl.world import World
 
 EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
 _PLAIN = re.compile(r"^[^\s()]+$")
@@ -28,6 +30,8 @@ def _fail(message: str, code: int) -> None:
 
 
 def _load_world(path: str) -> World:
+    from elvira_pddl.world import load_world
+
     return load_world(path)
 
 
@@ -69,6 +73,7 @@ _LAZY_COMMANDS = {
     "history": "elvira_pddl.cli_optimize:history",
     "anchor": "elvira_pddl.anchoring.cli:anchor",
     "simulate": "elvira_pddl.cli_simulate:simulate",
+    "pddl": "elvira_pddl.pddl.cli:pddl_group",
 }
 
 

@@ -96,6 +96,7 @@ def _valid(k: int, groups: dict[tuple[str, ...], list[Fact]], grounding: Groundi
 
 def encode(grounding: Grounding, *, relevance: bool = True) -> SasEncoding:
     """The SAS+ task of a grounding (call only when ``grounding.goal_possible``)."""
+    grounding.actions.sort(key=lambda a: (a.schema, a.args))  # the task (and so the plan) independent of hashing
     effects = [_effects(a, grounding.reachable) for a in grounding.actions]
     groups = _groups(grounding, effects)
     fact_value: dict[Fact, tuple[int, int]] = {}
