@@ -10,7 +10,7 @@ when deletes are ignored. ``sas.py`` turns the result into a ``SasTask``.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import product
 from operator import itemgetter
 from typing import NamedTuple
@@ -51,6 +51,24 @@ class Grounding:
     goal_neg: list[Fact]
     goal_possible: bool
     objects: int
+
+
+@dataclass
+class GroundingCache:
+    """What stays the same between groundings of one domain: type closure, fluent predicates, join orders.
+
+    Pass one to ``ground`` when grounding many subproblems of the same problem (HPWA's calls).
+    """
+
+    supertypes: dict[str, tuple[str, ...]]
+    fluents: frozenset[str]
+    orders: dict[object, list] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, domain: Domain) -> GroundingCache:
+        below = domain.subtypes()
+        supertypes = {t: tuple(u for u, subs in below.items() if t in subs) for t in domain.types}
+        return cls(supertypes, domain.fluent_predicates())
 
 
 class _Facts:
@@ -153,11 +171,12 @@ def _value(arg: _Arg, binding: tuple[str | None, ...]) -> str:
 
 
 class _Grounder:
-    def __init__(self, schemas: list[_Schema], facts: _Facts, static: _Facts) -> None:
+    def __init__(self, schemas: list[_Schema], facts: _Facts, static: _Facts,
+                 orders: dict[object, list[_Step]]) -> None:
         self.schemas = schemas
         self.facts = facts  # static facts and the fluent facts reached so far
         self.static = static
-        self.orders: dict[object, list[_Step]] = {}
+        self.orders = orders
 
     def _order(self, atoms: list[tuple[str, tuple[_Arg, ...]]], bound: set[int]) -> list[_Step]:
         """The join steps for ``atoms`` given the bound parameters: smallest expected fan-out first."""
@@ -252,8 +271,13 @@ def _instantiate(schema: _Schema, b: tuple[str | None, ...]) -> GroundAction:
 
 
 def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
-           image: Mapping[str, str] | None = None) -> Grounding:
-    """The reachable ground actions of ``problem`` restricted to ``scope``, objects mapped through ``image``."""
+           image: Mapping[str, str] | None = None, cache: GroundingCache | None = None) -> Grounding:
+    """The reachable ground actions of ``problem`` restricted to ``scope``, objects mapped through ``image``.
+
+    Join orders found for one grounding are reused through ``cache`` (they depend on the problem's facts only
+    through estimates, so any order found is correct).
+    """
+    cache = cache or GroundingCache.of(domain)
     keep = set(problem.objects) if scope is None else set(scope) | set(domain.constants)
     img = image or {}
 
@@ -264,17 +288,20 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
         return tuple(img.get(a, a) for a in args) if img else args
 
     typed: dict[str, list[str]] = {}
-    seen: dict[str, set[str]] = {}
-    below = domain.subtypes()
-    for obj, typ in problem.objects.items():
-        if obj not in keep:
-            continue
+    seen: set[tuple[str, str]] = set()
+    supertypes = cache.supertypes
+    objects = problem.objects
+    for obj in (problem.objects if scope is None else [o for o in keep if o in objects]):
         rep = img.get(obj, obj)
-        for t, subs in below.items():
-            if typ in subs and rep not in seen.setdefault(t, set()):
-                seen[t].add(rep)
+        for t in supertypes[objects[obj]]:
+            if (t, rep) not in seen:
+                seen.add((t, rep))
                 typed.setdefault(t, []).append(rep)
-    fluents = domain.fluent_predicates()
+    if scope is not None:  # in declaration order, whatever the order of the scope
+        order = {o: k for k, o in enumerate(problem.objects)}
+        for values in typed.values():
+            values.sort(key=lambda o: order.get(o, -1))
+    fluents = cache.fluents
     static, facts = _Facts(), _Facts()
     init: set[Fact] = set()
     for pred, args in problem.init:
@@ -287,7 +314,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
             static.add(pred, m)
             facts.add(pred, m)
     schemas = [_compile(a, fluents, typed) for a in domain.actions]
-    grounder = _Grounder(schemas, facts, static)
+    grounder = _Grounder(schemas, facts, static, cache.orders)
     actions: dict[tuple[str, tuple[str | None, ...]], GroundAction] = {}
     delta: dict[str, set[tuple[str, ...]]] = {}
     for pred, args in init:
@@ -311,7 +338,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
     for schema in schemas:  # actions without fluent preconditions: once
         if not schema.fluent_pos:
             empty = (None,) * len(schema.domains)
-            emit(schema, grounder.join(schema, schema.static_pos, [empty], (id(schema), -1)), new)
+            emit(schema, grounder.join(schema, schema.static_pos, [empty], (schema.action.name, -1)), new)
     while delta:
         for schema in schemas:
             for j, (pred, args) in enumerate(schema.fluent_pos):
@@ -337,7 +364,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
                     if ok:
                         starts.append(tuple(nb))
                 rest = schema.static_pos + schema.fluent_pos[:j] + schema.fluent_pos[j + 1:]
-                emit(schema, grounder.join(schema, rest, starts, (id(schema), j)), new)
+                emit(schema, grounder.join(schema, rest, starts, (schema.action.name, j)), new)
         delta = {}
         for pred, argset in new.items():
             for args in argset:

@@ -22,7 +22,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 from elvira_pddl.pddl.engine import DEFAULT_SEARCH, solve_task
-from elvira_pddl.pddl.ground import Fact, GroundAction, ground
+from elvira_pddl.pddl.ground import Fact, GroundAction, GroundingCache, ground
 from elvira_pddl.pddl.project import prune_unreachable
 from elvira_pddl.pddl.result import CallRecord, PddlPlan, Step
 from elvira_pddl.pddl.sas import encode
@@ -34,8 +34,9 @@ from elvira_pddl.planner.base import PlanStatus
 
 #: widening steps of a refinement: the used nodes above, with their neighbours, every node, every object
 WIDENINGS = ("used", "neighbours", "level", "all")
-#: subgoals (picks, placements, openings...) of the abstract plan per ground-level window
-DEFAULT_WINDOW = 4
+#: subgoals (picks, placements, openings...) of the abstract plan per ground-level window (None: one refinement
+#: per agenda batch, over the rooms its abstract plan uses)
+DEFAULT_WINDOW: int | None = None
 #: goal facts per agenda step
 DEFAULT_BATCH = 2
 
@@ -61,6 +62,7 @@ class _Run:
         self.search = search
         self.calls: list[CallRecord] = []
         self.search_cpu = 0.0
+        self.cache = GroundingCache.of(domain)
 
     def remaining(self) -> float | None:
         return None if self.deadline is None else self.deadline - time.perf_counter()
@@ -73,7 +75,7 @@ class _Run:
         """
         t0 = time.perf_counter()
         g = ground(self.domain, problem, None if scope is None else scope.keep,
-                   None if scope is None else scope.image)
+                   None if scope is None else scope.image, self.cache)
         g = prune_unreachable(g, project)
         record = CallRecord(level, widened, g.objects, len(g.actions), "unsolvable", 0, 0.0, 0.0)
         self.calls.append(record)
@@ -212,8 +214,13 @@ def _plan_agenda(run: _Run, domain: Domain, problem: Problem, graph: SceneGraph,
             return None
         if window is None:
             used = _used(graph, plan, top, [w for o, w in positions(graph, state).items() if o in objects])
-            ground_nodes = {d for n in used for d in graph.descendants(n) if graph.level_of[d] == 0}
-            status, sub_plan, _, _ = run.solve(sub, 0, 0, _scope(graph, 0, ground_nodes, objects), objects & pruned)
+            wider = used | {m for n in used for m in graph.neighbours.get(n, ())}
+            for widened, tops in enumerate((used, wider, set(graph.nodes[top]))):
+                ground_nodes = {d for n in tops for d in graph.descendants(n) if graph.level_of[d] == 0}
+                status, sub_plan, _, _ = run.solve(sub, 0, widened, _scope(graph, 0, ground_nodes, objects),
+                                                   objects & pruned)
+                if status is not PlanStatus.UNSOLVABLE:
+                    break
             if status is not PlanStatus.SOLVED:
                 return None
             new = [(a.schema, *a.args) for a in sub_plan]

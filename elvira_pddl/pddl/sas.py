@@ -38,9 +38,15 @@ def _groups(grounding: Grounding, effects: list[tuple[set[Fact], set[Fact]]]) ->
     by_pred: dict[str, list[Fact]] = {}
     for fact in grounding.reachable:
         by_pred.setdefault(fact[0], []).append(fact)
-    negated = {f for act in grounding.actions for f in act.pre_neg} | set(grounding.goal_neg)
+    negated = {f[0] for act in grounding.actions for f in act.pre_neg} | {f[0] for f in grounding.goal_neg}
+    touching: dict[str, list[int]] = {}
+    for i, (add, delete) in enumerate(effects):
+        for pred in {f[0] for f in add} | {f[0] for f in delete}:
+            touching.setdefault(pred, []).append(i)
     chosen: list[list[Fact]] = []
     for pred in sorted(by_pred):
+        if pred in negated:
+            continue
         facts = by_pred[pred]
         arity = len(facts[0][1])
         options = []
@@ -51,31 +57,23 @@ def _groups(grounding: Grounding, effects: list[tuple[set[Fact], set[Fact]]]) ->
             if len(groups) < len(facts):
                 options.append((len(groups), k, groups))
         for _, k, groups in sorted(options, key=lambda o: o[0]):
-            if _valid(k, groups, grounding, effects, negated):
+            if _valid(pred, k, grounding, effects, touching.get(pred, [])):
                 chosen.extend(sorted(g) for g in groups.values())
                 break
     return chosen
 
 
-def _valid(k: int, groups: dict[tuple[str, ...], list[Fact]], grounding: Grounding,
-           effects: list[tuple[set[Fact], set[Fact]]], negated: set[Fact]) -> bool:
-    def key(fact: Fact) -> tuple[str, ...] | None:
-        args = fact[1]
-        gk = args[:k] + args[k + 1:]
-        return gk if gk in groups and fact in groups[gk] else None
-
-    pred = next(iter(groups.values()))[0][0]
-    if any(f[0] == pred for f in negated):
-        return False
+def _valid(pred: str, k: int, grounding: Grounding, effects: list[tuple[set[Fact], set[Fact]]],
+           touching: list[int]) -> bool:
     counts: dict[tuple[str, ...], int] = {}
     for f in grounding.init:
         if f[0] == pred:
-            g = key(f)
-            if g is not None:
-                counts[g] = counts.get(g, 0) + 1
-                if counts[g] > 1:
-                    return False
-    for act, (add, delete) in zip(grounding.actions, effects):
+            g = f[1][:k] + f[1][k + 1:]
+            counts[g] = counts.get(g, 0) + 1
+            if counts[g] > 1:
+                return False
+    for i in touching:
+        add, delete = effects[i]
         touched: dict[tuple[str, ...], tuple[list[Fact], list[Fact]]] = {}
         for f in add:
             if f[0] == pred:
@@ -83,13 +81,9 @@ def _valid(k: int, groups: dict[tuple[str, ...], list[Fact]], grounding: Groundi
         for f in delete:
             if f[0] == pred:
                 touched.setdefault(f[1][:k] + f[1][k + 1:], ([], []))[1].append(f)
-        if not touched:
-            continue
-        pre = set(act.pre_pos)
+        pre = grounding.actions[i].pre_pos
         for adds, dels in touched.values():
-            if len(adds) > 1:
-                return False
-            if not any(d in pre for d in dels) and (adds or dels):
+            if len(adds) > 1 or not any(d in pre for d in dels):
                 return False
     return True
 
