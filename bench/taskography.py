@@ -30,7 +30,9 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 from elvira_pddl.planner.downward import downward_binary
@@ -127,7 +129,7 @@ def main() -> int:
     ap.add_argument("--skip-raw", action="store_true", help="no Fast Downward on the raw problems")
     ap.add_argument("--no-validate", action="store_true")
     args = ap.parse_args()
-    selection = None
+    selection: set[int] | None = None
     if args.problems:
         selection = set()
         for part in args.problems.split(","):
@@ -141,13 +143,13 @@ def main() -> int:
         scrub = folder.parent / f"{folder.name}scrub"
         for k, problem in enumerate(_problems(folder, selection)):
             scrub_problem = scrub / problem.name if (scrub / problem.name).exists() else None
-            jobs: dict[str, tuple[int, object]] = {"ours": (args.rounds, lambda: ours(cli, domain, problem,
-                                                                                       args.timeout))}
+            jobs: dict[str, tuple[int, Callable[[], Run]]] = {
+                "ours": (args.rounds, partial(ours, cli, domain, problem, args.timeout))}
             if not args.skip_raw:
-                jobs["raw"] = (args.fd_rounds, lambda: fast_downward(driver, domain, problem, args.timeout))
+                jobs["raw"] = (args.fd_rounds, partial(fast_downward, driver, domain, problem, args.timeout))
             if scrub_problem is not None:
-                jobs["scrub"] = (args.fd_rounds, lambda: fast_downward(driver, scrub / "domain.pddl", scrub_problem,
-                                                                       args.timeout))
+                jobs["scrub"] = (args.fd_rounds, partial(fast_downward, driver, scrub / "domain.pddl", scrub_problem,
+                                                         args.timeout))
             names = list(jobs)
             runs: dict[str, list[Run]] = {n: [] for n in names}
             for r in range(max(n for n, _ in jobs.values())):
@@ -155,7 +157,7 @@ def main() -> int:
                 for name in order:
                     rounds, job = jobs[name]
                     if r < rounds:
-                        runs[name].append(job())  # type: ignore[operator]
+                        runs[name].append(job())
             row = {"dir": folder.name, "problem": problem.name, "domain": domain, "path": problem}
             row.update({n: _median(rs) for n, rs in runs.items()})
             rows.append(row)

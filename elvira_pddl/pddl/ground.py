@@ -112,10 +112,10 @@ def _getter(args: tuple[_Arg, ...]) -> _Getter:
         if not args:
             return lambda b: ()
         if len(args) == 1:
-            i = args[0]
+            i = int(args[0])
             return lambda b: (b[i],)
         return itemgetter(*args)  # type: ignore[return-value]
-    return lambda b: tuple(a if isinstance(a, str) else b[a] for a in args)
+    return lambda b: tuple(a if isinstance(a, str) else b[a] for a in args)  # type: ignore[index]
 
 
 @dataclass
@@ -341,7 +341,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
             emit(schema, grounder.join(schema, schema.static_pos, [empty], (schema.action.name, -1)), new)
     while delta:
         for schema in schemas:
-            for j, (pred, args) in enumerate(schema.fluent_pos):
+            for j, (pred, atom_args) in enumerate(schema.fluent_pos):
                 seeds = delta.get(pred)
                 if not seeds:
                     continue
@@ -350,7 +350,7 @@ def ground(domain: Domain, problem: Problem, scope: Iterable[str] | None = None,
                 for fact in seeds:
                     nb: list[str | None] = list(empty)
                     ok = True
-                    for k, a in enumerate(args):
+                    for k, a in enumerate(atom_args):
                         obj = fact[k]
                         if isinstance(a, str):
                             ok = a == obj

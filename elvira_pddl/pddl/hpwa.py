@@ -21,6 +21,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
+from elvira_pddl.pddl.agenda import next_batch, positions
 from elvira_pddl.pddl.engine import DEFAULT_SEARCH, solve_task
 from elvira_pddl.pddl.ground import Fact, GroundAction, GroundingCache, ground
 from elvira_pddl.pddl.project import prune_unreachable
@@ -28,7 +29,6 @@ from elvira_pddl.pddl.result import CallRecord, PddlPlan, Step
 from elvira_pddl.pddl.sas import encode
 from elvira_pddl.pddl.scenegraph import SceneGraph
 from elvira_pddl.pddl.syntax import Domain, Problem
-from elvira_pddl.pddl.agenda import next_batch, positions
 from elvira_pddl.pddl.window import apply, exact_predicates, refine_windows
 from elvira_pddl.planner.base import PlanStatus
 

@@ -29,6 +29,7 @@ class _List(list):
     """A parenthesised list that remembers the index of its opening token (for error lines)."""
 
     __slots__ = ("tok",)
+    tok: int
 
 
 def _empty() -> _List:
@@ -100,7 +101,7 @@ def _read(path: str | Path) -> tuple[str, str]:
 
 
 def _header(src: _Source, top: _List, kind: str) -> tuple[str, list]:
-    if len(top) < 2 or top[0] != "define" or not isinstance(top[1], list) or len(top[1]) != 2 \
+    if len(top) < 2 or top[0] != "define" or not isinstance(top[1], _List) or len(top[1]) != 2 \
             or top[1][0] != kind or not isinstance(top[1][1], str):
         raise src.error(top.tok, f"expected (define ({kind} NAME) ...)")
     return top[1][1], top[2:]
@@ -113,13 +114,13 @@ def _typed_list(src: _Source, items: list, owner: _List, variables: bool) -> lis
     i = 0
     while i < len(items):
         item = items[i]
-        if isinstance(item, list):
+        if isinstance(item, _List):
             raise src.error(item.tok, "unexpected list in a typed list")
         if item == "-":
             if i + 1 >= len(items) or not pending:
                 raise src.error(owner.tok, "'-' must stand between names and their type")
             typ = items[i + 1]
-            if isinstance(typ, list):
+            if isinstance(typ, _List):
                 raise src.error(typ.tok, "(either ...) types are not supported")
             result.extend((name, typ) for name in pending)
             pending = []
@@ -136,13 +137,13 @@ def _typed_list(src: _Source, items: list, owner: _List, variables: bool) -> lis
 
 def _atom(src: _Source, node: object, parent: _List, predicates: dict[str, tuple[str, ...]],
           where: str) -> Atom:
-    if not isinstance(node, list) or not node or not isinstance(node[0], str):
+    if not isinstance(node, _List) or not node or not isinstance(node[0], str):
         tok = node.tok if isinstance(node, _List) else parent.tok
         raise src.error(tok, f"expected an atom (predicate arg ...) in {where}")
     pred = node[0]
     args = node[1:]
     for arg in args:
-        if isinstance(arg, list):
+        if isinstance(arg, _List):
             raise src.error(arg.tok, f"unexpected list inside atom ({pred} ...) in {where}")
     if pred == EQUALITY:
         if len(args) != 2:
@@ -160,15 +161,15 @@ def _literals(src: _Source, node: object, parent: _List, predicates: dict[str, t
     """A conjunction of literals -> (positive atoms, negative atoms)."""
     pos: list[Atom] = []
     neg: list[Atom] = []
-    if isinstance(node, list) and not node:
+    if isinstance(node, _List) and not node:
         return pos, neg
-    parts = node[1:] if isinstance(node, list) and node and node[0] == "and" else [node]
+    parts = node[1:] if isinstance(node, _List) and node and node[0] == "and" else [node]
     for part in parts:
-        if isinstance(part, list) and part and part[0] == "not":
+        if isinstance(part, _List) and part and part[0] == "not":
             if len(part) != 2:
                 raise src.error(part.tok, f"(not ...) takes one atom in {where}")
             neg.append(_atom(src, part[1], part, predicates, where))
-        elif isinstance(part, list) and part and part[0] in ("or", "imply", "exists", "forall", "when",
+        elif isinstance(part, _List) and part and part[0] in ("or", "imply", "exists", "forall", "when",
                                                             "increase", "decrease", "and"):
             raise src.error(part.tok, f"({part[0]} ...) is not supported (typed STRIPS only) in {where}")
         else:
@@ -203,7 +204,7 @@ def _action(src: _Source, node: _List, predicates: dict[str, tuple[str, ...]], t
         fields[key] = node[i + 1]
         i += 2
     params_node = fields.get(":parameters", _empty())
-    if not isinstance(params_node, list):
+    if not isinstance(params_node, _List):
         raise src.error(node.tok, f":parameters must be a list in {where}")
     params = _typed_list(src, params_node, node, variables=True)
     for _, typ in params:
@@ -233,7 +234,7 @@ def parse_domain(text: str, name: str = "<domain>") -> Domain:
     predicates: dict[str, tuple[str, ...]] = {}
     actions: list[ActionSchema] = []
     for sec in sections:
-        if not isinstance(sec, list) or not sec or not isinstance(sec[0], str):
+        if not isinstance(sec, _List) or not sec or not isinstance(sec[0], str):
             raise src.error(top.tok, "expected a section such as (:predicates ...)")
         key = sec[0]
         if key == ":requirements":
@@ -244,9 +245,9 @@ def parse_domain(text: str, name: str = "<domain>") -> Domain:
         elif key == ":types":
             for t, parent in _typed_list(src, sec[1:], sec, variables=False):
                 types[t] = parent
-            for t, parent in list(types.items()):
-                if parent is not None and parent not in types:
-                    types[parent] = OBJECT
+            for t, up in list(types.items()):
+                if up is not None and up not in types:
+                    types[up] = OBJECT
             types[OBJECT] = None
         elif key == ":constants":
             for c, typ in _typed_list(src, sec[1:], sec, variables=False):
@@ -255,7 +256,7 @@ def parse_domain(text: str, name: str = "<domain>") -> Domain:
                 constants[c] = typ
         elif key == ":predicates":
             for p in sec[1:]:
-                if not isinstance(p, list) or not p or not isinstance(p[0], str):
+                if not isinstance(p, _List) or not p or not isinstance(p[0], str):
                     raise src.error(sec.tok, "expected (predicate ?x - type ...) in :predicates")
                 args = _typed_list(src, p[1:], p, variables=True)
                 for _, typ in args:
@@ -284,7 +285,7 @@ def parse_problem(text: str, domain: Domain, name: str = "<problem>") -> Problem
     dname = ""
     preds = domain.predicates
     for sec in sections:
-        if not isinstance(sec, list) or not sec or not isinstance(sec[0], str):
+        if not isinstance(sec, _List) or not sec or not isinstance(sec[0], str):
             raise src.error(top.tok, "expected a section such as (:init ...)")
         key = sec[0]
         if key == ":domain":
@@ -306,10 +307,10 @@ def parse_problem(text: str, domain: Domain, name: str = "<problem>") -> Problem
                 objects[obj] = typ
         elif key == ":init":
             for fact in sec[1:]:
-                if not isinstance(fact, list) or not fact or not isinstance(fact[0], str) \
+                if not isinstance(fact, _List) or not fact or not isinstance(fact[0], str) \
                         or fact[0] not in preds:
                     tok = fact.tok if isinstance(fact, _List) else sec.tok
-                    what = f"unknown predicate {fact[0]!r}" if isinstance(fact, list) and fact \
+                    what = f"unknown predicate {fact[0]!r}" if isinstance(fact, _List) and fact \
                         and isinstance(fact[0], str) else "expected a fact (predicate object ...)"
                     raise src.error(tok, f"{what} in :init")
                 args = tuple(fact[1:])

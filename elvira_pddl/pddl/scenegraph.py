@@ -21,6 +21,7 @@ AH-graph of the problem (``to_parent_maps`` gives it in the form ``hierarchy.ahg
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 
 from elvira_pddl.errors import BadInput
@@ -77,7 +78,7 @@ def mapping_from_dict(data: object, domain: Domain, source: str) -> SceneMapping
     if not isinstance(parents, dict):
         raise BadInput(f"{source}: 'parent' maps each level's type but the top to a predicate")
     parent: dict[str, tuple[str, int, int]] = {}
-    for low, high in zip(levels, levels[1:]):
+    for low, high in pairwise(levels):
         pred = parents.get(low)
         if not isinstance(pred, str):
             raise BadInput(f"{source}: 'parent' has no predicate for type {low!r}")
@@ -199,10 +200,10 @@ def scene_graph(domain: Domain, problem: Problem, mapping: SceneMapping) -> Scen
     for child, up in parent.items():
         children.setdefault(up, []).append(child)
     anchor: dict[str, str] = {}
-    for pred, o, n in mapping.anchors:
+    for pred, obj_pos, node_pos in mapping.anchors:
         for args in by_pred.get(pred, ()):
-            if args[n] in level_of:
-                anchor.setdefault(args[o], args[n])
+            if args[node_pos] in level_of:
+                anchor.setdefault(args[obj_pos], args[node_pos])
     neighbours: dict[str, set[str]] = {}
     for pred, a, b in mapping.adjacent:
         for args in by_pred.get(pred, ()):

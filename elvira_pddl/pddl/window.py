@@ -96,7 +96,8 @@ def refine_windows(problem: Problem, fluents: frozenset[str], graph: SceneGraph,
                 for p, o, n in graph.mapping.anchors if p == pred and args[o] in objects}
         used |= {graph.ancestor(n, level) for n in here if graph.level_of[n] <= level}
         sub = replace(problem, init=static | frozenset(state), goal_pos=tuple(goal_pos), goal_neg=tuple(goal_neg))
-        status, steps, message = PlanStatus.UNSOLVABLE, [], ""
+        status, message = PlanStatus.UNSOLVABLE, ""
+        steps: list[Step] = []
         for widened, nodes in enumerate((used, _with_neighbours(graph, used), set(graph.nodes[level]))):
             ground_nodes = {d for n in nodes for d in graph.descendants(n) if graph.level_of[d] == 0}
             status, steps, message, actions = solve(sub, ground_nodes, objects, widened)

@@ -83,7 +83,7 @@ def test_timeout_exit_4(tmp_path: Path) -> None:
 
 
 def test_engine_failure_exit_5(toy: tuple[Path, Path, Path], monkeypatch: pytest.MonkeyPatch) -> None:
-    import elvira_pddl.pddl.hpwa as hpwa
+    from elvira_pddl.pddl import hpwa
 
     monkeypatch.setattr(hpwa, "solve_task", lambda *a, **k: PlanResult(PlanStatus.ERROR, message="it broke"))
     d, p, m = toy
@@ -97,7 +97,7 @@ def test_plan_imports_neither_unified_planning_nor_networkx(toy: tuple[Path, Pat
             f"    main(['pddl', 'plan', {str(d)!r}, {str(p)!r}, '--mapping', {str(m)!r}])\n"
             "except SystemExit as e:\n    code = e.code\n"
             "print(code, 'unified_planning' in sys.modules, 'networkx' in sys.modules, file=sys.stderr)\n")
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
     assert run.stderr.strip().splitlines()[-1] == "0 False False"
 
 

@@ -55,7 +55,7 @@ def test_taskography_part_as_fast_downward(tmp_path: Path) -> None:
          "adjacent": ["roomsconnected"], "anchors": ["atlocation"]}, domain, "m"))
     robot_room = graph.ancestor(graph.anchor["robot"], graph.top) if "robot" in graph.anchor else None
     assert robot_room is not None
-    rooms = [robot_room, sorted(graph.neighbours.get(robot_room, ()) or graph.nodes[graph.top])[0]]
+    rooms = [robot_room, min(graph.neighbours.get(robot_room, ()) or graph.nodes[graph.top])]
     keep = {o for o in full.objects if o not in graph.level_of}
     for r in rooms:
         keep.update(graph.descendants(r))

@@ -35,7 +35,7 @@ def test_taskography_flat_is_valid() -> None:
 def test_pruned_problem_keeps_a_plan(tmp_path: Path) -> None:
     domain, prob = taskography("medium10", 4)
     loaded = load(domain, prob)
-    pruned, found = pruned_problem(loaded, timeout=60)
+    pruned, _ = pruned_problem(loaded, timeout=60)
     assert len(pruned.objects) < len(loaded.problem.objects)
     assert set(pruned.goal_pos) == set(loaded.problem.goal_pos)
     from elvira_pddl.pddl.hpwa import plan_flat

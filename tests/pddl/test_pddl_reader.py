@@ -88,8 +88,8 @@ def test_malformed_domain(text: str, line: int, message: str) -> None:
 
 
 BAD_PROBLEMS = [
-    ("(define (problem p) (:domain toyrooms)\n (:objects r0 - room)\n (:init (spotin r0 r0)\n (at robot s0_0))"
-     "\n (:goal (at robot s0_0)))", 4, "unknown object 'robot'"),
+    (("(define (problem p) (:domain toyrooms)\n (:objects r0 - room)\n (:init (spotin r0 r0)\n (at robot s0_0))"
+      "\n (:goal (at robot s0_0)))"), 4, "unknown object 'robot'"),
     ("(define (problem p) (:domain toyrooms)\n (:objects r0 - room)\n (:init (nosuch r0)))", 3,
      "unknown predicate 'nosuch'"),
     ("(define (problem p) (:domain other)\n (:objects r0 - room))", 1, "not 'toyrooms'"),
