@@ -31,6 +31,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -128,6 +129,8 @@ def main() -> int:
     ap.add_argument("--problems", help="problem numbers, e.g. 0-9,12")
     ap.add_argument("--skip-raw", action="store_true", help="no Fast Downward on the raw problems")
     ap.add_argument("--no-validate", action="store_true")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="problems measured at once (CPU times stay comparable; wall times grow with the load)")
     args = ap.parse_args()
     selection: set[int] | None = None
     if args.problems:
@@ -137,33 +140,40 @@ def main() -> int:
             selection.update(range(int(lo), int(hi or lo) + 1))
     driver = str(Path(downward_binary()).parents[3] / "fast-downward.py")
     cli = _cli()
-    rows: list[dict] = []
+    tasks = []
     for folder in (d.resolve() for d in args.dirs):
+        for k, problem in enumerate(_problems(folder, selection)):
+            tasks.append((folder, k, problem))
+
+    def measure(task: tuple[Path, int, Path]) -> dict:
+        folder, k, problem = task
         domain = folder / "domain.pddl"
         scrub = folder.parent / f"{folder.name}scrub"
-        for k, problem in enumerate(_problems(folder, selection)):
-            scrub_problem = scrub / problem.name if (scrub / problem.name).exists() else None
-            jobs: dict[str, tuple[int, Callable[[], Run]]] = {
-                "ours": (args.rounds, partial(ours, cli, domain, problem, args.timeout))}
-            if not args.skip_raw:
-                jobs["raw"] = (args.fd_rounds, partial(fast_downward, driver, domain, problem, args.timeout))
-            if scrub_problem is not None:
-                jobs["scrub"] = (args.fd_rounds, partial(fast_downward, driver, scrub / "domain.pddl", scrub_problem,
-                                                         args.timeout))
-            names = list(jobs)
-            runs: dict[str, list[Run]] = {n: [] for n in names}
-            for r in range(max(n for n, _ in jobs.values())):
-                order = names[(r + k) % len(names):] + names[:(r + k) % len(names)]  # rotating order
-                for name in order:
-                    rounds, job = jobs[name]
-                    if r < rounds:
-                        runs[name].append(job())
-            row = {"dir": folder.name, "problem": problem.name, "domain": domain, "path": problem}
-            row.update({n: _median(rs) for n, rs in runs.items()})
-            rows.append(row)
-            cells = [f"{n} {'ok' if row[n].solved else '--'} {row[n].cpu_s:6.2f}s cpu {row[n].wall_s:6.2f}s wall "
-                     f"len {row[n].length or '-':>4} {row[n].rss_mb:5.0f}MB" for n in names]
-            print(f"{folder.name:24} {problem.name:14} " + " | ".join(cells), flush=True)
+        scrub_problem = scrub / problem.name if (scrub / problem.name).exists() else None
+        jobs: dict[str, tuple[int, Callable[[], Run]]] = {
+            "ours": (args.rounds, partial(ours, cli, domain, problem, args.timeout))}
+        if not args.skip_raw:
+            jobs["raw"] = (args.fd_rounds, partial(fast_downward, driver, domain, problem, args.timeout))
+        if scrub_problem is not None:
+            jobs["scrub"] = (args.fd_rounds, partial(fast_downward, driver, scrub / "domain.pddl", scrub_problem,
+                                                     args.timeout))
+        names = list(jobs)
+        runs: dict[str, list[Run]] = {n: [] for n in names}
+        for r in range(max(n for n, _ in jobs.values())):
+            order = names[(r + k) % len(names):] + names[:(r + k) % len(names)]  # rotating order
+            for name in order:
+                rounds, job = jobs[name]
+                if r < rounds:
+                    runs[name].append(job())
+        row: dict = {"dir": folder.name, "problem": problem.name, "domain": domain, "path": problem}
+        row.update({n: _median(rs) for n, rs in runs.items()})
+        cells = [f"{n} {'ok' if row[n].solved else '--'} {row[n].cpu_s:6.2f}s cpu {row[n].wall_s:6.2f}s wall "
+                 f"len {row[n].length or '-':>4} {row[n].rss_mb:5.0f}MB" for n in names]
+        print(f"{folder.name:24} {problem.name:14} " + " | ".join(cells), flush=True)
+        return row
+
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        rows = list(pool.map(measure, tasks))
     invalid = 0
     if not args.no_validate:
         from elvira_pddl.domains.semantics import InvalidPlan
