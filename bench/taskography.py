@@ -5,8 +5,8 @@ translating or grounding, search): ``elvira-pddl pddl plan --json`` (HPWA), Fast
 ``fast-downward.py --alias lama-first`` on the raw problem, and the same on the SCRUB version of the problem
 (folder ``<DIR>scrub``) where one exists. Time is the CPU time of the process and of everything it waited for
 (user + system, from ``wait4``; wall time is printed beside it), memory the peak resident set of the process
-tree. Fast Downward gets ``--overall-time-limit`` (CPU seconds); every process is killed at 3x the limit of
-wall time. Our plans are then validated on the ORIGINAL problem with unified-planning's validator.
+tree. Fast Downward gets ``--overall-time-limit`` (CPU seconds); every process is killed at 10x the limit of
+wall time (``--kill-factor``). Our plans are then validated on the ORIGINAL problem with unified-planning's validator.
 
     python bench/taskography.py ../shared/taskography/taskographyv2tiny10 ../shared/taskography/taskographyv2medium10 --timeout 30
 
@@ -29,6 +29,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -73,10 +74,14 @@ def _run(cmd: list[str], cwd: Path, kill_after: float) -> tuple[int | None, str,
             usage.ru_maxrss / 1024.0)
 
 
-def ours(cli: str, domain: Path, problem: Path, timeout: float) -> Run:
+#: wall seconds per second of time limit after which a process is killed (Fast Downward's own limit is CPU time)
+KILL_FACTOR = 10.0
+
+
+def ours(cli: str, domain: Path, problem: Path, timeout: float, kill_factor: float = KILL_FACTOR) -> Run:
     with tempfile.TemporaryDirectory(prefix="tg-ours-") as tmp:
         code, out, cpu, wall, rss = _run([cli, "pddl", "plan", str(domain), str(problem), "--json", "--timeout",
-                                          str(timeout)], Path(tmp), 3 * timeout)
+                                          str(timeout)], Path(tmp), kill_factor * timeout)
     if code not in (0, 1, 4, 5) or not out.strip():
         return Run(False, None, cpu, wall, rss)
     data = json.loads(out)
@@ -84,12 +89,12 @@ def ours(cli: str, domain: Path, problem: Path, timeout: float) -> Run:
     return Run(solved, len(data["plan"]) if solved else None, cpu, wall, rss, data["plan"])
 
 
-def fast_downward(driver: str, domain: Path, problem: Path, timeout: float) -> Run:
+def fast_downward(driver: str, domain: Path, problem: Path, timeout: float, kill_factor: float = KILL_FACTOR) -> Run:
     with tempfile.TemporaryDirectory(prefix="tg-fd-") as tmp:
         plan_file = Path(tmp) / "plan"
         cmd = [sys.executable, driver, "--overall-time-limit", f"{int(timeout)}s", "--plan-file", str(plan_file),
                "--alias", "lama-first", str(domain), str(problem)]
-        code, _, cpu, wall, rss = _run(cmd, Path(tmp), 3 * timeout)
+        code, _, cpu, wall, rss = _run(cmd, Path(tmp), kill_factor * timeout)
         plan = [line.strip()[1:-1].split() for line in plan_file.read_text().splitlines()
                 if line.startswith("(")] if plan_file.exists() else []
     solved = code == 0 and bool(plan)
@@ -129,6 +134,9 @@ def main() -> int:
     ap.add_argument("--problems", help="problem numbers, e.g. 0-9,12")
     ap.add_argument("--skip-raw", action="store_true", help="no Fast Downward on the raw problems")
     ap.add_argument("--no-validate", action="store_true")
+    ap.add_argument("--kill-factor", type=float, default=KILL_FACTOR, help="wall-time kill, times --timeout")
+    ap.add_argument("--rows-out", type=Path, help="append each problem's measurements here (JSON lines)")
+    ap.add_argument("--from-rows", type=Path, nargs="+", help="summarize saved rows instead of measuring")
     ap.add_argument("--jobs", type=int, default=1,
                     help="problems measured at once (CPU times stay comparable; wall times grow with the load)")
     args = ap.parse_args()
@@ -151,12 +159,12 @@ def main() -> int:
         scrub = folder.parent / f"{folder.name}scrub"
         scrub_problem = scrub / problem.name if (scrub / problem.name).exists() else None
         jobs: dict[str, tuple[int, Callable[[], Run]]] = {
-            "ours": (args.rounds, partial(ours, cli, domain, problem, args.timeout))}
+            "ours": (args.rounds, partial(ours, cli, domain, problem, args.timeout, args.kill_factor))}
         if not args.skip_raw:
-            jobs["raw"] = (args.fd_rounds, partial(fast_downward, driver, domain, problem, args.timeout))
+            jobs["raw"] = (args.fd_rounds, partial(fast_downward, driver, domain, problem, args.timeout, args.kill_factor))
         if scrub_problem is not None:
             jobs["scrub"] = (args.fd_rounds, partial(fast_downward, driver, scrub / "domain.pddl", scrub_problem,
-                                                     args.timeout))
+                                                     args.timeout, args.kill_factor))
         names = list(jobs)
         runs: dict[str, list[Run]] = {n: [] for n in names}
         for r in range(max(n for n, _ in jobs.values())):
@@ -170,10 +178,18 @@ def main() -> int:
         cells = [f"{n} {'ok' if row[n].solved else '--'} {row[n].cpu_s:6.2f}s cpu {row[n].wall_s:6.2f}s wall "
                  f"len {row[n].length or '-':>4} {row[n].rss_mb:5.0f}MB" for n in names]
         print(f"{folder.name:24} {problem.name:14} " + " | ".join(cells), flush=True)
+        if args.rows_out:
+            with lock, open(args.rows_out, "a") as out:
+                out.write(json.dumps(_to_json(row)) + "\n")
         return row
 
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(measure, tasks))
+    lock = threading.Lock()
+    if args.from_rows:
+        rows = [_from_json(json.loads(line)) for path in args.from_rows for line in path.read_text().splitlines()
+                if line.strip()]
+    else:
+        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            rows = list(pool.map(measure, tasks))
     invalid = 0
     if not args.no_validate:
         from elvira_pddl.domains.semantics import InvalidPlan
@@ -206,6 +222,19 @@ def main() -> int:
           f"speedup_vs_scrub={scrub_mean / ours_on_scrubbed if scrubbed else math.nan:.2f} "
           f"length_ratio_vs_scrub={_mean([r['ours'].length / r['scrub'].length for r in both]):.3f}")
     return 0 if invalid == 0 else 1
+
+
+def _to_json(row: dict) -> dict:
+    return {k: (str(v) if isinstance(v, Path) else v.__dict__ if isinstance(v, Run) else v) for k, v in row.items()}
+
+
+def _from_json(data: dict) -> dict:
+    row = dict(data)
+    row["domain"], row["path"] = Path(data["domain"]), Path(data["path"])
+    for name in ("ours", "raw", "scrub"):
+        if name in data:
+            row[name] = Run(**data[name])
+    return row
 
 
 def _summary(name: str, rows: list[dict], timeout: float) -> None:
