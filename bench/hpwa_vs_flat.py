@@ -13,6 +13,7 @@ for recorded runs).
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import statistics
 import sys
@@ -30,6 +31,7 @@ from elvira_pddl.world import load_world
 
 
 def run(world, goal, engine, method, hierarchy=None, prune=True, timeout=600.0, refinement="whole") -> TaskPlan:
+    gc.collect()  # the garbage of the previous plan (validation included) is not this one's planning time
     return plan_task(world, goal, engine, hierarchy, method, timeout=timeout, prune=prune, validate=True,
                      refinement=refinement)
 
