@@ -220,10 +220,10 @@ def test_registry_names_and_errors():
         get_engine("up", "astar(blind())")
 
 
-def test_custom_search_string_errors_are_reported_not_raised():
-    result = FastEngine("no_such_search()").solve(SOLVABLE["navigation"])
-    assert result.status is PlanStatus.ERROR
-    assert "downward exited with" in result.message and "no_such_search" in result.message
+def test_a_search_string_fast_downward_cannot_parse_is_a_usage_error():
+    with pytest.raises(UsageError, match="no_such_search") as info:
+        FastEngine("no_such_search()").solve(SOLVABLE["navigation"])
+    assert "\n" not in str(info.value)
 
 
 def test_fast_engine_measures_the_cpu_time_of_the_planner_process():

@@ -41,7 +41,6 @@ SEARCHES = {"wastar": WASTAR, "greedy": GREEDY, "lama-first": LAMA_FIRST, "optim
 DEFAULT_SEARCH = "wastar"
 #: How long after ``timeout`` a built-in search that did not stop by itself is killed.
 KILL_MARGIN_S = 0.25
-_STDERR_TAIL = 400
 
 
 def search_string(search: str, timeout: float | None) -> str:
@@ -101,5 +100,7 @@ def _result(run: DownwardRun) -> PlanResult:
         return PlanResult(PlanStatus.UNSOLVABLE, stats=stats)
     if run.exit_code == fdlog.EXIT_OUT_OF_MEMORY:
         return PlanResult(PlanStatus.ERROR, stats=stats, message="Fast Downward ran out of memory")
-    tail = run.stderr.strip()[-_STDERR_TAIL:] or run.stdout.strip()[-_STDERR_TAIL:]
-    return PlanResult(PlanStatus.ERROR, stats=stats, message=f"downward exited with {run.exit_code}: {tail}")
+    reason = fdlog.error_line(run.stderr) or fdlog.error_line(run.stdout)
+    if run.exit_code in (fdlog.EXIT_SEARCH_INPUT_ERROR, fdlog.EXIT_SEARCH_UNSUPPORTED):
+        raise UsageError(f"Fast Downward cannot run this search: {reason}")
+    return PlanResult(PlanStatus.ERROR, stats=stats, message=f"downward exited with {run.exit_code}: {reason}")

@@ -13,6 +13,17 @@ EXIT_UNSOLVED_INCOMPLETE = 12
 EXIT_OUT_OF_MEMORY = 22
 EXIT_OUT_OF_TIME = 23
 EXIT_OUT_OF_MEMORY_AND_TIME = 24
+#: the search configuration (``--search``) could not be parsed or is not supported
+EXIT_SEARCH_INPUT_ERROR = 33
+EXIT_SEARCH_UNSUPPORTED = 34
+_NOISE = ("Traceback", "Start semantic analysis", "->", "Usage error occurred", "Parse error")
+
+
+def error_line(text: str) -> str:
+    """The line of a planner's error output that says what went wrong (one line, for a one-line message)."""
+    lines = [" ".join(line.split()) for line in text.splitlines()]
+    meaningful = [line for line in lines if line and not line.startswith(_NOISE)]
+    return (meaningful or [line for line in lines if line] or [""])[-1][:300]
 
 _INT_STATS = {
     "expanded": re.compile(r"\] Expanded (\d+) state\(s\)\."),
