@@ -126,12 +126,28 @@ def _child(engine: UpEngine, problem: PlanningProblem, timeout: float, sender: C
 
     os.setpgid(0, 0)
     die_with_parent(parent)
+    _keep_planners_in_this_group()
     try:
         result = engine._solve_here(problem, timeout)
     except BaseException as exc:  # noqa: BLE001 - any failure is the caller's ERROR, not a lost call
         result = PlanResult(PlanStatus.ERROR, message=f"unified-planning failed: {type(exc).__name__}: {exc}")
     sender.send(result)
     sender.close()
+
+
+def _keep_planners_in_this_group() -> None:
+    """In a limited call's child only: the planners UP starts (in sessions of their own, as it does) stay in the
+    child's process group, so that killing the group at the limit stops them too. UP's own timeout signals that
+    group with SIGTERM, which the child itself ignores (its planners, after exec, do not)."""
+    signal.signal(signal.SIGTERM, lambda _signum, _frame: None)
+    start = subprocess.Popen.__init__
+
+    def in_this_group(self: subprocess.Popen, *args: object, **kwargs: object) -> None:
+        kwargs.pop("start_new_session", None)
+        kwargs.pop("process_group", None)
+        start(self, *args, **kwargs)  # type: ignore[call-overload]
+
+    subprocess.Popen.__init__ = in_this_group  # type: ignore[method-assign]
 
 
 def _kill_group(pid: int | None) -> None:
