@@ -24,6 +24,8 @@ from elvira_pddl.tasks import load_tasks
 from elvira_pddl.world import World
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the shared data beside the repository (benchmark maps, Taskography problems), which some commands use
+SHARED = ROOT.parent / "shared"
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 #: the same commands with a smaller budget where the README's would take minutes
 CHEAPER = {"--runs 60": "--runs 4", "--generations 30": "--generations 1"}
@@ -53,7 +55,7 @@ def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     """Run one README command in ``cwd``; a trailing ``> FILE`` saves its stdout there, as a shell would."""
     for long, short in CHEAPER.items():
         command = command.replace(long, short)
-    command = command.replace("/tmp/", f"{cwd}/tmp/")
+    command = command.replace("/tmp/", f"{cwd}/tmp/").replace("../shared/", f"{SHARED}/")
     argv = shlex.split(command)
     assert argv[0] == "elvira-pddl"
     target = None
@@ -86,7 +88,10 @@ def test_first_line_command(scratch: Path) -> None:
 
 @pytest.mark.parametrize("index", range(len(_command_blocks())))
 def test_command_block(scratch: Path, index: int) -> None:
-    for command in _command_blocks()[index]:
+    block = _command_blocks()[index]
+    if any("../shared/" in command for command in block) and not SHARED.is_dir():
+        pytest.skip(f"the shared data the block uses is absent ({SHARED})")
+    for command in block:
         run = _run(command, scratch)
         assert run.returncode == 0, f"{command}: {run.stderr}"
 

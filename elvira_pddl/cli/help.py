@@ -2,16 +2,29 @@
 
 from __future__ import annotations
 
-_COMMON = ("  2  usage error: bad options, unknown goal objects, malformed goal atoms\n"
+_COMMON = ("  2  usage error: bad options, unknown goal objects, malformed goal atoms, an output that cannot\n"
+           "     be written there\n"
            "  3  bad input file: unreadable, malformed or inconsistent\n"
            "  5  internal error\n"
-           "  130  interrupted (Ctrl-C)")
+           "  130  interrupted (Ctrl-C)\n  143  terminated (SIGTERM)")
 
 #: epilog of the planning commands (``plan``)
 PLAN_EPILOG = ("\b\nExit codes:\n  0  solved\n  1  the task is unsolvable\n"
                    "  2  usage error: bad options, unknown goal objects, malformed goal atoms\n"
                    "  3  bad input file: unreadable, malformed or inconsistent world, task or hierarchy file\n"
-                   "  4  the planner timed out\n  5  planner failure or internal error\n  130  interrupted (Ctrl-C)")
+                   "  4  the planner timed out (the limit counts from the command's start)\n"
+                   "  5  planner failure or internal error\n  130  interrupted (Ctrl-C)\n  143  terminated (SIGTERM)")
+
+#: epilog of ``pddl plan``
+PDDL_EPILOG = ("\b\nExit codes:\n  0  solved\n  1  the task is unsolvable\n"
+               "  2  usage error: bad options\n"
+               "  3  bad input file: unreadable or malformed PDDL (the message names file:line)\n"
+               "  4  the planner timed out\n  5  planner failure or internal error\n  130  interrupted (Ctrl-C)\n"
+               "  143  terminated (SIGTERM)")
+
+#: epilog of the commands that may evaluate on a Dask cluster (``optimize``, ``simulate``)
+CLUSTER_EPILOG = ("\b\nExit codes:\n  0  done\n" + _COMMON
+                  + "\n  6  the Dask cluster (--cluster) cannot be reached or went away; --resume continues")
 
 #: epilog of every other command
 EPILOG = "\b\nExit codes:\n  0  done\n" + _COMMON
@@ -26,4 +39,5 @@ FIGURE_HELP = "The format follows the suffix: .png, .svg or .pdf."
 #: epilog of ``elvira-pddl`` itself
 MAIN_EPILOG = ("\b\nExit codes (every command):\n  0  done (plan: solved)\n  1  the task is unsolvable\n"
                "  2  usage error\n  3  bad input file\n  4  the planner timed out\n"
-               "  5  planner failure or internal error\n  130  interrupted (Ctrl-C)")
+               "  5  planner failure or internal error\n  6  the Dask cluster cannot be reached\n"
+               "  130  interrupted (Ctrl-C)\n  143  terminated (SIGTERM)")

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from elvira_pddl.cli.help import EPILOG, FIGURE_HELP, QUIET_HELP
+from elvira_pddl.cli.help import CLUSTER_EPILOG, FIGURE_HELP, QUIET_HELP
 from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
 from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
 from elvira_pddl.errors import UsageError
@@ -29,7 +29,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
     return result.records
 
 
-@click.command(epilog=EPILOG)
+@click.command(epilog=CLUSTER_EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--history", "history_file", required=True, type=click.Path(), help="Task history (JSON Lines).")
 @click.option("--generations", type=click.IntRange(0), default=None, help="Stop after N generations (default 30"

@@ -11,6 +11,9 @@ from pathlib import Path
 
 import click
 
+from elvira_pddl.cli.help import EPILOG, PDDL_EPILOG
+from elvira_pddl.cli.types import OUTPUT_FILE, OUTPUT_FOLDER, FiniteFloat
+
 EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
 
 _files = [
@@ -27,25 +30,30 @@ def _with_files(f):  # type: ignore[no-untyped-def]
     return f
 
 
-@click.group("pddl")
+@click.group("pddl", epilog=EPILOG)
 def pddl_group() -> None:
     """Plan typed STRIPS PDDL problems over their scene graph (Taskography built in)."""
 
 
-@pddl_group.command("plan")
+@pddl_group.command("plan", epilog=PDDL_EPILOG)
 @_with_files
-@click.option("--method", type=click.Choice(["hpwa", "flat"]), default="hpwa", show_default=True)
+@click.option("--method", type=click.Choice(["hpwa", "flat"]), default="hpwa", show_default=True,
+              help="hpwa: plan over the scene graph's rooms and refine, grounding only what the plan touches; "
+                   "flat: ground the whole problem and search it once.")
 @click.option("--search", default="wastar", show_default=True,
-              help="wastar, lama-first, optimal, or a Fast Downward search string.")
-@click.option("--timeout", default=300.0, show_default=True, type=click.FloatRange(min=0.01), help="Seconds.")
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-@click.option("--out", "out_file", type=click.Path(), help="Also write the plan to this file.")
+              help="wastar (in process), greedy (in process), lama-first, optimal, or a Fast Downward search string.")
+@click.option("--timeout", default=300.0, show_default=True, type=FiniteFloat(0.01, 1.0e7),
+              help="Seconds for the whole command (exit 4 when they run out).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (the keys of plan --json).")
+@click.option("--out", "out_file", type=OUTPUT_FILE, help="Also write the plan to this file.")
 def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, method: str, search: str,
                  timeout: float, as_json: bool, out_file: str | None) -> None:
     """Plan PROBLEM of DOMAIN: one (action arg ...) a line, then a '; cost = N' line."""
+    from elvira_pddl.lifetime import seconds_since_start
     from elvira_pddl.pddl.planning import plan_files
 
-    result = plan_files(domain_file, problem_file, method, timeout, mapping_file, search)
+    left = max(1e-3, timeout - seconds_since_start())  # the limit is the whole command's
+    result = plan_files(domain_file, problem_file, method, left, mapping_file, search)
     if result.solved and out_file:
         from elvira_pddl.fileio import write_text_atomic
 
@@ -62,12 +70,13 @@ def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, 
     sys.exit(code)
 
 
-@pddl_group.command("export")
+@pddl_group.command("export", epilog=EPILOG)
 @_with_files
 @click.option("--prune", is_flag=True, help="Keep only what HPWA's plan and the goal need.")
-@click.option("--timeout", default=300.0, show_default=True, type=click.FloatRange(min=0.01),
+@click.option("--timeout", default=300.0, show_default=True, type=FiniteFloat(0.01, 1.0e7),
               help="Seconds for the plan that --prune follows.")
-@click.option("--out", "out_dir", required=True, type=click.Path(), help="Folder for domain.pddl, problem.pddl.")
+@click.option("--out", "out_dir", required=True, type=OUTPUT_FOLDER,
+              help="Folder for domain.pddl and problem.pddl (created if missing).")
 def export_command(domain_file: str, problem_file: str, mapping_file: str | None, prune: bool, timeout: float,
                    out_dir: str) -> None:
     """Write DOMAIN and PROBLEM (pruned with --prune) to --out for any PDDL planner."""

@@ -9,7 +9,7 @@ from typing import Any
 
 import click
 
-from elvira_pddl.cli.help import EPILOG, QUIET_HELP
+from elvira_pddl.cli.help import CLUSTER_EPILOG, QUIET_HELP
 from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
 from elvira_pddl.cli.types import OUTPUT_FOLDER, SEED, FiniteFloat
 from elvira_pddl.errors import UsageError
@@ -27,7 +27,7 @@ def _status(info: dict[str, Any]) -> str:
             f"rooms {info['rooms_cost']:.6g}")
 
 
-@click.command(epilog=EPILOG)
+@click.command(epilog=CLUSTER_EPILOG)
 @click.option("--scenario", "scenario_name", default=None, help="elvira (the paper's 8-hour experiment) or small "
               "(default: elvira, or the scenario of the checkpoint in --out).")
 @click.option("--hours", type=FiniteFloat(0.0, 1.0e5, low_open=True), default=None,
