@@ -9,6 +9,8 @@ folders removed), anything else with 5 ("internal error", with a hint to report 
 
 from __future__ import annotations
 
+import atexit
+import gc
 import importlib
 import os
 import signal
@@ -89,6 +91,9 @@ class LazyGroup(click.Group):
     def main(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
         """Run without click's multi-line usage messages: every error is one line."""
         kwargs["standalone_mode"] = False
+        # Registered first, so run last: the interpreter's final collection walks every object a large world
+        # made (0.7 s on elvira-xl, past a --timeout); frozen objects are skipped. Memory goes back to the OS.
+        atexit.register(gc.freeze)
         previous = None
         if threading_main():
             previous = signal.signal(signal.SIGTERM, _on_sigterm)

@@ -60,11 +60,11 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     from elvira_pddl.planner.registry import get_engine
     from elvira_pddl.world import load_world
 
+    engine = get_engine(engine_name, search)  # first: an engine that starts helpers starts them while we load
     world = load_world(world_file)
     goal = read_goal(world, goals, tasks_file, task_name)
     if not goal:
         raise UsageError("no goal: give --goal or --tasks/--task")
-    engine = get_engine(engine_name, search)
     chosen = PlanMethod(method)
     h = resolve_hierarchy(world, hierarchy) if chosen is PlanMethod.HPWA else None
     left = max(1e-3, timeout - seconds_since_start())  # the limit is the whole command's: start-up and loading too

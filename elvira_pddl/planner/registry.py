@@ -26,6 +26,9 @@ def _fast(search: str) -> Engine:
 
 
 def _up(search: str) -> Engine:
+    from elvira_pddl.planner.up_forkserver import forkserver
+
+    forkserver()  # before unified-planning is imported here: the two imports overlap
     from elvira_pddl.planner.up_engine import UpEngine
 
     return UpEngine(search=search)

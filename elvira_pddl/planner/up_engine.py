@@ -12,7 +12,6 @@ search included, when the limit (plus ``KILL_MARGIN_S``) has passed: the limit i
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import re
 import signal
@@ -36,6 +35,7 @@ from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
 from elvira_pddl.planner.fast_engine import GREEDY, WASTAR
 from elvira_pddl.planner.up_fd import register_engines
+from elvira_pddl.planner.up_forkserver import forkserver
 
 #: our search name -> UP engine name (see ``up_fd``) and its parameters
 UP_PLANNERS: dict[str, tuple[str, dict[str, str]]] = {
@@ -76,9 +76,9 @@ class UpEngine:
         if timeout is None:
             return self._solve_here(problem, None)
         start = time.perf_counter()
-        context = multiprocessing.get_context("fork")
+        context = forkserver()
         receiver, sender = context.Pipe(duplex=False)
-        child = context.Process(target=_child, args=(self, problem, timeout, sender, os.getpid()), daemon=True)
+        child = context.Process(target=_child, args=(self, problem, timeout, sender), daemon=True)
         child.start()
         sender.close()
         try:
@@ -92,7 +92,9 @@ class UpEngine:
         finally:
             receiver.close()
             _kill_group(child.pid)
+            child.kill()  # also when it had not made its group yet
             child.join()
+            _kill_group(child.pid)  # a planner it started between the two
         result.planning_time_s = time.perf_counter() - start
         return result
 
@@ -120,12 +122,13 @@ class UpEngine:
         return result
 
 
-def _child(engine: UpEngine, problem: PlanningProblem, timeout: float, sender: Connection, parent: int) -> None:
-    """The body of a limited call: its own process group (killed whole at the limit), gone with its parent."""
+def _child(engine: UpEngine, problem: PlanningProblem, timeout: float, sender: Connection) -> None:
+    """The body of a limited call: its own process group (killed whole at the limit), gone with the fork server
+    (which ends with the caller)."""
     from elvira_pddl.lifetime import die_with_parent
 
     os.setpgid(0, 0)
-    die_with_parent(parent)
+    die_with_parent(os.getppid())
     _keep_planners_in_this_group()
     try:
         result = engine._solve_here(problem, timeout)
