@@ -22,6 +22,7 @@ COMMANDS = {
     "optimize": "elvira_pddl.cli.optimize:optimize",
     "simulate": "elvira_pddl.cli.simulate:simulate",
     "anchor": "elvira_pddl.cli.anchor:anchor",
+    "pddl": "elvira_pddl.cli.pddl:pddl_group",
 }
 
 main = LazyGroup(
