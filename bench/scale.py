@@ -46,6 +46,7 @@ from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
 from elvira_pddl.methods import make_planner, plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
 from elvira_pddl.plans.check import check_ground_plan
+from elvira_pddl.planner.registry import DEFAULT_ENGINE
 from elvira_pddl.plans.records import PlanMethod, TaskPlan
 from elvira_pddl.searches import make_engine
 from elvira_pddl.taskgen import TaskKind, random_tasks
@@ -251,7 +252,7 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--reference-timeout", type=float, default=60.0)
     ap.add_argument("--flat-timeout", type=float, default=60.0)
-    ap.add_argument("--engine", default="fast")
+    ap.add_argument("--engine", default=DEFAULT_ENGINE.value)
     ap.add_argument("--large", type=int, nargs=4, default=list(LARGE), metavar=("B", "F", "R", "N"))
     ap.add_argument("--skip-end", action="store_true")
     ap.add_argument("--skip-reference", action="store_true")

@@ -17,8 +17,6 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from elvira_pddl.errors import BadInput
 
@@ -30,6 +28,9 @@ SiteInfo = Mapping[str, tuple[str, str, str | None, int | None]]
 
 def _components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The connected-component label of each of ``n`` nodes joined by the edges ``a[i]``-``b[i]``."""
+    from scipy.sparse import coo_matrix  # only campus worlds get here: scipy is not loaded with every world
+    from scipy.sparse.csgraph import connected_components
+
     matrix = coo_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(n, n)).tocsr()
     return connected_components(matrix, directed=False)[1]
 
