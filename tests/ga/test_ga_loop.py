@@ -13,6 +13,7 @@ from itertools import pairwise
 import networkx as nx
 import numpy as np
 import pytest
+from grids import grid
 
 from elvira_pddl.hierarchy.ga import (
     Evaluation,
@@ -23,11 +24,6 @@ from elvira_pddl.hierarchy.ga import (
     Individual,
     decode_hierarchy,
 )
-
-
-def grid(w: int = 10, h: int = 10) -> IndexedGraph:
-    g = nx.grid_2d_graph(w, h)
-    return IndexedGraph.from_graph(nx.relabel_nodes(g, {v: f"p{v[0]}-{v[1]}" for v in g}))
 
 
 class Toy:

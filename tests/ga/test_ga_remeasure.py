@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import json
 
-import networkx as nx
 import numpy as np
 import pytest
+from grids import grid
 
 from elvira_pddl.hierarchy.ga import (
     Evaluation,
@@ -17,11 +17,6 @@ from elvira_pddl.hierarchy.ga import (
     decode_hierarchy,
 )
 from elvira_pddl.hierarchy.ga.remeasure import median_evaluation
-
-
-def grid(w: int = 8, h: int = 8) -> IndexedGraph:
-    g = nx.grid_2d_graph(w, h)
-    return IndexedGraph.from_graph(nx.relabel_nodes(g, {v: f"p{v[0]}-{v[1]}" for v in g}))
 
 
 class Noisy:
@@ -58,7 +53,7 @@ def test_median_evaluation() -> None:
 
 
 def test_without_remeasuring_a_lucky_measurement_wins_with_it_the_best_is_true() -> None:
-    ig = grid()
+    ig = grid(8, 8)
     lucky = Noisy(ig, 0.3, seed=1)
     naive = GeneticOptimizer(ig, lucky, np.random.default_rng(2), GAConfig(pm=0.6))
     ind, ev = naive.run(generations=12)
