@@ -209,17 +209,22 @@ def campus_s_vs_flat(args: argparse.Namespace, folder: Path) -> dict[str, float]
     print(f"\n== campus-s vs flat: {len(world.places)} places, {len(tasks)} tasks (seed {args.task_seed + 100}); "
           f"flat: pruned, wastar, {args.flat_timeout:g} s limit")
     totals = {name: 0.0 for name in hierarchies}
-    costs = {name: [] for name in hierarchies}
+    costs: dict[str, list[float | None]] = {name: [] for name in hierarchies}
+    unsolved = dict.fromkeys(hierarchies, 0)
     flat_total, flat_costs, timeouts = 0.0, [], 0
     for task in tasks:
         row = []
         for name, h in hierarchies.items():
             res = plan(world, task.goal, h, "auto", PlanMethod.HPWA, args.timeout, args.engine)
-            if not res.solved:
-                raise SystemExit(f"campus-s: HPWA {name} did not solve {task.name}: {res.message}")
-            totals[name] += cpu_of(res)
-            costs[name].append(res.cost)
-            row.append(f"{name} {cpu_of(res):.3f} s {res.cost:.1f} m")
+            if res.solved:
+                totals[name] += cpu_of(res)
+                costs[name].append(res.cost)
+                row.append(f"{name} {cpu_of(res):.3f} s {res.cost:.1f} m")
+            else:  # counted as the limit, like flat's timeouts
+                totals[name] += args.timeout
+                costs[name].append(None)
+                unsolved[name] += 1
+                row.append(f"{name} {res.status.value} (> {args.timeout:g} s)")
         flat = plan(world, task.goal, None, "wastar", PlanMethod.FLAT, args.flat_timeout, args.engine)
         if flat.solved:
             flat_total += cpu_of(flat)
@@ -232,13 +237,17 @@ def campus_s_vs_flat(args: argparse.Namespace, folder: Path) -> dict[str, float]
             row.append(f"flat {flat.status.value} (> {args.flat_timeout:g} s)")
         print(f"  {task.name[:38]:38} " + " | ".join(row), flush=True)
     best = min(totals, key=totals.__getitem__)
-    solved = [i for i, c in enumerate(flat_costs) if c is not None]
+    solved = [i for i, c in enumerate(flat_costs) if c is not None and costs[best][i] is not None]
     ratio = sum(costs[best][i] for i in solved) / sum(flat_costs[i] for i in solved) if solved else math.nan
     bound = " (a lower bound: flat timed out on " + str(timeouts) + " tasks)" if timeouts else ""
+    if any(unsolved.values()):
+        print("  HPWA unsolved within the limit (counted as the limit): "
+              + ", ".join(f"{k} {v}" for k, v in unsolved.items()))
     print("  HPWA totals (CPU s): " + ", ".join(f"{k} {v:.3f}" for k, v in totals.items())
           + f"; flat {flat_total:.2f}; best {best}: speedup {flat_total / totals[best]:.1f}x{bound}, cost ratio on "
           f"the {len(solved)} tasks flat solved {ratio:.4f}")
-    return {"flat_speedup": flat_total / totals[best], "cost_ratio": ratio, "flat_timeouts": float(timeouts)}
+    return {"flat_speedup": flat_total / totals[best], "cost_ratio": ratio, "flat_timeouts": float(timeouts),
+            "hpwa_unsolved": float(unsolved[best])}
 
 
 def main() -> int:
@@ -274,7 +283,7 @@ def main() -> int:
         if not args.skip_flat:
             out.update(campus_s_vs_flat(args, folder))
     keys = ("load_s", "hierarchy_s", "hpwa_one_s", "hpwa_multi_s", "rss_mb", "flat_speedup", "cost_ratio",
-            "end_solved", "end_median_s", "end_cost_ratio")
+            "hpwa_unsolved", "end_solved", "end_median_s", "end_cost_ratio")
     print("RESULT " + " ".join(f"{k}={out[k]:.4g}" for k in keys if k in out))
     return 0
 
