@@ -52,6 +52,21 @@ class Run:
     plan: list[list[str]] = field(default_factory=list)
 
 
+#: process groups of the runs in progress: killed when the bench is interrupted (they are not in its group)
+_LIVE: set[int] = set()
+
+
+def _stop(signum: int, _frame: object) -> None:
+    """Ctrl-C or SIGTERM: kill the runs in progress (their own process groups) and exit at once."""
+    for pgid in list(_LIVE):
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    print(f"stopped by signal {signum}; rows written so far are kept", file=sys.stderr, flush=True)
+    os._exit(128 + signum)
+
+
 def _run(cmd: list[str], cwd: Path, kill_after: float) -> tuple[int | None, str, float, float, float]:
     """(exit code or None if killed, stdout, CPU s, wall s, peak RSS MB) of one process tree."""
     out_path = cwd / "stdout.txt"
@@ -63,11 +78,15 @@ def _run(cmd: list[str], cwd: Path, kill_after: float) -> tuple[int | None, str,
 
         poller = select.poll()
         poller.register(fd, select.POLLIN)
-        killed = not poller.poll(int(kill_after * 1000))
+        _LIVE.add(proc.pid)
+        try:
+            killed = not poller.poll(int(kill_after * 1000))
+        finally:
+            os.close(fd)
         if killed:
             os.killpg(proc.pid, signal.SIGKILL)
-        os.close(fd)
         _, status, usage = os.wait4(proc.pid, 0)
+        _LIVE.discard(proc.pid)
         wall = time.perf_counter() - start
         proc.returncode = os.waitstatus_to_exitcode(status)
     return (None if killed else proc.returncode, out_path.read_text(), usage.ru_utime + usage.ru_stime, wall,
@@ -133,6 +152,7 @@ def main() -> int:
     ap.add_argument("--fd-rounds", type=int, default=1, help="rounds of Fast Downward (it takes seconds)")
     ap.add_argument("--problems", help="problem numbers, e.g. 0-9,12")
     ap.add_argument("--skip-raw", action="store_true", help="no Fast Downward on the raw problems")
+    ap.add_argument("--skip-scrub", action="store_true", help="no Fast Downward on the SCRUB problems")
     ap.add_argument("--no-validate", action="store_true")
     ap.add_argument("--kill-factor", type=float, default=KILL_FACTOR, help="wall-time kill, times --timeout")
     ap.add_argument("--rows-out", type=Path, help="append each problem's measurements here (JSON lines)")
@@ -162,7 +182,7 @@ def main() -> int:
             "ours": (args.rounds, partial(ours, cli, domain, problem, args.timeout, args.kill_factor))}
         if not args.skip_raw:
             jobs["raw"] = (args.fd_rounds, partial(fast_downward, driver, domain, problem, args.timeout, args.kill_factor))
-        if scrub_problem is not None:
+        if scrub_problem is not None and not args.skip_scrub:
             jobs["scrub"] = (args.fd_rounds, partial(fast_downward, driver, scrub / "domain.pddl", scrub_problem,
                                                      args.timeout, args.kill_factor))
         names = list(jobs)
@@ -188,6 +208,8 @@ def main() -> int:
         rows = [_from_json(json.loads(line)) for path in args.from_rows for line in path.read_text().splitlines()
                 if line.strip()]
     else:
+        for signum in (signal.SIGINT, signal.SIGTERM):  # the runs' process trees go with the bench
+            signal.signal(signum, _stop)
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:
             rows = list(pool.map(measure, tasks))
     invalid = 0
