@@ -30,7 +30,7 @@ def furniture(free: np.ndarray, resolution: float, params: SegmentationParams) -
     px2 = resolution**2
     small = inner & (area < params.furniture_area / px2)
     if small.any():
-        length, width = blob_dimensions(blobs, count, area)
+        length, width = blob_dimensions(np.where(small[blobs], blobs, 0), count, area)
         small &= (length < params.furniture_extent / resolution) & (length < params.wall_elongation * width)
     thick = params.table_thickness / resolution
     for blob in np.flatnonzero(inner & ~small & (area < params.table_area / px2) & (np.minimum(w, h) > thick)):
@@ -43,7 +43,8 @@ def furniture(free: np.ndarray, resolution: float, params: SegmentationParams) -
 
 def blob_dimensions(blobs: np.ndarray, count: int, area: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(length, width) in pixels of every blob of a label image: the sides of the rectangle with the same
-    second moments (a straight run of n pixels is n long and 1 wide)."""
+    second moments (a straight run of n pixels is n long and 1 wide); ``area`` holds the blobs' pixel counts
+    (a blob missing from ``blobs`` is 1 x 1)."""
     rows, cols = np.nonzero(blobs)
     ids = blobs[rows, cols]
     n = np.maximum(area, 1).astype(np.float64)

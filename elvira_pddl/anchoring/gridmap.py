@@ -125,13 +125,15 @@ def load_map_yaml(path: str | Path) -> OccupancyGrid:
     image = Path(meta["image"])
     if not image.is_absolute():
         image = source.parent / image
-    grey = _read_grey(image).astype(np.float64)
+    # the rule applied to the 256 grey values once, then looked up: no float image of the map's size
+    values = np.arange(256, dtype=np.float64)
     if mode == "raw":
-        free = grey < 100.0 * free_thresh
+        rule = values < 100.0 * free_thresh
     else:
         if negate:
-            grey = 255.0 - grey
-        free = (255.0 - grey) / 255.0 < free_thresh
+            values = 255.0 - values
+        rule = (255.0 - values) / 255.0 < free_thresh
+    free = rule[_read_grey(image)]
     return OccupancyGrid(free=free, resolution=resolution, origin=origin, source=str(source))
 
 

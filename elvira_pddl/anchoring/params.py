@@ -18,6 +18,10 @@ class SegmentationParams:
     #: Below 1/sqrt(2), the ratio of the corridor half-width to the disc at a cross junction, so that
     #: junctions of equal corridors never split a corridor.
     narrowing: float = 0.7
+    #: Half-width (m) of the widest passage that may separate two spaces, the highest level of the tree: a
+    #: 10 m opening is part of a hall, not a door between two (the widest disc of a space above it is measured
+    #: all the same). Bounds the work on very large open spaces.
+    passage_max: float = 5.0
     #: Area (m^2) a space must cover to be a room of its own (a 2 x 2 m room).
     min_room_area: float = 4.0
     #: A room's core at the passage level must cover at least this times the passage half-width squared:
@@ -71,9 +75,20 @@ class SegmentationParams:
     #: Walls within this many degrees of the map's rows and columns are scanned as they are; walls of other
     #: directions in a frame turned to them.
     aligned_angle: float = 0.5
+    #: Maps finer than this (m per pixel) are segmented on a grid this coarse (pooled: a cell is free only when
+    #: all its pixels are), the labels then given back at the map's resolution: the rules are in metres and
+    #: need no finer grid (the levels are 0.05 m apart, the narrowest passage 0.5 m).
+    working_resolution: float = 0.05
+    #: Largest working grid (pixels, after cropping to the free area's bounding box); a larger map is pooled
+    #: further, by the smallest integer factor that fits, up to ``coarsest_resolution``.
+    max_work_pixels: float = 25e6
+    #: Coarsest working grid (m per pixel): the benchmark's maps at 0.1 m per pixel score as at 0.05 m. A map
+    #: that does not fit in ``max_work_pixels`` at this resolution is refused.
+    coarsest_resolution: float = 0.1
 
     def __post_init__(self) -> None:
-        for name in ("door_halfwidth", "level_step", "narrowing", "min_room_area", "analysis_cell", "min_area"):
+        for name in ("door_halfwidth", "level_step", "narrowing", "min_room_area", "analysis_cell", "min_area",
+                     "working_resolution", "max_work_pixels", "coarsest_resolution", "passage_max"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"segmentation parameter {name} must be positive")
         for name in ("doorway_max", "wall_thickness", "jamb_offset", "jamb_extent", "min_passage", "furniture_extent",

@@ -29,6 +29,7 @@ import numpy as np
 from scipy import ndimage
 
 from elvira_pddl.anchoring.doorways import doorway_lines, merge_continuations
+from elvira_pddl.anchoring.extent import free_window, pool_all, pool_max, repeat, working_factor
 from elvira_pddl.anchoring.furniture import furniture
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.leveltree import CoreSelector, build_levels
@@ -38,8 +39,10 @@ from elvira_pddl.errors import BadInput
 _CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
 _MAX_LABEL = 65535
 _RING3 = np.ones((3, 3), np.uint8)
-#: ``grow`` steps over the whole grid before the rest is grown piece by piece.
-_GROW_FULL_STEPS = 8
+#: ``grow`` works in tiles of this many pixels squared once the growing front touches less than
+#: ``_TILED_SHARE`` of them
+_TILE = 64
+_TILED_SHARE = 0.25
 
 
 @dataclass
@@ -60,22 +63,50 @@ class RoomSegmentation:
 
 
 def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None) -> RoomSegmentation:
-    """Segment the free space of ``grid`` into rooms."""
+    """Segment the free space of ``grid`` into rooms.
+
+    The work is done in the free area's bounding box, on a grid pooled to ``working_resolution`` when the map
+    is finer (and coarser still, up to ``coarsest_resolution``, when it would exceed ``max_work_pixels``;
+    ``extent``); the labels are then carried back to every free pixel of the map (``refine``).
+    """
     params = params or SegmentationParams()
     free = np.ascontiguousarray(grid.free, dtype=bool)
     if not free.any():
         raise BadInput(f"{grid.source}: the map has no free space")
-    res = grid.resolution
+    factor = working_factor(free_window(free), grid.resolution, params, grid.source)
+    # the window starts where the whole map's working and analysis grids have a cell corner
+    window = free_window(free, factor * analysis_step(grid.resolution * factor, params))
+    inside = np.ascontiguousarray(free[window])
+    offset = (window[0].start // factor, window[1].start // factor)
+    if factor == 1:
+        sub = segment_free(inside, grid.resolution, params, grid.source, offset)
+    else:
+        work = pool_all(inside, factor)
+        coarse = segment_free(work, grid.resolution * factor, params, grid.source, offset) if work.any() else \
+            np.zeros(work.shape, np.uint16)
+        del work
+        sub = refine(coarse, inside, factor, params.min_area / grid.resolution**2)
+        del coarse
+    labels = np.zeros(free.shape, np.int32)
+    labels[window] = sub
+    return RoomSegmentation(labels, int(sub.max()), grid.resolution)
+
+
+def segment_free(free: np.ndarray, res: float, params: SegmentationParams, source: str = "map",
+                 offset: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """The room labels (uint16, 0 on obstacles) of the free mask ``free`` of ``res`` metres per pixel, whose
+    corner is pixel ``offset`` of the whole map: the method itself (furniture, doorways, level tree, growing,
+    clean-up, corridor cuts; see the module doc)."""
     space = free | furniture(free, res, params)
-    open_space = space & ~doorway_lines(space, res, params)
+    open_space = space & ~doorway_lines(space, res, params, offset)
     dist = distance_metres(open_space, res)
-    step = max(1, round(params.analysis_cell / res))
+    step = analysis_step(res, params)
     coarse = np.ascontiguousarray(dist[::step, ::step])
     cell = res * step
     levels = build_levels(coarse, cell, params)
-    cores = CoreSelector(levels, cell, params).select()
+    cores = CoreSelector(levels, coarse, cell, params).select()
     if len(cores) > _MAX_LABEL:
-        raise BadInput(f"{grid.source}: {len(cores)} room cores, more than this segmentation can label")
+        raise BadInput(f"{source}: {len(cores)} room cores, more than this segmentation can label")
     seeds = np.zeros(coarse.shape, np.uint16)
     by_level: dict[int, list[int]] = {}
     for index, core in enumerate(cores):
@@ -84,61 +115,118 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
         if seeds.any():
             grow(seeds, coarse >= levels[k].value)
         for index in by_level[k]:
-            cores[index].paint(seeds, levels, index + 1)
+            cores[index].paint(seeds, index + 1)
+    del cores
     if levels and seeds.any():
         # down to the lowest level, so that every core floods the space a door-wide disc reaches from it
         # before any room grows through a door
         grow(seeds, coarse >= levels[0].value)
-    labels = np.zeros(free.shape, np.uint16)
-    upsampled = np.repeat(np.repeat(seeds, step, axis=0), step, axis=1)[: free.shape[0], : free.shape[1]]
-    labels[open_space] = upsampled[open_space]
+    del levels, coarse
+    labels = repeat(seeds, step, free.shape)
+    labels = np.where(open_space, labels, 0).astype(np.uint16)
+    del seeds
     grow(labels, open_space)  # rooms meet at the closed doorways ...
+    del open_space
     grow(labels, space)  # ... which then join one of them
     labels[~free] = 0
     wide = dist >= params.door_halfwidth
+    del dist
     labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_area / res**2, wide, space)
+    del wide
     sides = labels.copy()
     grow(sides, space)
-    labels = relabel(merge_continuations(labels, border_pairs(labels), res, params, sides))
-    return RoomSegmentation(labels.astype(np.int32), int(labels.max()), res)
+    return relabel(merge_continuations(labels, border_pairs(labels), res, params, sides))
+
+
+def analysis_step(res: float, params: SegmentationParams) -> int:
+    """Pixels of ``res`` metres per cell of the level analysis (``analysis_cell``)."""
+    return max(1, round(params.analysis_cell / res))
+
+
+def refine(coarse: np.ndarray, free: np.ndarray, factor: int, min_area: float) -> np.ndarray:
+    """Labels of every pixel of ``free`` from the labels ``coarse`` of its grid pooled by ``factor``: the free
+    pixels of a free cell take its label, the others (next to walls, in cells an obstacle pixel shares) grow
+    from them geodesically; free space that no room reaches is an area of its own when it covers ``min_area``
+    pixels, smaller specks join the nearest area (as ``tidy`` does at the map's resolution)."""
+    labels = repeat(coarse, factor, free.shape)
+    labels[~free] = 0
+    grow(labels, free)
+    unreached = free & (labels == 0)
+    if not unreached.any():
+        return labels
+    count, pieces, stats, _ = cv2.connectedComponentsWithStats(unreached.astype(np.uint8), connectivity=8)
+    next_label = int(labels.max()) + 1
+    for piece in range(1, count):
+        if stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
+            x, y, w, h = stats[piece, :4]
+            window = (slice(y, y + h), slice(x, x + w))
+            labels[window][pieces[window] == piece] = next_label
+            next_label += 1
+    del pieces
+    specks = free & (labels == 0)
+    if specks.any() and labels.any():
+        rows, cols = np.nonzero(specks)
+        # the nearest area on the pooled grid (new areas included), at a cell's precision
+        nearest = nearest_labels(pool_max(labels, factor))
+        labels[rows, cols] = nearest[rows // factor, cols // factor]
+    return labels
 
 
 def distance_metres(space: np.ndarray, resolution: float) -> np.ndarray:
     """Euclidean distance (m) of every pixel of ``space`` to the nearest non-space pixel or the map edge."""
     padded = np.pad(space, 1).astype(np.uint8)
-    return cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1] * resolution
+    dist: np.ndarray = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    np.multiply(dist, resolution, out=dist)  # in place: no second float image of the map's size
+    return dist[1:-1, 1:-1]
 
 
 def grow(labels: np.ndarray, mask: np.ndarray) -> None:
     """Grow non-zero ``labels`` (uint16, in place) geodesically, 8-connected, into the zero pixels of ``mask``.
 
-    Each step labels the open pixels next to labelled ones with the largest neighbouring label. After a few
-    steps over the whole grid, what is left open lies in narrow passages far from every room; each connected
-    piece of it is then grown on its own, in its bounding box only.
+    Each step labels the open pixels next to labelled ones with the largest neighbouring label. The steps run
+    over the whole grid while the growing front is spread over much of it; then only over the tiles of
+    ``_TILE`` pixels that the front reached in the step before and their neighbours (every tile of a step reads
+    the labels as they were before the step, so the result is that of whole-grid steps).
     """
     open_ = mask & (labels == 0)
-    for _ in range(_GROW_FULL_STEPS):
-        if not _grow_step(labels, open_):
-            return
-    count, pieces, stats, _ = cv2.connectedComponentsWithStats(open_.astype(np.uint8), connectivity=8)
     rows, cols = labels.shape
-    for piece in range(1, count):
-        x, y, w, h = (int(v) for v in stats[piece, :4])
-        window = (slice(max(0, y - 1), min(rows, y + h + 1)), slice(max(0, x - 1), min(cols, x + w + 1)))
-        sub, todo = labels[window], pieces[window] == piece
-        while _grow_step(sub, todo):
-            pass
+    while True:
+        spread = cv2.dilate(labels, _RING3)
+        new = open_ & (spread != 0)
+        if not new.any():
+            return
+        cv2.copyTo(spread, new.view(np.uint8), labels)  # in place, far faster than a masked numpy copy
+        np.logical_xor(open_, new, out=open_)
+        front = _tiles_hit(new)
+        if front.mean() < _TILED_SHARE:
+            break
+    active = cv2.dilate(front.view(np.uint8), _RING3) > 0
+    while active.any():
+        steps = []
+        for i, j in np.argwhere(active):
+            r0, c0 = i * _TILE, j * _TILE
+            r1, c1 = min(rows, r0 + _TILE), min(cols, c0 + _TILE)
+            todo = open_[r0:r1, c0:c1]
+            if not todo.any():
+                continue
+            top, left = max(0, r0 - 1), max(0, c0 - 1)
+            around = labels[top : min(rows, r1 + 1), left : min(cols, c1 + 1)]
+            spread = cv2.dilate(around, _RING3)[r0 - top : r1 - top, c0 - left : c1 - left]
+            new = todo & (spread != 0)
+            if new.any():
+                steps.append((i, j, new, spread))
+        active[:] = False
+        for i, j, new, spread in steps:
+            r0, c0 = i * _TILE, j * _TILE
+            np.copyto(labels[r0 : r0 + _TILE, c0 : c0 + _TILE], spread, where=new)
+            np.logical_xor(open_[r0 : r0 + _TILE, c0 : c0 + _TILE], new, out=open_[r0 : r0 + _TILE, c0 : c0 + _TILE])
+            active[max(0, i - 1) : i + 2, max(0, j - 1) : j + 2] = True
 
 
-def _grow_step(labels: np.ndarray, open_: np.ndarray) -> bool:
-    """One step of ``grow`` (both arrays in place); False when no pixel was labelled."""
-    spread = cv2.dilate(labels, _RING3)
-    new = open_ & (spread > 0)
-    if not new.any():
-        return False
-    np.copyto(labels, spread, where=new)
-    open_ &= ~new
-    return True
+def _tiles_hit(mask: np.ndarray) -> np.ndarray:
+    """For every tile of ``_TILE`` x ``_TILE`` pixels of ``mask``: whether any of its pixels is set."""
+    cols = np.maximum.reduceat(mask.view(np.uint8), np.arange(0, mask.shape[1], _TILE), axis=1)
+    return np.maximum.reduceat(cols, np.arange(0, mask.shape[0], _TILE), axis=0) > 0
 
 
 def border_pairs(labels: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
