@@ -21,11 +21,15 @@ import networkx as nx
 import numpy as np
 from scipy import ndimage
 
+from elvira_pddl.anchoring.extent import free_window, pool_all
 from elvira_pddl.anchoring.geodesic import GridGraph
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.rooms import RoomSegmentation, border_pairs, distance_metres
 from elvira_pddl.errors import BadInput
 from elvira_pddl.world import Connection, Place, World
+
+#: k-means of a room's distinctive places runs on at most about this many of its pixels (a regular grid)
+_KMEANS_POINTS = 4000
 
 
 @dataclass(frozen=True)
@@ -90,8 +94,7 @@ def find_doorways(rooms: RoomSegmentation, clearance: np.ndarray, params: PlaceP
 def places_rooms(rooms: RoomSegmentation, clearance: np.ndarray, params: PlaceParams) -> np.ndarray:
     """Which areas are large enough to be a room of the world: those where the robot fits, i.e. with a pixel
     at least ``min_clearance`` from every obstacle (index 0: no room)."""
-    deepest = ndimage.maximum(clearance, rooms.labels, index=np.arange(rooms.count + 1))
-    placed = np.asarray(deepest, dtype=np.float64) >= params.min_clearance
+    placed = np.bincount(rooms.labels[clearance >= params.min_clearance], minlength=rooms.count + 1) > 0
     placed[0] = False
     return placed
 
@@ -101,16 +104,20 @@ def anchor_places(
 ) -> AnchoredMap:
     """Places, connections and a world (robot at the centre of the largest connected room) for ``rooms``."""
     params = params or PlaceParams()
-    clearance = distance_metres(grid.free, grid.resolution)
-    placed = places_rooms(rooms, clearance, params)
+    # everything happens in the free area's window (``free_window``: distances are the same there)
+    window = free_window(grid.free)
+    top, left = window[0].start, window[1].start
+    crop = RoomSegmentation(rooms.labels[window], rooms.count, rooms.resolution)
+    clearance = distance_metres(np.ascontiguousarray(grid.free[window]), grid.resolution)
+    placed = places_rooms(crop, clearance, params)
     if not placed.any():
         raise BadInput(f"{grid.source}: no free area is large enough for the robot "
                        f"(none has a point {params.min_clearance} m from every obstacle)")
-    doorways = [d for d in find_doorways(rooms, clearance, params) if placed[d.a] and placed[d.b]]
-    result = AnchoredMap(grid, rooms, doorways)
+    doorways = [d for d in find_doorways(crop, clearance, params) if placed[d.a] and placed[d.b]]
+    result = AnchoredMap(grid, rooms, [Doorway(d.a, d.b, d.row + top, d.col + left, d.width) for d in doorways])
     places: dict[str, Place] = {}
     connections: list[Connection] = []
-    windows = ndimage.find_objects(rooms.labels)
+    windows = ndimage.find_objects(crop.labels)
     door_ids: dict[int, list[tuple[str, tuple[int, int]]]] = {}
     seen_pairs: dict[tuple[int, int], int] = {}
     for door in doorways:
@@ -118,34 +125,35 @@ def anchor_places(
         suffix = "" if seen_pairs[(door.a, door.b)] == 1 else f"-{seen_pairs[(door.a, door.b)]}"
         ends = []
         for room, other in ((door.a, door.b), (door.b, door.a)):
-            pixel = _door_pixel(rooms.labels, clearance, room, door, params.door_offset / grid.resolution)
+            pixel = _door_pixel(crop.labels, clearance, room, door, params.door_offset / grid.resolution)
             pid = f"d{room}-{other}{suffix}"
             door_ids.setdefault(room, []).append((pid, pixel))
             ends.append((pid, pixel))
         (pa, (ra, ca)), (pb, (rb, cb)) = ends
         connections.append(Connection(pa, pb, math.hypot(ra - rb, ca - cb) * grid.resolution))
+    areas: dict[str, int] = {}
     for room in range(1, rooms.count + 1):
-        window = windows[room - 1]
-        if window is None or not placed[room]:
+        box = windows[room - 1] if room <= len(windows) else None
+        if box is None or not placed[room]:
             continue
-        mask = rooms.labels[window] == room
+        mask = crop.labels[box] == room
+        areas[f"r{room}"] = int(mask.sum())
         doors = door_ids.get(room, [])
-        avoid = [(r - window[0].start, c - window[1].start) for _, (r, c) in doors]
-        own = _room_places(room, mask, clearance[window], grid.resolution, params, avoid)
-        local = [(pid, (r + window[0].start, c + window[1].start)) for pid, (r, c) in own] + doors
-        for pid, pixel in local:
-            result.pixels[pid] = pixel
-            x, y = grid.pixel_to_world(*pixel)
+        avoid = [(r - box[0].start, c - box[1].start) for _, (r, c) in doors]
+        own = _room_places(room, mask, clearance[box], grid.resolution, params, avoid)
+        local = [(pid, (r + box[0].start, c + box[1].start)) for pid, (r, c) in own] + doors
+        for pid, (row, col) in local:
+            result.pixels[pid] = (row + top, col + left)
+            x, y = grid.pixel_to_world(row + top, col + left)
             kind = "door" if pid.startswith("d") else ("room-centre" if pid.endswith("-c") else "place")
             places[pid] = Place(pid, x, y, f"r{room}", kind)
-        connections.extend(_room_connections(mask, window, local, grid.resolution, params))
+        connections.extend(_room_connections(mask, box, local, grid.resolution, params))
     graph = nx.Graph()
     graph.add_nodes_from(places)
     graph.add_edges_from((c.a, c.b) for c in connections)
-    areas = rooms.areas()
     biggest = max(nx.connected_components(graph), key=lambda comp: (len(comp), sorted(comp)))
     centres = [pid for pid in biggest if places[pid].kind == "room-centre"] or sorted(biggest)
-    robot = max(centres, key=lambda pid: (areas[int(places[pid].room[1:])], pid))
+    robot = max(centres, key=lambda pid: (areas[places[pid].room], pid))
     result.world = World(
         name=name or Path(grid.source).stem, places=places, connections=connections, boxes={}, robot=robot
     )
@@ -187,9 +195,12 @@ def _room_places(
     usable = depth >= params.min_clearance
     if wanted < 2 or usable.sum() < wanted:
         return chosen
+    # k-means on the usable pixels of a regular grid of at most about _KMEANS_POINTS of them
+    grid = max(1, math.ceil(math.sqrt(usable.sum() / _KMEANS_POINTS)))
+    usable &= (rows % grid == 0) & (cols % grid == 0)
     points = np.stack([rows[usable], cols[usable]], axis=1).astype(np.float32)
-    stride = max(1, len(points) // 20000)
-    points = points[::stride]
+    if len(points) < wanted:
+        return chosen
     centres = _kmeans(points, wanted)
     spacing = params.spacing / res
     taken = [np.array(p, np.float32) for p in [chosen[0][1], *avoid]]
@@ -224,42 +235,38 @@ def _room_connections(
     res: float,
     params: PlaceParams,
 ) -> list[Connection]:
-    """Connect places of one room whose geodesic Voronoi cells touch; lengths are geodesic (m)."""
+    """Connect places of one room whose geodesic Voronoi cells touch, with the length of the shortest path
+    between them across their common cell border (m); a place on the same grid cell as another is linked to it."""
     if len(local) < 2:
         return []
     step = max(1, round(params.graph_cell / res))
+    rel = [(r - window[0].start, c - window[1].start) for _, (r, c) in local]
     for factor in dict.fromkeys((step, 1)):
-        graph = GridGraph.build(_pool_all(mask, factor), res * factor)
-        rel = [(r - window[0].start, c - window[1].start) for _, (r, c) in local]
+        # on the coarse grid first; at the map's resolution when the coarse grid cuts the room's places apart
+        graph = GridGraph.build(pool_all(mask, factor), res * factor)
         nodes = [graph.node(r // factor, c // factor) for r, c in rel]
-        dist, owner = graph.distances(nodes)
-        if np.isfinite(dist[:, nodes]).all():
+        dist, owner = graph.voronoi(nodes)
+        lengths = graph.neighbour_lengths(dist, owner)
+        for i, node in enumerate(nodes):
+            j = int(owner[node])
+            if j != i:  # a place on another's cell: no cell of its own
+                lengths[(min(i, j), max(i, j))] = 0.0
+        if _linked(len(nodes), lengths):
             break
     ids = [pid for pid, _ in local]
-    heads, tails = graph.matrix.row, graph.matrix.col
-    a, b = owner[heads], owner[tails]
-    touch = (a != b) & (a >= 0) & (b >= 0)
-    pairs = {(int(min(i, j)), int(max(i, j))) for i, j in zip(a[touch], b[touch])}
-    for i in range(len(ids)):
-        if not any(i in pair for pair in pairs):
-            others = [j for j in range(len(ids)) if j != i and np.isfinite(dist[i, nodes[j]])]
-            if others:
-                j = min(others, key=lambda o: dist[i, nodes[o]])
-                pairs.add((min(i, j), max(i, j)))
-    result = []
-    for i, j in sorted(pairs):
-        length = float(dist[i, nodes[j]])
-        if math.isfinite(length):
-            result.append(Connection(ids[i], ids[j], length))
-    return result
+    return [Connection(ids[i], ids[j], length) for (i, j), length in sorted(lengths.items()) if math.isfinite(length)]
 
 
-def _pool_all(mask: np.ndarray, factor: int) -> np.ndarray:
-    """Down-sample ``mask`` by ``factor``: a cell is true when all its pixels are."""
-    if factor == 1:
-        return mask
-    rows = -(-mask.shape[0] // factor) * factor
-    cols = -(-mask.shape[1] // factor) * factor
-    padded = np.zeros((rows, cols), bool)
-    padded[: mask.shape[0], : mask.shape[1]] = mask
-    return np.asarray(padded.reshape(rows // factor, factor, cols // factor, factor).all(axis=(1, 3)))
+def _linked(count: int, pairs: dict[tuple[int, int], float]) -> bool:
+    """True when the ``pairs`` link all ``count`` places into one connected graph."""
+    parent = list(range(count))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in pairs:
+        parent[root(i)] = root(j)
+    return len({root(i) for i in range(count)}) == 1
