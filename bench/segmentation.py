@@ -3,6 +3,7 @@
 Usage: python bench/segmentation.py MAPS_DIR [--furnished] [--resolution 0.05]
                                      [--resolution-scale K [--downsample nearest|min]]
                                      [--robustness [--seed S]] [--param NAME=VALUE ...]
+       python bench/segmentation.py MAPS_DIR --large SIZE [--furnished] [--gap G] [--param NAME=VALUE ...]
 
 Scores every ``NAME.png`` that has a ``NAME_gt_segmentation.png`` beside it (with ``--furnished``, the map
 ``NAME_furnitures.png`` against the same ground truth). Prints one line per map, then
@@ -18,6 +19,12 @@ variant line gives its own CPU time per map). OpenCV runs on one thread, so that
 
 ``--param NAME=VALUE`` overrides a field of ``SegmentationParams`` (the ablations of docs/anchoring.md).
 
+``--large SIZE`` scores one SIZE x SIZE map instead: a mosaic (``elvira_pddl.anchoring.mosaic``) of the maps,
+``--gap`` pixels apart (default 20, 1 m), scored against the same mosaic of their ground truths, and ends with
+``RESULT large=<SIZE> precision=<%> recall=<%> rooms=<segments>/<rooms> working_resolution=<m per pixel>
+seconds=<wall> cpu=<process CPU> max_rss_mb=<peak resident memory>`` (times of the segmentation alone; the peak
+memory of the process up to the end of the segmentation, the mosaics and their ground truth included).
+
 ``--resolution-scale K`` checks robustness to the map's resolution: the free mask and the ground-truth image
 are both downsampled by the integer factor K (the map then has K times the resolution in metres per pixel).
 ``--downsample nearest`` (the default) takes every K-th pixel (``cv2.INTER_NEAREST``); ``min`` makes a coarse
@@ -30,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import resource
 import sys
 import time
 from dataclasses import dataclass
@@ -39,7 +47,9 @@ from typing import Any
 import cv2
 import numpy as np
 
-from elvira_pddl.anchoring.gridmap import OccupancyGrid, load_map_image
+from elvira_pddl.anchoring.extent import free_window, working_factor
+from elvira_pddl.anchoring.gridmap import BARE_FREE_GREY, OccupancyGrid, load_map_image
+from elvira_pddl.anchoring.mosaic import mosaic
 from elvira_pddl.anchoring.params import SegmentationParams
 from elvira_pddl.anchoring.rooms import segment_rooms
 from elvira_pddl.anchoring.scoring import (
@@ -141,6 +151,38 @@ def variant_pair(grid: OccupancyGrid, gt: Path, variant: Variant, rng: np.random
     return OccupancyGrid(free, res, grid.origin, grid.source), ground_truth_rooms(rooms.astype(np.uint8) * 255)
 
 
+def read_mask(path: Path, threshold: int, strict: bool) -> np.ndarray:
+    """Pixels of the grey image ``path`` at least (``strict``: above) ``threshold``."""
+    grey = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if grey is None:
+        raise BadInput(f"{path}: cannot read the image")
+    return np.asarray(grey > threshold if strict else grey >= threshold)
+
+
+def large_map(pairs: list[tuple[str, Path, Path]], size: int, gap: int, resolution: float
+              ) -> tuple[OccupancyGrid, np.ndarray]:
+    """A ``size`` x ``size`` mosaic of the maps and the ground-truth room labels of the same mosaic."""
+    free = mosaic([read_mask(image, BARE_FREE_GREY, False) for _, image, _ in pairs], (size, size), gap)
+    rooms = mosaic([read_mask(gt, GT_FREE_GREY, True) for _, _, gt in pairs], (size, size), gap)
+    grid = OccupancyGrid(free, resolution, source=f"mosaic{size}")
+    return grid, ground_truth_rooms(rooms.astype(np.uint8) * 255)
+
+
+def run_large(pairs: list[tuple[str, Path, Path]], size: int, gap: int, resolution: float,
+              params: SegmentationParams) -> str:
+    """The RESULT line of ``--large``."""
+    grid, truth = large_map(pairs, size, gap, resolution)
+    factor = working_factor(free_window(grid.free), resolution, params, grid.source)
+    wall, cpu = time.perf_counter(), time.process_time()
+    rooms = segment_rooms(grid, params)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # before the scoring's own arrays
+    score = score_segmentation(rooms.labels, truth)
+    return (f"RESULT large={size} precision={100 * score.precision:.1f} recall={100 * score.recall:.1f} "
+            f"rooms={score.segments}/{score.rooms} working_resolution={resolution * factor:g} seconds={wall:.1f} "
+            f"cpu={cpu:.1f} max_rss_mb={peak:.0f}")
+
+
 def mean(values: list[float]) -> float:
     return sum(values) / len(values)
 
@@ -160,6 +202,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise variants (default 0)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="override a SegmentationParams field (repeatable), e.g. table_area=0 for an ablation")
+    parser.add_argument("--large", type=int, metavar="SIZE",
+                        help="score one SIZE x SIZE mosaic of the maps instead (see the module doc)")
+    parser.add_argument("--gap", type=int, default=20, help="pixels between the tiles of --large (default 20)")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)  # CPU time is the measure on a shared machine: no OpenCV worker threads spinning
     try:
@@ -172,6 +217,15 @@ def main(argv: list[str] | None = None) -> int:
     if not pairs:
         print(f"error: no NAME.png with NAME{GT_SUFFIX} in {args.maps_dir}", file=sys.stderr)
         return 2
+    if args.large is not None:
+        if args.large < 1 or args.gap < 0 or args.robustness or args.resolution_scale != 1:
+            parser.error("--large needs SIZE >= 1 and --gap >= 0, without --robustness or --resolution-scale")
+        try:
+            print(run_large(pairs, args.large, args.gap, args.resolution, params))
+        except ElviraError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return exc.exit_code
+        return 0
     plain: list[MapScore] = []
     robust: dict[str, list[MapScore]] = {}
     try:

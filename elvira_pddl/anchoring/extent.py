@@ -39,17 +39,15 @@ def free_window(free: np.ndarray, align: int = 1) -> Window:
 
 
 def working_factor(window: Window, resolution: float, params: SegmentationParams, source: str = "map") -> int:
-    """The pooling factor of a window of ``resolution`` metres per pixel (1: the map's own grid); never more
-    than the window's longer side (a coarser grid would be a single cell)."""
+    """The pooling factor of a window of ``resolution`` metres per pixel (1: the map's own grid)."""
     shape = (window[0].stop - window[0].start, window[1].stop - window[1].start)
-    longest = max(1, *shape)
     eps = 1e-9
 
     def work(f: int) -> int:
         return math.ceil(shape[0] / f) * math.ceil(shape[1] / f)
 
-    factor = min(longest, max(1, math.floor(params.working_resolution / resolution + eps)))
-    coarsest = min(longest, max(1, math.floor(params.coarsest_resolution / resolution + eps)))
+    factor = max(1, math.floor(params.working_resolution / resolution + eps))
+    coarsest = max(1, math.floor(params.coarsest_resolution / resolution + eps))
     if work(factor) > params.max_work_pixels:
         # the smallest factor that fits, from the estimate sqrt(pixels / budget) upwards
         factor = max(factor, min(coarsest, math.floor(math.sqrt(shape[0] * shape[1] / params.max_work_pixels))))
@@ -66,13 +64,21 @@ def working_factor(window: Window, resolution: float, params: SegmentationParams
 
 def pool_all(mask: np.ndarray, factor: int) -> np.ndarray:
     """``mask`` reduced by ``factor``: a cell is true when all its pixels are (pixels past the map's edge are
-    false)."""
+    false, so a mask smaller than one cell pools to a single false cell)."""
     if factor == 1:
         return mask
+    if factor > min(mask.shape):
+        # a cell reaches past the edge: only rows (columns) of whole cells can be free
+        rows, cols = mask.shape[0] // factor, mask.shape[1] // factor
+        out = np.zeros((math.ceil(mask.shape[0] / factor), math.ceil(mask.shape[1] / factor)), bool)
+        if rows and cols:
+            whole = mask[: rows * factor, : cols * factor].reshape(rows, factor, cols, factor)
+            out[:rows, :cols] = whole.all(axis=(1, 3))
+        return out
     block = np.ones((factor, factor), np.uint8)
     low = cv2.erode(np.ascontiguousarray(mask).view(np.uint8), block, anchor=(0, 0),
                     borderType=cv2.BORDER_CONSTANT, borderValue=0)
-    return low[::factor, ::factor] > 0
+    return np.asarray(low[::factor, ::factor] > 0)
 
 
 def pool_max(labels: np.ndarray, factor: int) -> np.ndarray:

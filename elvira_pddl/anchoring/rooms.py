@@ -82,11 +82,13 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
         sub = segment_free(inside, grid.resolution, params, grid.source, offset)
     else:
         work = pool_all(inside, factor)
-        coarse = segment_free(work, grid.resolution * factor, params, grid.source, offset) if work.any() else \
-            np.zeros(work.shape, np.uint16)
-        del work
-        sub = refine(coarse, inside, factor, params.min_area / grid.resolution**2)
-        del coarse
+        if work.any():
+            coarse = segment_free(work, grid.resolution * factor, params, grid.source, offset)
+            del work
+            sub = refine(coarse, inside, factor, params.min_area / grid.resolution**2)
+            del coarse
+        else:  # no cell of the working grid is free: the free pixels are specks and slits, no room
+            sub = np.zeros(inside.shape, np.uint16)
     labels = np.zeros(free.shape, np.int32)
     labels[window] = sub
     return RoomSegmentation(labels, int(sub.max()), grid.resolution)
