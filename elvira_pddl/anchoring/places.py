@@ -30,6 +30,9 @@ from elvira_pddl.world import Connection, Place, World
 
 #: k-means of a room's distinctive places runs on at most about this many of its pixels (a regular grid)
 _KMEANS_POINTS = 4000
+#: a room is looked at on a regular sample of at most about this many pixels of its window (a room of
+#: 100 x 100 m at 0.05 m per pixel is seen whole)
+_SAMPLE_PIXELS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,9 @@ class PlaceParams:
     min_clearance: float = 0.25
     min_doorway: float = 0.5  #: a common border narrower than this is no doorway (no robot passes)
     graph_cell: float = 0.1  #: grid cell (m) of the geodesic computations
+    #: a room's geodesic graph has at most about this many cells: a larger room gets coarser cells (its at most
+    #: ``max_places`` places are ``spacing`` apart; in a 50 x 50 m room cells stay 0.1 m)
+    graph_cells: int = 250_000
 
 
 @dataclass(frozen=True)
@@ -185,13 +191,20 @@ def _room_places(
 ) -> list[tuple[str, tuple[int, int]]]:
     """The centre and the distinctive places of one room, as (id, (row, col)) in the room's window;
     distinctive places keep ``spacing`` from the centre, from each other and from the ``avoid`` pixels."""
-    rows, cols = np.nonzero(mask)
-    depth = clearance[rows, cols]
+    # a room whose window exceeds _SAMPLE_PIXELS is looked at on every ``stride``-th row and column
+    stride = max(1, math.ceil(math.sqrt(mask.size / _SAMPLE_PIXELS)))
+    if stride > 1 and not mask[::stride, ::stride].any():
+        stride = 1
+    rows, cols = np.nonzero(mask[::stride, ::stride])
+    depth = clearance[::stride, ::stride][rows, cols]
+    rows *= stride
+    cols *= stride
     open_ = depth >= 0.7 * depth.max()
     cy, cx = rows.mean(), cols.mean()
     pick = np.flatnonzero(open_)[np.argmin((rows[open_] - cy) ** 2 + (cols[open_] - cx) ** 2)]
     chosen = [(f"r{room}-c", (int(rows[pick]), int(cols[pick])))]
-    wanted = min(params.max_places, max(1, round(len(rows) * res * res / params.area_per_place)))
+    area = np.count_nonzero(mask) * res * res
+    wanted = min(params.max_places, max(1, round(area / params.area_per_place)))
     usable = depth >= params.min_clearance
     if wanted < 2 or usable.sum() < wanted:
         return chosen
@@ -240,9 +253,10 @@ def _room_connections(
     if len(local) < 2:
         return []
     step = max(1, round(params.graph_cell / res))
+    coarse = max(step, math.ceil(math.sqrt(mask.shape[0] * mask.shape[1] / params.graph_cells)))
     rel = [(r - window[0].start, c - window[1].start) for _, (r, c) in local]
-    for factor in dict.fromkeys((step, 1)):
-        # on the coarse grid first; at the map's resolution when the coarse grid cuts the room's places apart
+    for factor in dict.fromkeys((coarse, step, 1)):
+        # on the coarse grids first; at the map's resolution when they cut the room's places apart
         graph = GridGraph.build(pool_all(mask, factor), res * factor)
         nodes = [graph.node(r // factor, c // factor) for r, c in rel]
         dist, owner = graph.voronoi(nodes)

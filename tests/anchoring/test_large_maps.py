@@ -206,3 +206,27 @@ def test_a_map_yaml_of_absurdly_fine_resolution_is_refused_in_one_line(tmp_path:
     assert run_cli(["anchor", "map", str(tmp_path / "m.yaml"), "--out", str(tmp_path / "w.json")]) == 3
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "m.yaml" in err
+
+
+def test_large_rooms_get_places_from_a_sample_and_connections_from_a_coarser_graph(office: Office,
+                                                                                   monkeypatch) -> None:
+    """Rooms larger than the sample and graph budgets (here made tiny) still get valid places and lengths."""
+    import networkx as nx
+
+    from elvira_pddl.anchoring import places
+
+    rooms = segment_rooms(office.grid)
+    full = places.anchor_places(office.grid, rooms).world
+    monkeypatch.setattr(places, "_SAMPLE_PIXELS", 2000)
+    small = places.anchor_places(office.grid, rooms, places.PlaceParams(graph_cells=500)).world
+    assert {p.room for p in small.places.values()} == {p.room for p in full.places.values()}
+    assert nx.is_connected(small.graph())
+    free = office.grid.free
+    for place in small.places.values():
+        row, col = office.grid.world_to_pixel(place.x, place.y)
+        assert free[row, col] and rooms.labels[row, col] == int(place.room[1:])
+    # the coarsest graph cell: the whole map's window over 500 cells, 13 px or 0.65 m; places snap to a cell
+    cell = np.ceil(np.sqrt(free.size / 500)) * office.grid.resolution
+    for link in small.connections:
+        a, b = small.places[link.a], small.places[link.b]
+        assert link.length >= np.hypot(a.x - b.x, a.y - b.y) - 2 * cell  # geodesic: not below straight
