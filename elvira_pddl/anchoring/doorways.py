@@ -82,13 +82,10 @@ def _row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
     return (free > 0) & (opened == 0)
 
 
-def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams,
-                  offset: tuple[int, int] = (0, 0)) -> np.ndarray:
+def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams) -> np.ndarray:
     """Pixels of ``space`` that close the doorways of its walls: of the walls of every direction that
     ``wall_directions`` finds, each in the frame where those walls are horizontal and vertical (the walls of
-    the strongest direction first; the doorways found there stay closed for the next). ``offset`` is the
-    (row, col) of ``space``'s corner in the whole map: the turned frames are laid on the map's sub-pixel grid,
-    so that a window of a map gives the doorways of the whole map."""
+    the strongest direction first; the doorways found there stay closed for the next)."""
     lines = np.zeros(space.shape, bool)
     if params.doorway_max <= 0 or params.jamb_offset <= 0:
         return lines
@@ -97,7 +94,7 @@ def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationPara
         if abs(angle) < params.aligned_angle:
             lines |= axis_doorway_lines(space & ~lines, resolution, params)
             continue
-        frame = AlignedFrame.turning(space.shape, angle, offset)
+        frame = AlignedFrame.turning(space.shape, angle)
         turned = axis_doorway_lines(frame.to_canvas(space & ~lines), resolution, params)
         lines |= frame.from_canvas(turned) & space
     return lines

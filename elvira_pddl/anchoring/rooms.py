@@ -77,13 +77,12 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
     # the window starts where the whole map's working and analysis grids have a cell corner
     window = free_window(free, factor * analysis_step(grid.resolution * factor, params))
     inside = np.ascontiguousarray(free[window])
-    offset = (window[0].start // factor, window[1].start // factor)
     if factor == 1:
-        sub = segment_free(inside, grid.resolution, params, grid.source, offset)
+        sub = segment_free(inside, grid.resolution, params, grid.source)
     else:
         work = pool_all(inside, factor)
         if work.any():
-            coarse = segment_free(work, grid.resolution * factor, params, grid.source, offset)
+            coarse = segment_free(work, grid.resolution * factor, params, grid.source)
             del work
             sub = refine(coarse, inside, factor, params.min_area / grid.resolution**2)
             del coarse
@@ -94,13 +93,11 @@ def segment_rooms(grid: OccupancyGrid, params: SegmentationParams | None = None)
     return RoomSegmentation(labels, int(sub.max()), grid.resolution)
 
 
-def segment_free(free: np.ndarray, res: float, params: SegmentationParams, source: str = "map",
-                 offset: tuple[int, int] = (0, 0)) -> np.ndarray:
-    """The room labels (uint16, 0 on obstacles) of the free mask ``free`` of ``res`` metres per pixel, whose
-    corner is pixel ``offset`` of the whole map: the method itself (furniture, doorways, level tree, growing,
+def segment_free(free: np.ndarray, res: float, params: SegmentationParams, source: str = "map") -> np.ndarray:
+    """The room labels (uint16, 0 on obstacles) of the free mask ``free`` of ``res`` metres per pixel: the method itself (furniture, doorways, level tree, growing,
     clean-up, corridor cuts; see the module doc)."""
     space = free | furniture(free, res, params)
-    open_space = space & ~doorway_lines(space, res, params, offset)
+    open_space = space & ~doorway_lines(space, res, params)
     dist = distance_metres(open_space, res)
     step = analysis_step(res, params)
     coarse = np.ascontiguousarray(dist[::step, ::step])

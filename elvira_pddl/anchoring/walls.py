@@ -81,12 +81,8 @@ class AlignedFrame:
     size: tuple[int, int]  # (width, height) of the canvas
 
     @classmethod
-    def turning(cls, shape: tuple[int, int], angle: float, offset: tuple[int, int] | None = None) -> AlignedFrame:
-        """The frame in which a direction of ``angle`` degrees (image coordinates, y down) runs along rows.
-
-        With ``offset``, the (row, col) of the grid's corner in a larger map, the canvas is shifted by less than
-        a pixel so that the map's pixel (0, 0) would land on a canvas pixel corner: a window of the map is then
-        turned onto the same sub-pixel grid as the whole map, and gives the same turned pixels."""
+    def turning(cls, shape: tuple[int, int], angle: float) -> AlignedFrame:
+        """The frame in which a direction of ``angle`` degrees (image coordinates, y down) runs along rows."""
         rows, cols = shape
         rad = math.radians(angle)
         width = math.ceil(abs(cols * math.cos(rad)) + abs(rows * math.sin(rad))) + 2
@@ -95,10 +91,6 @@ class AlignedFrame:
         matrix = cv2.getRotationMatrix2D(((cols - 1) / 2, (rows - 1) / 2), angle, 1.0)
         matrix[0, 2] += (width - cols) / 2
         matrix[1, 2] += (height - rows) / 2
-        if offset is not None:
-            # where the map's pixel (0, 0) lands, and the whole-pixel shift that takes it to a pixel corner
-            corner = matrix[:, 2] - matrix[:, :2] @ np.array([offset[1], offset[0]], np.float64)
-            matrix[:, 2] += np.round(corner) - corner
         return cls(shape, angle, matrix, (width, height))
 
     def canvas_point(self, row: float, col: float) -> tuple[float, float]:
