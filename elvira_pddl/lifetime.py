@@ -67,3 +67,21 @@ def seconds_since_start() -> float:
     except (OSError, ValueError, IndexError):
         return 0.0
     return max(0.0, uptime - started)
+
+
+#: monotonic time at which the running command started counting (None: the process start)
+_command_start: float | None = None
+
+
+def start_command(whole_process: bool) -> None:
+    """Mark the start of a command: the process start when the command is the process (``elvira-pddl ...``),
+    now when it is invoked in an existing process (a test's runner, a notebook)."""
+    global _command_start
+    _command_start = None if whole_process else time.monotonic()
+
+
+def seconds_since_command_start() -> float:
+    """Seconds since the running command started (see ``start_command``): what ``--timeout`` counts."""
+    if _command_start is None:
+        return seconds_since_start()
+    return time.monotonic() - _command_start

@@ -2,4 +2,5 @@
 
 from elvira_pddl.cli import main
 
-main()
+if __name__ == "__main__":  # not when a fork server or spawned worker imports the main module
+    main()

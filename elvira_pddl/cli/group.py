@@ -20,6 +20,7 @@ from typing import Any, NoReturn
 import click
 
 from elvira_pddl.errors import ElviraError, PlannerFailure, UsageError
+from elvira_pddl.lifetime import start_command
 
 #: exit codes of the signals the CLI stops on (128 + the signal number, as shells report them)
 EXIT_INTERRUPTED = 130
@@ -91,6 +92,9 @@ class LazyGroup(click.Group):
     def main(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
         """Run without click's multi-line usage messages: every error is one line."""
         kwargs["standalone_mode"] = False
+        # Called with no arguments, click reads sys.argv: the command is this process, and its time limits count
+        # from the process start; called with arguments (a test's runner), from now.
+        start_command(whole_process=not args and kwargs.get("args") is None)
         # Registered first, so run last: the interpreter's final collection walks every object a large world
         # made (0.7 s on elvira-xl, past a --timeout); frozen objects are skipped. Memory goes back to the OS.
         atexit.register(gc.freeze)

@@ -49,10 +49,10 @@ def pddl_group() -> None:
 def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, method: str, search: str,
                  timeout: float, as_json: bool, out_file: str | None) -> None:
     """Plan PROBLEM of DOMAIN: one (action arg ...) a line, then a '; cost = N' line."""
-    from elvira_pddl.lifetime import seconds_since_start
+    from elvira_pddl.lifetime import seconds_since_command_start
     from elvira_pddl.pddl.planning import plan_files
 
-    left = max(1e-3, timeout - seconds_since_start())  # the limit is the whole command's
+    left = max(1e-3, timeout - seconds_since_command_start())  # the limit is the whole command's
     result = plan_files(domain_file, problem_file, method, left, mapping_file, search)
     if result.solved and out_file:
         from elvira_pddl.fileio import write_text_atomic

@@ -56,7 +56,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
          no_prune: bool, no_costs: bool, timeout: float, validate: bool, as_json: bool) -> None:
     """Plan one task on WORLD and print the plan, one action a line."""
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
-    from elvira_pddl.lifetime import seconds_since_start
+    from elvira_pddl.lifetime import seconds_since_command_start
     from elvira_pddl.methods import plan_task
     from elvira_pddl.searches import make_engine
     from elvira_pddl.world import load_world
@@ -68,7 +68,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
         raise UsageError("no goal: give --goal or --tasks/--task")
     chosen = PlanMethod(method)
     h = resolve_hierarchy(world, hierarchy) if chosen is PlanMethod.HPWA else None
-    left = max(1e-3, timeout - seconds_since_start())  # the limit is the whole command's: start-up and loading too
+    left = max(1e-3, timeout - seconds_since_command_start())  # the limit is the whole command's: start-up and loading too
     result = plan_task(world, goal, engine, h, chosen, timeout=left, prune=not no_prune,
                        use_costs=not no_costs, validate=validate, refinement=Refinement(refinement), window=window)
     if as_json:

@@ -28,7 +28,7 @@ def _fast(search: str) -> Engine:
 def _up(search: str) -> Engine:
     from elvira_pddl.planner.up_forkserver import forkserver
 
-    forkserver()  # before unified-planning is imported here: the two imports overlap
+    forkserver()  # started now: its import of unified-planning overlaps the loading of the problem
     from elvira_pddl.planner.up_engine import UpEngine
 
     return UpEngine(search=search)

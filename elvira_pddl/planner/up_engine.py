@@ -6,35 +6,28 @@ per-call temporary directory (``up_fd``), so calls in separate processes are ind
 of one process run one at a time (see ``domains.up_env``).
 
 Unified-planning does not hold its time limit (its translator runs on past it: minutes on a large task), so with a
-limit every call runs in a forked child process in a process group of its own, which is killed, translator and
-search included, when the limit (plus ``KILL_MARGIN_S``) has passed: the limit is hard.
+limit every call runs in a child process in a process group of its own, which is killed, translator and search
+included, when the limit (plus ``KILL_MARGIN_S``) has passed: the limit is hard. The children are forked from a
+fork server (``up_forkserver``) that has imported unified-planning (``up_solve``); this module does not import it,
+so making an engine and a limited call cost the caller nothing of unified-planning. Every process of a call ends
+with the caller: the fork server with its caller, the child with the fork server, the planners with the child.
 """
 
 from __future__ import annotations
 
+import multiprocessing.process
 import os
-import re
 import signal
 import subprocess
+import threading
 import time
-import warnings
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 
-from unified_planning.engines import PlanGenerationResultStatus as UpStatus
-from unified_planning.engines.results import LogLevel, PlanGenerationResult
-from unified_planning.exceptions import UPException
-from unified_planning.shortcuts import OneshotPlanner
-
-from elvira_pddl.domains.boxnav import build_up_problem
-from elvira_pddl.domains.problem import Action, PlanningProblem
-from elvira_pddl.domains.semantics import plan_cost
-from elvira_pddl.domains.up_env import UP_LOCK, quiet_environment
+from elvira_pddl.domains.problem import PlanningProblem
 from elvira_pddl.errors import UsageError
-from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
 from elvira_pddl.planner.fast_engine import GREEDY, WASTAR
-from elvira_pddl.planner.up_fd import register_engines
 from elvira_pddl.planner.up_forkserver import forkserver
 
 #: our search name -> UP engine name (see ``up_fd``) and its parameters
@@ -44,17 +37,6 @@ UP_PLANNERS: dict[str, tuple[str, dict[str, str]]] = {
     "lama-first": ("elvira-fast-downward", {}),
     "optimal": ("elvira-fast-downward-opt", {}),
 }
-_STATUS = {
-    UpStatus.SOLVED_SATISFICING: PlanStatus.SOLVED,
-    UpStatus.SOLVED_OPTIMALLY: PlanStatus.SOLVED,
-    UpStatus.UNSOLVABLE_PROVEN: PlanStatus.UNSOLVABLE,
-    UpStatus.UNSOLVABLE_INCOMPLETELY: PlanStatus.UNSOLVABLE,
-    UpStatus.TIMEOUT: PlanStatus.TIMEOUT,
-}
-_TRANSLATE_DONE = re.compile(r"^Done! \[[0-9.]+s CPU, ([0-9.]+)s wall-clock\]", re.MULTILINE)
-_MESSAGE_TAIL = 400
-#: how long to wait for a timed-out planner, which UP only sends SIGTERM, to exit
-_REAP_WAIT_S = 2.0
 #: how long after the limit a call's process group is killed if UP has not stopped by itself
 KILL_MARGIN_S = 0.05
 
@@ -78,8 +60,17 @@ class UpEngine:
         start = time.perf_counter()
         context = forkserver()
         receiver, sender = context.Pipe(duplex=False)
-        child = context.Process(target=_child, args=(self, problem, timeout, sender), daemon=True)
-        child.start()
+        deadline = time.monotonic() + timeout  # CLOCK_MONOTONIC: the same clock in the child
+        child = context.Process(target=_child, args=(self, problem, deadline, sender), daemon=True)
+        # Starting waits for the fork server, which may still be importing unified-planning: wait only up to
+        # the limit; a child that starts later is stopped as soon as it has.
+        starting = threading.Thread(target=child.start, daemon=True)
+        starting.start()
+        starting.join(timeout + KILL_MARGIN_S)
+        if starting.is_alive():
+            threading.Thread(target=_stop_when_started, args=(starting, child, sender, receiver), daemon=True).start()
+            return PlanResult(PlanStatus.TIMEOUT, planning_time_s=time.perf_counter() - start,
+                              message="time limit reached")
         sender.close()
         try:
             if receiver.poll(max(0.0, timeout + KILL_MARGIN_S - (time.perf_counter() - start))):
@@ -99,30 +90,25 @@ class UpEngine:
         return result
 
     def _solve_here(self, problem: PlanningProblem, timeout: float | None) -> PlanResult:
-        start = time.perf_counter()
-        with UP_LOCK:
-            quiet_environment()
-            register_engines()
-            model = build_up_problem(problem)
-            try:
-                # a timed-out planner's Popen, pipes and all, is dropped by UP unwaited: reaped here, unwarned
-                engine_name, params = UP_PLANNERS[self.search]
-                with warnings.catch_warnings(), OneshotPlanner(name=engine_name, params=params) as planner:
-                    warnings.simplefilter("ignore")
-                    # the model's bounded int fluent (distance) makes UP's kind check fail needlessly
-                    planner.skip_checks = True
-                    up_result = planner.solve(model.problem, timeout=timeout)
-                    if up_result.status is UpStatus.TIMEOUT:
-                        _reap_killed_planner()
-            except UPException as exc:
-                return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start,
-                                  message=f"unified-planning failed: {exc}")
-            result = _result(problem, up_result)
-        result.planning_time_s = time.perf_counter() - start
-        return result
+        from elvira_pddl.planner.up_solve import solve_with_up
+
+        planner_name, params = UP_PLANNERS[self.search]
+        return solve_with_up(planner_name, params, problem, timeout)
 
 
-def _child(engine: UpEngine, problem: PlanningProblem, timeout: float, sender: Connection) -> None:
+def _stop_when_started(starting: threading.Thread, child: multiprocessing.process.BaseProcess,
+                       sender: Connection, receiver: Connection) -> None:
+    """A limited call's child that started after its limit: stopped with its group once it has started."""
+    starting.join()
+    sender.close()
+    receiver.close()
+    _kill_group(child.pid)
+    child.kill()
+    child.join()
+    _kill_group(child.pid)
+
+
+def _child(engine: UpEngine, problem: PlanningProblem, deadline: float, sender: Connection) -> None:
     """The body of a limited call: its own process group (killed whole at the limit), gone with the fork server
     (which ends with the caller)."""
     from elvira_pddl.lifetime import die_with_parent
@@ -131,23 +117,33 @@ def _child(engine: UpEngine, problem: PlanningProblem, timeout: float, sender: C
     die_with_parent(os.getppid())
     _keep_planners_in_this_group()
     try:
-        result = engine._solve_here(problem, timeout)
+        left = deadline - time.monotonic()
+        if left <= 0:  # started late (the fork server was still loading): nothing to plan in
+            result = PlanResult(PlanStatus.TIMEOUT, message="time limit reached")
+        else:
+            result = engine._solve_here(problem, left)
     except BaseException as exc:  # noqa: BLE001 - any failure is the caller's ERROR, not a lost call
         result = PlanResult(PlanStatus.ERROR, message=f"unified-planning failed: {type(exc).__name__}: {exc}")
-    sender.send(result)
-    sender.close()
+    try:
+        sender.send(result)
+        sender.close()
+    except OSError:  # the caller stopped waiting (a late start, or it is gone)
+        pass
 
 
 def _keep_planners_in_this_group() -> None:
     """In a limited call's child only: the planners UP starts (in sessions of their own, as it does) stay in the
     child's process group, so that killing the group at the limit stops them too. UP's own timeout signals that
     group with SIGTERM, which the child itself ignores (its planners, after exec, do not)."""
+    from elvira_pddl.lifetime import preexec_die_with_parent
+
     signal.signal(signal.SIGTERM, lambda _signum, _frame: None)
     start = subprocess.Popen.__init__
 
     def in_this_group(self: subprocess.Popen, *args: object, **kwargs: object) -> None:
         kwargs.pop("start_new_session", None)
         kwargs.pop("process_group", None)
+        kwargs["preexec_fn"] = preexec_die_with_parent  # and ends with this child, whatever kills it
         start(self, *args, **kwargs)  # type: ignore[call-overload]
 
     subprocess.Popen.__init__ = in_this_group  # type: ignore[method-assign]
@@ -160,40 +156,3 @@ def _kill_group(pid: int | None) -> None:
         os.killpg(pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
-
-
-def _result(problem: PlanningProblem, up_result: PlanGenerationResult) -> PlanResult:
-    out = "".join(m.message for m in up_result.log_messages or () if m.level is LogLevel.INFO)
-    err = "".join(m.message for m in up_result.log_messages or () if m.level is LogLevel.ERROR)
-    stats = fdlog.parse_search_log(out).stats()
-    if done := _TRANSLATE_DONE.search(out):
-        stats["translate_time_s"] = float(done.group(1))
-    status = _STATUS.get(up_result.status, PlanStatus.ERROR)
-    if status is PlanStatus.SOLVED:
-        plan = _plan(up_result)
-        # Computed from the plan: the optimal engine's "Plan cost" also counts an artificial goal action.
-        cost = plan_cost(problem, plan) if problem.use_costs else len(plan)
-        return PlanResult(status, plan=plan, planner_cost=cost, stats=stats)
-    message = ""
-    if status is PlanStatus.ERROR:
-        tail = err.strip()[-_MESSAGE_TAIL:] or out.strip()[-_MESSAGE_TAIL:]
-        message = f"unified-planning returned {up_result.status.name}: {tail}"
-    return PlanResult(status, stats=stats, message=message)
-
-
-def _plan(up_result: PlanGenerationResult) -> list[Action]:
-    return [(step.action.name, *(str(arg.object()) for arg in step.actual_parameters))
-            for step in up_result.plan.actions]
-
-
-def _reap_killed_planner() -> None:
-    """Reap the planner UP killed on timeout.
-
-    UP sends SIGTERM to the planner's process group and drops its ``Popen`` without waiting; CPython keeps such
-    objects in ``subprocess._active`` and reaps them only at the next ``Popen``. Reap now, so no zombie stays.
-    """
-    deadline = time.monotonic() + _REAP_WAIT_S
-    while subprocess._active and time.monotonic() < deadline:  # type: ignore[attr-defined]
-        subprocess._cleanup()  # type: ignore[attr-defined]
-        if subprocess._active:  # type: ignore[attr-defined]
-            time.sleep(0.01)

@@ -1,6 +1,6 @@
 """The fork server that unified-planning's limited calls are forked from.
 
-A clean, single-threaded process that has imported the up engine once: children forked from it start warm, and
+A clean, single-threaded process that has imported unified-planning once: children forked from it start warm, and
 never inherit a lock held by one of the caller's threads. It is started before the caller imports
 unified-planning itself, so that its own import (about a second) overlaps the caller's instead of delaying the
 first limited call past its limit. It ends with the caller.
@@ -13,7 +13,7 @@ import multiprocessing.forkserver
 from functools import cache
 from multiprocessing.context import ForkServerContext
 
-_PRELOAD = "elvira_pddl.planner.up_engine"
+_PRELOAD = "elvira_pddl.planner.up_solve"
 
 
 @cache
