@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import networkx as nx
@@ -173,13 +175,20 @@ def test_tiny_timeout_exit_4(hard_world):
 
 
 def test_timeout_is_respected(tmp_path):
+    """The real command (the limit counts from its process start), on a task far too big for the limit."""
     path = tmp_path / "big.json"
     save_world(generate_world(20, 7, None, 36), path)
-    result = cli("plan", path, "--goal", "(on b1 b36)", "--method", "flat", "--no-prune", "--timeout", "0.05", "--json")
-    assert result.exit_code == 4
-    out = json.loads(result.stdout)
+    limit = 1.5
+    start = time.monotonic()
+    run = subprocess.run([str(Path(sys.executable).with_name("elvira-pddl")), "plan", str(path), "--goal",
+                          "(on b1 b36)", "--method", "flat", "--no-prune", "--timeout", str(limit), "--json"],
+                         capture_output=True, text=True, timeout=120, check=False)
+    elapsed = time.monotonic() - start
+    assert run.returncode == 4, run.stderr
+    assert elapsed < limit + 1.5, elapsed  # the promised half second, and slack for a busy machine
+    out = json.loads(run.stdout)
     # the limit, Fast Downward's kill margin (0.25 s) and generous slack
-    assert out["planning_time_s"] < 0.05 + 0.25 + 0.45, out["planning_time_s"]
+    assert out["planning_time_s"] < limit + 0.25 + 0.45, out["planning_time_s"]
     # the CPU time of the stopped work counts (ours, and the planner process's if it started)
     assert 0 < out["cpu_time_s"] <= out["planning_time_s"] + 0.05
 
