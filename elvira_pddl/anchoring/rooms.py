@@ -142,6 +142,19 @@ def analysis_step(res: float, params: SegmentationParams) -> int:
     return max(1, round(params.analysis_cell / res))
 
 
+def label_large_pieces(labels: np.ndarray, unlabelled: np.ndarray, min_area: float) -> None:
+    """Give each connected piece of ``unlabelled`` that covers at least ``min_area`` pixels a new label of its
+    own (an area), in place; smaller pieces stay 0."""
+    count, pieces, stats, _ = cv2.connectedComponentsWithStats(unlabelled.astype(np.uint8), connectivity=8)
+    next_label = int(labels.max()) + 1
+    for piece in range(1, count):
+        if stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
+            x, y, w, h = stats[piece, :4]
+            window = (slice(y, y + h), slice(x, x + w))
+            labels[window][pieces[window] == piece] = next_label
+            next_label += 1
+
+
 def refine(coarse: np.ndarray, free: np.ndarray, factor: int, min_area: float) -> np.ndarray:
     """Labels of every pixel of ``free`` from the labels ``coarse`` of its grid pooled by ``factor``: the free
     pixels of a free cell take its label, the others (next to walls, in cells an obstacle pixel shares) grow
@@ -153,15 +166,7 @@ def refine(coarse: np.ndarray, free: np.ndarray, factor: int, min_area: float) -
     unreached = free & (labels == 0)
     if not unreached.any():
         return labels
-    count, pieces, stats, _ = cv2.connectedComponentsWithStats(unreached.astype(np.uint8), connectivity=8)
-    next_label = int(labels.max()) + 1
-    for piece in range(1, count):
-        if stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
-            x, y, w, h = stats[piece, :4]
-            window = (slice(y, y + h), slice(x, x + w))
-            labels[window][pieces[window] == piece] = next_label
-            next_label += 1
-    del pieces
+    label_large_pieces(labels, unreached, min_area)
     specks = free & (labels == 0)
     if specks.any() and labels.any():
         rows, cols = np.nonzero(specks)
@@ -285,16 +290,7 @@ def tidy(
     if space is not None and (free & (labels == 0)).any():
         grow(labels, space)
         labels[~free] = 0
-    count, pieces, stats, _ = cv2.connectedComponentsWithStats(
-        (free & (labels == 0)).astype(np.uint8), connectivity=8
-    )
-    next_label = int(labels.max()) + 1
-    for piece in range(1, count):
-        if stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
-            x, y, w, h = stats[piece, :4]
-            window = (slice(y, y + h), slice(x, x + w))
-            labels[window][pieces[window] == piece] = next_label
-            next_label += 1
+    label_large_pieces(labels, free & (labels == 0), min_area)
     specks = free & (labels == 0)
     if specks.any() and labels.any():
         labels[specks] = nearest_labels(labels)[specks]
