@@ -113,7 +113,8 @@ class PortfolioEngine:
             solved: list[PlanResult] = []
             for position, engine in enumerate(engines):
                 left = None if timeout is None else timeout - (time.perf_counter() - start)
-                if left is not None and left <= 0.0:
+                if left is not None and left <= 0.0:  # out of time: that is the answer, not a stage's error
+                    last = PlanResult(PlanStatus.TIMEOUT, message="time limit reached")
                     break
                 budget = stage.budget_s
                 if budget is not None and stage.memory_mb is not None and hasattr(engine, "max_memory_mb"):

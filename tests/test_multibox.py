@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -253,3 +254,27 @@ def test_the_default_search_solves_five_boxes_where_weighted_a_star_alone_does_n
     result = plan_task(world, task.goal, make_engine("fast"), hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
     assert result.solved, result.message
     ind.simulate_world_plan(world.to_dict(), result.plan, task.goal)
+
+
+@dataclass
+class _SlowError(_Scripted):
+    """A stage that fails (as the in-process engine does at its memory cap) after using up the time."""
+
+    seconds: float = 0.2
+
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
+        time.sleep(self.seconds)
+        return super().solve(problem, timeout)
+
+
+def test_a_portfolio_out_of_time_answers_timeout_not_a_stages_error() -> None:
+    failing = _SlowError([_result(PlanStatus.ERROR)])
+    later = _Scripted([])
+    portfolio = PortfolioEngine(((failing,), (later,)), (Stage(("a",), 1.0), Stage(("b",))), "test")
+    result = portfolio.solve(_corridor(), 0.1)
+    assert result.status is PlanStatus.TIMEOUT and later.limits == []
+    # with time left, the next stage runs after the error
+    failing, later = _SlowError([_result(PlanStatus.ERROR)], seconds=0.0), _Scripted([_result(PlanStatus.SOLVED,
+                                                                                              _corridor_plan())])
+    portfolio = PortfolioEngine(((failing,), (later,)), (Stage(("a",), 1.0), Stage(("b",))), "test")
+    assert portfolio.solve(_corridor(), 10.0).solved
