@@ -60,6 +60,7 @@ from elvira_pddl.anchoring.scoring import (
 )
 from elvira_pddl.anchoring.variants import Variant, standard_variants
 from elvira_pddl.errors import BadInput, ElviraError
+from elvira_pddl.progress import Progress, progress_style
 
 GT_SUFFIX = "_gt_segmentation.png"
 FURNISHED_SUFFIX = "_furnitures"
@@ -205,6 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--large", type=int, metavar="SIZE",
                         help="score one SIZE x SIZE mosaic of the maps instead (see the module doc)")
     parser.add_argument("--gap", type=int, default=20, help="pixels between the tiles of --large (default 20)")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)  # CPU time is the measure on a shared machine: no OpenCV worker threads spinning
     try:
@@ -228,27 +230,34 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     plain: list[MapScore] = []
     robust: dict[str, list[MapScore]] = {}
+    variants = standard_variants() if args.robustness else {}
+    bar = Progress("segmentation", len(pairs) * (1 + len(variants)), unit="maps",
+                   style=progress_style(args.quiet))
     try:
         for name, image, gt in pairs:
             grid, truth = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
             plain.append(score_map(grid, truth, params))
             s = plain[-1]
+            bar.advance(status=name)
             print(f"{name:24s} precision={s.precision:5.1f} recall={s.recall:5.1f} "
                   f"rooms={s.segments}/{s.rooms} seconds={s.seconds:.2f} cpu={s.cpu:.2f}")
-        if args.robustness:
-            for v, (vname, variant) in enumerate(standard_variants().items()):
-                runs = robust.setdefault(vname, [])
-                for m, (name, image, gt) in enumerate(pairs):
-                    grid, _ = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
-                    rng = np.random.default_rng([args.seed, v, m])
-                    runs.append(score_map(*variant_pair(grid, gt, variant, rng), params))
-                counts = " ".join(f"{r.segments}/{r.rooms}" for r in runs)
-                print(f"variant {vname:16s} precision={mean([r.precision for r in runs]):5.1f} "
-                      f"recall={mean([r.recall for r in runs]):5.1f} rooms={counts} "
-                      f"cpu={mean([r.cpu for r in runs]):.2f}")
+        for v, (vname, variant) in enumerate(variants.items()):
+            runs = robust.setdefault(vname, [])
+            for m, (name, image, gt) in enumerate(pairs):
+                grid, _ = load_pair(image, gt, args.resolution, args.resolution_scale, args.downsample)
+                rng = np.random.default_rng([args.seed, v, m])
+                runs.append(score_map(*variant_pair(grid, gt, variant, rng), params))
+                bar.advance(status=f"{vname} {name}")
+            counts = " ".join(f"{r.segments}/{r.rooms}" for r in runs)
+            print(f"variant {vname:16s} precision={mean([r.precision for r in runs]):5.1f} "
+                  f"recall={mean([r.recall for r in runs]):5.1f} rooms={counts} "
+                  f"cpu={mean([r.cpu for r in runs]):.2f}")
+        bar.finish()
     except ElviraError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
+    finally:
+        bar.close()
     line = f"RESULT maps={len(plain)} precision={mean([s.precision for s in plain]):.1f} " \
            f"recall={mean([s.recall for s in plain]):.1f} "
     if robust:
