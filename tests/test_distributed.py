@@ -17,23 +17,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
+from worlds import saved_history
 
 from elvira_pddl.cli import main
-from elvira_pddl.execution.history_gen import generate_history
-from elvira_pddl.execution.truth import TrueDurations
-from elvira_pddl.generator import generate_world
 from elvira_pddl.hierarchy.ga.loop import GAConfig
-from elvira_pddl.history import write_history
-from elvira_pddl.methods import make_planner
 from elvira_pddl.optimize import run as optimize_run
 from elvira_pddl.optimize.fitness import FitnessConfig
 from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, run_optimize
-from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.taskgen import random_tasks
-from elvira_pddl.world import save_world
 
 pytest.importorskip("distributed", reason="the distributed extra is not installed")
 
@@ -46,14 +38,8 @@ GENERATIONS = 5
 
 @pytest.fixture(scope="module")
 def setting(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, list, Path]:
-    world = generate_world(ROOMS, WORLD_SEED, n_boxes=4)
-    rng = np.random.default_rng(3)
-    tasks = random_tasks(world, TASKS, rng)
-    truth = TrueDurations.random(world, rng)
-    records = generate_history(world, tasks, 12, rng, make_planner(get_engine("fast")), truth)
     folder = tmp_path_factory.mktemp("dist")
-    save_world(world, folder / "w.json")
-    write_history(folder / "h.jsonl", records)
+    world, records = saved_history(folder, ROOMS, WORLD_SEED, TASKS)
     return world, records, folder
 
 

@@ -4,38 +4,28 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
+from worlds import saved_history
 
 from elvira_pddl.cli import main
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.execution.history_gen import generate_history
-from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.generator import generate_world
 from elvira_pddl.hierarchy.baselines import baseline_hierarchies, community_hierarchy
 from elvira_pddl.hierarchy.builders import load_hierarchy
 from elvira_pddl.hierarchy.ga.loop import GAConfig
-from elvira_pddl.history import read_history, write_history
-from elvira_pddl.methods import make_planner, plan_task
+from elvira_pddl.history import read_history
+from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effort_seconds
 from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
 from elvira_pddl.planner.registry import get_engine
-from elvira_pddl.taskgen import random_tasks
-from elvira_pddl.world import save_world
 
 
 @pytest.fixture(scope="module")
 def setting(tmp_path_factory):
     """A 6-room world, its task history from the simulator, saved to files."""
-    world = generate_world(6, 21, n_boxes=4)
-    rng = np.random.default_rng(3)
-    tasks = random_tasks(world, 3, rng)
-    truth = TrueDurations.random(world, rng)
-    records = generate_history(world, tasks, 12, rng, make_planner(get_engine("fast")), truth)
     folder = tmp_path_factory.mktemp("opt")
-    save_world(world, folder / "w.json")
-    write_history(folder / "h.jsonl", records)
+    world, records = saved_history(folder, 6, 21, 3)
     return world, records, folder
 
 
