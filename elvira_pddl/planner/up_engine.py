@@ -73,7 +73,7 @@ class UpEngine:
                               message="time limit reached")
         sender.close()
         try:
-            if receiver.poll(max(0.0, timeout + KILL_MARGIN_S - (time.perf_counter() - start))):
+            if receiver.poll(max(0.0, deadline + KILL_MARGIN_S - time.monotonic())):
                 try:
                     result: PlanResult = receiver.recv()
                 except EOFError:  # the child died without an answer
@@ -82,10 +82,7 @@ class UpEngine:
                 result = PlanResult(PlanStatus.TIMEOUT, message="time limit reached")
         finally:
             receiver.close()
-            _kill_group(child.pid)
-            child.kill()  # also when it had not made its group yet
-            child.join()
-            _kill_group(child.pid)  # a planner it started between the two
+            _stop(child)
         result.planning_time_s = time.perf_counter() - start
         return result
 
@@ -102,10 +99,15 @@ def _stop_when_started(starting: threading.Thread, child: multiprocessing.proces
     starting.join()
     sender.close()
     receiver.close()
+    _stop(child)
+
+
+def _stop(child: multiprocessing.process.BaseProcess) -> None:
+    """Kill a limited call's child with its process group and reap it."""
     _kill_group(child.pid)
-    child.kill()
+    child.kill()  # also when it had not made its group yet
     child.join()
-    _kill_group(child.pid)
+    _kill_group(child.pid)  # a planner it started between the two
 
 
 def _child(engine: UpEngine, problem: PlanningProblem, deadline: float, sender: Connection) -> None:
