@@ -5,7 +5,8 @@ name of the engine itself ("wastar", "lama-first", ...) gives that engine; a por
 gives a ``PortfolioEngine`` that runs its stages on the same engine one after the other, each within its own
 budget, and answers with the first stage that solves the problem or proves it unsolvable.
 
-The default, ``auto``, is chosen by measurement (bench/RESULTS.md, "Search for multi-box tasks"): lazy weighted
+The default, ``auto`` (``bench/searches.py`` compares the candidates; bench/RESULTS.md, "Campus scale and
+multi-box tasks", has ``auto`` against eight other configurations on 5- and 10-box tasks): lazy weighted
 A* first, which finds the cheapest plans on one-box subproblems within a fraction of a second; when it has not
 finished within ``WASTAR_BUDGET_S``, greedy searches (lazy greedy on FF, and lama-first), which solve the large
 multi-box problems that weighted A* cannot, each within ``GREEDY_BUDGET_S``, each plan made cheaper by

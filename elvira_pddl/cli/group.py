@@ -26,6 +26,10 @@ from elvira_pddl.lifetime import start_command
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
 
+# At exit, before the interpreter's final collection, which would walk every object a large world made (0.7 s on
+# elvira-xl, past a --timeout): frozen objects are skipped.
+atexit.register(gc.freeze)
+
 
 class Terminated(BaseException):
     """SIGTERM arrived: unwind like Ctrl-C so that every ``finally`` and ``with`` cleans up."""
@@ -95,9 +99,6 @@ class LazyGroup(click.Group):
         # Called with no arguments, click reads sys.argv: the command is this process, and its time limits count
         # from the process start; called with arguments (a test's runner), from now.
         start_command(whole_process=not args and kwargs.get("args") is None)
-        # Registered first, so run last: the interpreter's final collection walks every object a large world
-        # made (0.7 s on elvira-xl, past a --timeout); frozen objects are skipped. Memory goes back to the OS.
-        atexit.register(gc.freeze)
         previous = None
         if threading_main():
             previous = signal.signal(signal.SIGTERM, _on_sigterm)
