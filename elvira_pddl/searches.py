@@ -12,6 +12,11 @@ finished within ``WASTAR_BUDGET_S``, greedy searches (lazy greedy on FF, and lam
 multi-box problems that weighted A* cannot, each within ``GREEDY_BUDGET_S``, each plan made cheaper by
 ``domains.improve`` and the cheaper one kept; when neither finishes in time (greedy search can stray into a
 plateau that lama-first's landmarks avoid, and the other way round), both again, sharing the time left.
+
+On an engine with a memory cap (the in-process engine) the first two stages are bounded by the memory their
+searches fill (``WASTAR_BUDGET_MB``, ``GREEDY_BUDGET_MB``), not by seconds: which stage answers, and with which
+plan, is then the same on a quiet and on a loaded machine, so that effort-scored runs (``--cost effort``) repeat
+exactly. Only the third stage, reached when both greedy searches fail within their memory, runs on time.
 """
 
 from __future__ import annotations
@@ -36,6 +41,11 @@ WASTAR_BUDGET_S = 0.25
 MEMORY_SAFETY = 8.0
 #: The seconds each greedy search of the second stage may take; the third stage shares what is left.
 GREEDY_BUDGET_S = 2.0
+#: The memory (MB) each greedy search of the second stage may fill on engines with a memory cap: what the
+#: in-process greedy search fills in about ``GREEDY_BUDGET_S`` (measured on the campus-s history's multi-box
+#: subproblems: 40,000-50,000 states a CPU second, 7,000-8,200 states a MB). A search Fast Downward runs for
+#: the in-process engine (lama-first) has the time budget times ``MEMORY_SAFETY``.
+GREEDY_BUDGET_MB = 12.0
 #: Fast Downward's lazy greedy search on FF with unit costs: the "greedy" of engines that do not name it.
 GREEDY_FD = ("let(hff,eval_modify_costs(ff(),cost_type=one),"
              "lazy_greedy([hff],preferred=[hff],cost_type=one,reopen_closed=false))")
@@ -58,7 +68,7 @@ class Stage:
 PORTFOLIOS: dict[str, tuple[Stage, ...]] = {
     "auto": (
         Stage(("wastar",), WASTAR_BUDGET_S, memory_mb=WASTAR_BUDGET_MB),
-        Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True),
+        Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
         Stage(("lama-first", "greedy"), None, improve=True),
     ),
 }

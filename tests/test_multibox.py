@@ -35,8 +35,9 @@ from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
 from elvira_pddl.history import read_history
 from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB
 from elvira_pddl.plans.records import PlanMethod
-from elvira_pddl.searches import PortfolioEngine, Stage, make_engine
+from elvira_pddl.searches import GREEDY_BUDGET_MB, WASTAR_BUDGET_MB, PortfolioEngine, Stage, make_engine
 from elvira_pddl.taskgen import TaskKind, random_tasks
 from elvira_pddl.tasks import goal_holds, load_tasks
 from elvira_pddl.world import World, save_world
@@ -203,7 +204,10 @@ def test_make_engine_names() -> None:
     auto = make_engine("inprocess")
     assert isinstance(auto, PortfolioEngine) and auto.search == "auto"
     assert [len(e) for e in auto.engines] == [1, 2, 2]
-    assert auto.engines[0][0].max_memory_mb == 1.0  # type: ignore[attr-defined]  # a deterministic budget
+    # deterministic budgets: the first two stages are bounded by memory, the last by the time left
+    assert auto.engines[0][0].max_memory_mb == WASTAR_BUDGET_MB  # type: ignore[attr-defined]
+    assert [e.max_memory_mb for e in auto.engines[1]] == [GREEDY_BUDGET_MB] * 2  # type: ignore[attr-defined]
+    assert [e.max_memory_mb for e in auto.engines[2]] == [MAX_MEMORY_MB] * 2  # type: ignore[attr-defined]
     up = make_engine("up", "auto")
     assert isinstance(up, PortfolioEngine) and all(e.name == "up" for stage in up.engines for e in stage)
     assert not isinstance(make_engine("fast", "wastar"), PortfolioEngine)
