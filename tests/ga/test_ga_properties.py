@@ -19,6 +19,7 @@ from elvira_pddl.hierarchy.ga import (
     recombine_at,
     repair,
 )
+from elvira_pddl.hierarchy.ga.clustering import Adjacency, cluster_indices, seed_owners
 from elvira_pddl.hierarchy.ga.operators import mutate_add, mutate_delete
 from elvira_pddl.hierarchy.ga.references import to_anchor_form
 
@@ -159,3 +160,15 @@ def test_mutations_keep_other_references(data: st.DataObject) -> None:
         assert grown[:c] == before[:c]
         assert grown[c][:-1] == before[c]
         assert {a for ch in grown[c + 1:] for a in ch} <= above_before
+
+
+@SETTINGS
+@given(data=st.data())
+def test_seed_owners_is_fig4_ownership(data: st.DataObject) -> None:
+    """The vectorised ownership equals the plain clustering's on random graphs and seed lists (ties across
+    clusters in a round go to the earlier seed; nodes no seed reaches are -1 there, unitary clusters here)."""
+    ig = IndexedGraph.from_graph(data.draw(graphs()))
+    seeds = data.draw(st.lists(st.integers(0, len(ig) - 1), min_size=1, max_size=len(ig), unique=True))
+    _, owner = cluster_indices(ig.adj, seeds)
+    expected = [o if o < len(seeds) else -1 for o in owner]
+    assert seed_owners(Adjacency.of(ig.adj), seeds).tolist() == expected

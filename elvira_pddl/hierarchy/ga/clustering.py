@@ -7,7 +7,8 @@ unitary cluster, in node order (the paper's note: "isolated nodes as unitary clu
 Clusters grown this way are connected.
 
 The work is done on an ``IndexedGraph`` (nodes numbered by sorted id, sorted adjacency tuples), built once per
-graph; ``cluster_indices`` is the plain-list core used by the decoder.
+graph; ``cluster_indices`` is the plain-list core used by the decoder. ``seed_owners`` computes the same
+ownership (not the member lists) with numpy, for callers that cluster one large level many times.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 import networkx as nx
+import numpy as np
 
 
 def node_sort_key(node: Hashable) -> tuple[str, Hashable]:
@@ -84,6 +86,52 @@ def cluster_indices(adj: Sequence[Sequence[int]], seeds: Sequence[int]) -> tuple
             owner[v] = len(clusters)
             clusters.append([v])
     return clusters, owner
+
+
+@dataclass(frozen=True, eq=False)
+class Adjacency:
+    """An adjacency in compressed sparse rows: the neighbours of node u are ``indices[indptr[u]:indptr[u+1]]``."""
+
+    indptr: np.ndarray
+    indices: np.ndarray
+
+    @classmethod
+    def of(cls, adj: Sequence[Sequence[int]]) -> Adjacency:
+        lengths = np.fromiter((len(a) for a in adj), dtype=np.int64, count=len(adj))
+        indptr = np.zeros(len(adj) + 1, dtype=np.int64)
+        np.cumsum(lengths, out=indptr[1:])
+        indices = np.fromiter((v for a in adj for v in a), dtype=np.int64, count=int(indptr[-1]))
+        return cls(indptr, indices)
+
+    def __len__(self) -> int:
+        return len(self.indptr) - 1
+
+
+def seed_owners(adj: Adjacency, seeds: Sequence[int]) -> np.ndarray:
+    """The seed index owning each node under Fig. 4 (``cluster_indices``'s ``owner`` for the seeded clusters),
+    -1 for the nodes no seed reaches, computed a round at a time: the nodes next to the last round's new ones
+    that nobody owns go, each, to the earliest seed among those whose new nodes touch it. O(edges) in all."""
+    owner = np.full(len(adj), -1, dtype=np.int64)
+    frontier = np.asarray(seeds, dtype=np.int64)
+    owner[frontier] = np.arange(len(frontier))
+    while frontier.size:
+        starts = adj.indptr[frontier]
+        counts = adj.indptr[frontier + 1] - starts
+        total = int(counts.sum())
+        if total == 0:
+            break
+        base = np.repeat(starts - np.cumsum(counts) + counts, counts)
+        neighbours = adj.indices[base + np.arange(total)]
+        claim = np.repeat(owner[frontier], counts)
+        free = owner[neighbours] < 0
+        neighbours, claim = neighbours[free], claim[free]
+        order = np.lexsort((claim, neighbours))
+        neighbours, claim = neighbours[order], claim[order]
+        first = np.ones(len(neighbours), dtype=bool)
+        first[1:] = neighbours[1:] != neighbours[:-1]
+        frontier = neighbours[first]
+        owner[frontier] = claim[first]
+    return owner
 
 
 @dataclass(frozen=True)

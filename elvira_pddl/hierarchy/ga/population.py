@@ -12,7 +12,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed, cluster_indices
+from elvira_pddl.hierarchy.ga.clustering import Adjacency, IndexedGraph, as_indexed, seed_owners
 from elvira_pddl.hierarchy.ga.decode import LevelStack, repair
 from elvira_pddl.hierarchy.ga.encoding import Individual
 
@@ -101,10 +101,6 @@ def _central_nodes(adj: Sequence[Sequence[int]], block: list[int], count: int) -
     return sorted(part, key=lambda u: (ecc[u], u))[:count]
 
 
-def _owners(adj: Sequence[Sequence[int]], seeds: list[int]) -> list[int]:
-    return cluster_indices(adj, seeds)[1]
-
-
 def _partition_seeds(adj: Sequence[Sequence[int]], labels: list[Hashable], candidates: int) -> list[int]:
     """One seed per block (blocks ordered by first node), chosen among central nodes to maximise agreement
     (nodes that Fig. 4 puts in the cluster of their own block's seed).
@@ -121,9 +117,10 @@ def _partition_seeds(adj: Sequence[Sequence[int]], labels: list[Hashable], candi
             block_of[u] = j
     options = [_central_nodes(adj, members, candidates) for members in blocks.values()]
     seeds = [o[0] for o in options]
-    owner = _owners(adj, seeds)
-    best = sum(1 for u, o in enumerate(owner) if o == block_of[u])
-    unhappy = sorted({block_of[u] for u, o in enumerate(owner) if o != block_of[u]})
+    csr, block_array = Adjacency.of(adj), np.asarray(block_of, dtype=np.int64)
+    agree = seed_owners(csr, seeds) == block_array
+    best = int(agree.sum())
+    unhappy = sorted(set(block_array[~agree].tolist()))
     trials = 0
     for j in unhappy:
         for alt in options[j][1:]:
@@ -131,7 +128,7 @@ def _partition_seeds(adj: Sequence[Sequence[int]], labels: list[Hashable], candi
                 return seeds
             trials += 1
             trial = seeds[:j] + [alt] + seeds[j + 1:]
-            score = sum(1 for u, o in enumerate(_owners(adj, trial)) if o == block_of[u])
+            score = int((seed_owners(csr, trial) == block_array).sum())
             if score > best:
                 seeds, best = trial, score
     return seeds
