@@ -64,10 +64,38 @@ def test_without_remeasuring_a_lucky_measurement_wins_with_it_the_best_is_true()
                               remeasure=honest_noise)
     ind, ev = honest.run(generations=12)
     assert ev.cost == pytest.approx(honest_noise.true_cost(ind))
-    assert len(honest.measurements[ind.key()]) == 3 and len(ev.extra["measurements"]) == 3
+    # 3 measurements before it could challenge the best, and 3 more, made after it was picked, for its verdict
+    assert len(honest.measurements[ind.key()]) == 6 and len(ev.extra["measurements"]) == 3
     for record in honest.history:  # every generation's best was confirmed before it was recorded
         key = record.best_individual.key()
         assert len(honest.measurements[key]) >= 3
+
+
+class LuckyBeforeVerdict(Noisy):
+    """Each of an individual's first three measurements is lucky (a tenth of the cost) with probability ``p``:
+    the confirmed median itself is lucky when two of them are. Later measurements are true."""
+
+    def __call__(self, batch: list[Individual]) -> list[Evaluation]:
+        out = []
+        for ind in batch:
+            n = self.measured.get(ind.key(), 0)
+            self.measured[ind.key()] = n + 1
+            cost = self.true_cost(ind)
+            if n < 3 and self.rng.random() < self.p:
+                cost /= 10
+            out.append(Evaluation(cost, planning_s=cost))
+        return out
+
+
+def test_the_best_is_judged_on_measurements_made_after_it_was_picked() -> None:
+    ig = grid(8, 8)
+    noise = LuckyBeforeVerdict(ig, 0.5, seed=3)
+    opt = GeneticOptimizer(ig, noise, np.random.default_rng(4), GAConfig(pm=0.6, remeasure=2), remeasure=noise)
+    ind, ev = opt.run(generations=12)
+    # the confirmed medians were lucky somewhere: a generation's best looked cheaper than it is
+    assert any(r.best_cost < noise.true_cost(r.best_individual) - 1e-9 for r in opt.history)
+    assert ev.cost == pytest.approx(noise.true_cost(ind))  # the run's best: its verdict, the true cost
+    assert all(v.cost == pytest.approx(noise.true_cost(Individual(k))) for k, v in opt.verdicts.items())
 
 
 def test_remeasure_needs_its_callback_and_survives_a_checkpoint() -> None:

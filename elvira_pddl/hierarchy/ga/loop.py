@@ -107,6 +107,8 @@ class GeneticOptimizer:
         )
         self.cache: dict[IndividualKey, Evaluation] = {}
         self.measurements: dict[IndividualKey, list[Evaluation]] = {}
+        #: the measurements made after an individual was picked to challenge the run's best (``_verdict``)
+        self.verdicts: dict[IndividualKey, Evaluation] = {}
         self.generation = 0
         self.evaluations = 0
         self.history: list[GenerationRecord] = []
@@ -120,6 +122,7 @@ class GeneticOptimizer:
         """Forget every cached evaluation and the best so far (the tasks or the world changed)."""
         self.cache.clear()
         self.measurements.clear()
+        self.verdicts.clear()
         self.best = None
 
     def set_ground(self, ground: nx.Graph | IndexedGraph) -> None:
@@ -173,6 +176,25 @@ class GeneticOptimizer:
             self.evaluations += len(pending)
         return [self.cache[ind.key()] for ind in self.population]
 
+    def _verdict(self, challenger: Individual, selected_on: Evaluation) -> Evaluation:
+        """What ``challenger``, picked for the measurements it has, costs by ``1 + remeasure`` measurements made
+        after it was picked (``remeasure.py``): the median of those alone, free of the luck that picked it (the
+        run's best is compared and reported on such verdicts). Without re-measurement its evaluation as it is."""
+        if not self.config.remeasure:
+            return selected_on
+        key = challenger.key()
+        if key in self.verdicts:  # judged before (and lost): its luck is not measured again
+            return self.verdicts[key]
+        assert self.remeasure is not None
+        fresh = list(self.remeasure([challenger] * (1 + self.config.remeasure)))
+        if len(fresh) != 1 + self.config.remeasure:
+            raise ValueError(f"remeasure returned {len(fresh)} evaluations for {1 + self.config.remeasure}")
+        self.evaluations += len(fresh)
+        self.measurements[key].extend(fresh)
+        self.cache[key] = median_evaluation(self.measurements[key])
+        self.verdicts[key] = median_evaluation(fresh)
+        return self.verdicts[key]
+
     def _select(self, costs: list[float], n: int) -> list[int]:
         if self.config.selection == "tournament":
             return tournament_select(costs, n, self.rng, self.config.tournament_size)
@@ -221,7 +243,12 @@ class GeneticOptimizer:
             if candidates:
                 c = min(candidates, key=lambda j: (costs[j], j))
                 if self.best is None or costs[c] < self.best[1].rank_cost:
-                    self.best = (self.population[c], evaluations[c])
+                    verdict = self._verdict(self.population[c], evaluations[c])
+                    if self.best is None or verdict.rank_cost < self.best[1].rank_cost:
+                        self.best = (self.population[c], verdict)
+                    evaluations = [self.cache[ind.key()] for ind in self.population]
+                    costs = [ev.rank_cost for ev in evaluations]
+                    b = min(range(len(costs)), key=lambda j: (costs[j], j))
             finite = [c for c in costs if math.isfinite(c)]
             best_ev = evaluations[b]
             record = GenerationRecord(
@@ -297,6 +324,7 @@ class GeneticOptimizer:
             "cache": [[Individual(key).to_obj(), ev.to_obj()] for key, ev in self.cache.items()],
             "measurements": [[Individual(key).to_obj(), [ev.to_obj() for ev in evs]]
                              for key, evs in self.measurements.items() if len(evs) > 1],
+            "verdicts": [[Individual(key).to_obj(), ev.to_obj()] for key, ev in self.verdicts.items()],
             "best": None if self.best is None else [self.best[0].to_obj(), self.best[1].to_obj()],
             "history": [r.to_obj() for r in self.history],
             "rng": rng_state_to_json(self.rng),
@@ -322,6 +350,7 @@ class GeneticOptimizer:
             raise ValueError("config.remeasure > 0 needs a remeasure callback")
         opt.cache = {Individual.from_obj(k).key(): Evaluation.from_obj(ev) for k, ev in state["cache"]}
         opt.measurements = {key: [ev] for key, ev in opt.cache.items()}
+        opt.verdicts = {Individual.from_obj(k).key(): Evaluation.from_obj(ev) for k, ev in state.get("verdicts", [])}
         for k, evs in state.get("measurements", []):
             opt.measurements[Individual.from_obj(k).key()] = [Evaluation.from_obj(ev) for ev in evs]
         opt.generation = int(state["generation"])

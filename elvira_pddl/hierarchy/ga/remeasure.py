@@ -5,6 +5,12 @@ curse): an individual that was merely measured at a lucky moment would win the r
 (``GAConfig.remeasure`` > 0), the individuals at the head of each generation are measured again until each has
 ``1 + remeasure`` measurements; an individual's cost is then the median of its measurements, and only such
 confirmed individuals can become the run's best. ``median_evaluation`` is that aggregate.
+
+The confirmed individual that looks best is still the minimum over many medians, so still picked partly for
+luck. It becomes the run's best only by its *verdict*: ``1 + remeasure`` further measurements made after it was
+picked, whose median (those alone) must beat the best's verdict; that verdict is the cost the run reports for its
+best, an unbiased one. An individual judged once keeps its verdict (it does not get measured again each time its
+luck makes it look best).
 """
 
 from __future__ import annotations
