@@ -186,12 +186,29 @@ def axis_doorway_lines(space: np.ndarray, resolution: float, params: Segmentatio
     return lines
 
 
+def widest_near(seed: np.ndarray, corner: tuple[int, int], sides: np.ndarray, side: int, clearance: np.ndarray,
+                reach: float) -> float:
+    """Diameter (pixels) of the widest disc centred in segment ``side`` of ``sides`` within ``reach`` pixels of
+    the pixels of ``seed`` (a mask whose top-left pixel is ``corner`` of the map); ``clearance`` is the
+    distance of every pixel to the nearest obstacle."""
+    rows, cols = np.nonzero(seed)
+    rows, cols = rows + corner[0], cols + corner[1]
+    pad = math.ceil(reach) + 1
+    r0, c0 = max(0, int(rows.min()) - pad), max(0, int(cols.min()) - pad)
+    r1, c1 = min(sides.shape[0], int(rows.max()) + pad + 1), min(sides.shape[1], int(cols.max()) + pad + 1)
+    local = np.zeros((r1 - r0, c1 - c0), bool)
+    local[rows - r0, cols - c0] = True
+    near = (sides[r0:r1, c0:c1] == side) & (seed_distance(local) <= reach)
+    return 2 * float(clearance[r0:r1, c0:c1][near].max()) if near.any() else 0.0
+
+
 def merge_continuations(
     labels: np.ndarray,
     borders: dict[tuple[int, int], np.ndarray],
     resolution: float,
     params: SegmentationParams,
     sides: np.ndarray | None = None,
+    clearance: np.ndarray | None = None,
 ) -> np.ndarray:
     """Merge segments (``labels`` > 0) along borders across which the space does not widen on both sides: on
     neither side (a cut across a corridor or an open space), or on one side that leads on to further segments
@@ -200,7 +217,11 @@ def merge_continuations(
 
     ``borders`` maps (a, b) to the (row, col, row, col) pixel pairs of their common border (``border_pairs``).
     The space on each side is measured in ``sides`` (``labels`` with the ignored furniture labelled too, so
-    that a chair by a door does not hide the room beyond it), ``labels`` when not given.
+    that a chair by a door does not hide the room beyond it), ``labels`` when not given. ``clearance`` (the
+    distance of every pixel to the nearest obstacle, in pixels), when given, bounds the one-sided merge: the side
+    that widens must be a branch of about the same width, not a hall, so the border must be at least
+    ``narrowing`` times the widest disc's diameter in that side within the border's length of the border (the
+    level tree's own test for a passage, ``leveltree.CoreSelector.is_room``).
     """
     sides = labels if sides is None else sides
     if params.jamb_offset <= 0:
@@ -242,6 +263,9 @@ def merge_continuations(
             leads_on = params.join_branches and any(
                 n and len(neighbours[side]) > 1 for n, side in zip(narrow, (a, b))
             )
+            if leads_on and clearance is not None and not all(narrow):
+                wider = b if narrow[0] else a
+                leads_on = length >= params.narrowing * widest_near(seed, (r0, c0), sides, wider, clearance, length)
             if all(narrow) or leads_on:
                 parent[root(a)] = root(b)
     if (parent == np.arange(len(parent))).all():

@@ -66,9 +66,21 @@ class SegmentationParams:
     #: Narrowest passage (m) a robot or person uses: narrower gaps in walls are holes and always closed, and
     #: shorter common borders never make two segments one.
     min_passage: float = 0.5
+    #: Free space that walls and closed doorways enclose and that holds no room core (a room smaller than
+    #: ``min_room_area``, an aisle too narrow for a door-wide disc) is an area of its own when it covers at least
+    #: ``min_fragment_area``; off: it joins the rooms that grow into it across its doorways.
+    enclosed_areas: bool = True
+    #: Pieces of a room given up in the clean-up (it keeps its largest piece) are grown over by their neighbours
+    #: inside the free space with the doorways closed before they may cross a doorway; off: across doorways as
+    #: soon as no door-wide disc passes.
+    regrow_inside: bool = True
     #: Merge two segments across a border that widens on one side only when the other side leads on to further
     #: segments (a corridor meeting a wider one); off: only borders that widen on neither side merge.
     join_branches: bool = True
+    #: ... and only when the border is at least ``narrowing`` times as wide as the widest disc of the wider side
+    #: within the border's length of it (a branch of about the same width, not a corridor opening into a hall:
+    #: the level tree's own test for a passage); off: whatever the wider side's width.
+    branch_width: bool = True
     #: Doorways are looked for in the walls of every direction (modulo 90 degrees) along which at least this
     #: share of the straight wall length runs (a wing of the building at another angle), the strongest first.
     wall_share: float = 0.15

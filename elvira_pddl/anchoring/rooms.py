@@ -125,16 +125,20 @@ def segment_free(free: np.ndarray, res: float, params: SegmentationParams, sourc
     labels = np.where(open_space, labels, 0).astype(np.uint16)
     del seeds
     grow(labels, open_space)  # rooms meet at the closed doorways ...
-    del open_space
+    if params.enclosed_areas:
+        # space that walls and closed doorways enclose and that holds no core is an area of its own
+        label_large_pieces(labels, open_space & (labels == 0), params.min_fragment_area / res**2)
     grow(labels, space)  # ... which then join one of them
     labels[~free] = 0
     wide = dist >= params.door_halfwidth
+    clearance = dist / res if params.branch_width else None
     del dist
-    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_area / res**2, wide, space)
-    del wide
+    inside = open_space if params.regrow_inside else None
+    labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_area / res**2, wide, space, inside)
+    del wide, open_space, inside
     sides = labels.copy()
     grow(sides, space)
-    return relabel(merge_continuations(labels, border_pairs(labels), res, params, sides))
+    return relabel(merge_continuations(labels, border_pairs(labels), res, params, sides, clearance))
 
 
 def analysis_step(res: float, params: SegmentationParams) -> int:
@@ -265,12 +269,14 @@ def tidy(
     min_area: float,
     wide: np.ndarray | None = None,
     space: np.ndarray | None = None,
+    inside: np.ndarray | None = None,
 ) -> np.ndarray:
     """Keep each room's largest piece, label every free pixel, merge small regions; relabel 1..n.
 
     The pieces given up are grown over by the neighbouring rooms first inside ``wide`` (where a door-wide disc
-    passes, when given), so that a room does not take a piece of corridor through its door, then through all
-    free space, then across the ignored furniture of ``space`` (a piece cut off by a table belongs to the room
+    passes, when given), so that a room does not take a piece of corridor through its door, then inside
+    ``inside`` (the free space with the doorways closed, when given: a narrow aisle given up joins the corridor
+    it opens into, not the rooms whose doors line it), then through all free space, then across the ignored furniture of ``space`` (a piece cut off by a table belongs to the room
     beyond it). Free space that no room reaches is an area of its own when it covers at least ``min_area``
     pixels (a robot's footprint); smaller specks join the nearest area. Regions under ``min_fragment`` pixels
     that border others join the one with which they share the longest border.
@@ -286,6 +292,13 @@ def tidy(
             labels[window][mine & (pieces != keep)] = 0
     if wide is not None:
         grow(labels, free & wide)
+    if inside is not None:
+        # the rooms grow from inside only: their pixels on the doorway lines do not spread yet
+        lines = free & ~inside
+        held = labels[lines]
+        labels[lines] = 0
+        grow(labels, free & inside)
+        labels[lines] = np.where(held > 0, held, labels[lines])
     grow(labels, free)
     if space is not None and (free & (labels == 0)).any():
         grow(labels, space)

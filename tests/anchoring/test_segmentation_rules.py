@@ -1,0 +1,97 @@
+"""The segmentation rules of issue 17, each on a drawn map where it decides: a room smaller than a core behind a
+doorway (``enclosed_areas``), a corridor opening into a hall and a T junction of two corridors
+(``branch_width``), and a narrow aisle given up in the clean-up (``regrow_inside``)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from elvira_pddl.anchoring.gridmap import OccupancyGrid
+from elvira_pddl.anchoring.params import SegmentationParams
+from elvira_pddl.anchoring.rooms import segment_rooms, tidy
+
+RES = 0.05
+
+
+def _px(metres: float) -> int:
+    return round(metres / RES)
+
+
+def _box(free: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> None:
+    free[_px(y0) : _px(y1), _px(x0) : _px(x1)] = True
+
+
+def _labels(free: np.ndarray, points: dict[str, tuple[float, float]], params: SegmentationParams | None = None
+            ) -> dict[str, int]:
+    labels = segment_rooms(OccupancyGrid(free, RES), params).labels
+    return {name: int(labels[_px(y), _px(x)]) for name, (x, y) in points.items()}
+
+
+def test_a_room_smaller_than_a_core_behind_a_doorway_is_an_area_of_its_own() -> None:
+    free = np.zeros((_px(9), _px(16)), bool)
+    _box(free, 1, 1, 15, 3)  # a 2 m corridor
+    _box(free, 2, 3.15, 4.4, 4.65)  # a 2.4 x 1.5 m store room (3.6 m², under min_room_area) ...
+    _box(free, 2.6, 3, 3.4, 3.15)  # ... behind a 0.8 m door in a 0.15 m wall
+    _box(free, 5, 3.15, 9, 7)  # an office
+    _box(free, 6, 3, 6.9, 3.15)
+    points = {"corridor": (8, 2), "store": (3.2, 4.0), "office": (7, 5)}
+    found = _labels(free, points)
+    assert len(set(found.values())) == 3 and 0 not in found.values(), found
+    # without the rule the store room has no core and the corridor grows into it through its door
+    off = _labels(free, points, replace(SegmentationParams(), enclosed_areas=False))
+    assert off["store"] == off["corridor"] != off["office"]
+
+
+def _hall() -> tuple[np.ndarray, dict[str, tuple[float, float]]]:
+    free = np.zeros((_px(14), _px(24)), bool)
+    _box(free, 1, 1, 11, 11)  # a 10 x 10 m hall
+    _box(free, 11.15, 5, 20, 7)  # a 2 m corridor that opens into it at its full width
+    _box(free, 11, 5, 11.15, 7)
+    _box(free, 14, 7.15, 18, 11)  # an office off the corridor, so that the corridor leads on
+    _box(free, 15, 7, 15.9, 7.15)
+    return free, {"hall": (6, 6), "corridor": (16, 6), "office": (16, 9)}
+
+
+def test_a_corridor_opening_into_a_hall_stays_apart_from_it() -> None:
+    free, points = _hall()
+    found = _labels(free, points)
+    assert len(set(found.values())) == 3 and 0 not in found.values(), found
+    # the corridor does not widen into the hall and leads on: without the width test it joins the hall
+    off = _labels(free, points, replace(SegmentationParams(), branch_width=False))
+    assert off["corridor"] == off["hall"] != off["office"]
+
+
+def test_a_t_junction_of_two_corridors_is_one_segment() -> None:
+    free = np.zeros((_px(12), _px(24)), bool)
+    _box(free, 1, 1, 23, 3)  # a 2 m corridor ...
+    _box(free, 11, 3, 13, 11)  # ... with a 2 m branch: a T junction
+    _box(free, 4, 3.15, 8, 7)  # offices off both
+    _box(free, 5, 3, 5.9, 3.15)
+    _box(free, 13.15, 5, 17, 9)
+    _box(free, 13, 6, 13.15, 6.9)
+    points = {"west": (5, 2), "east": (20, 2), "branch": (12, 8), "office": (6, 5), "office2": (15, 7)}
+    found = _labels(free, points)
+    assert found["west"] == found["east"] == found["branch"], found
+    assert len({found["west"], found["office"], found["office2"]}) == 3
+
+
+def test_an_aisle_given_up_joins_the_corridor_it_opens_into_not_the_rooms_along_it() -> None:
+    free = np.zeros((41, 41), bool)
+    free[0:23, :] = True  # a room (rows 0-15), its 2 px doorway line (16-17) and an aisle (18-22)...
+    free[18:41, 0:5] = True  # ...that opens at its west end into a corridor
+    free[30:41, 10:41] = True  # a second, larger piece of the aisle's label, walled off from it
+    labels = np.zeros(free.shape, np.uint16)
+    labels[0:18, :] = 2  # the room, grown across its doorway line
+    labels[18:23, 5:] = 1  # the aisle: the smaller piece of label 1
+    labels[30:41, 10:41] = 1
+    labels[18:41, 0:5] = 3  # the corridor
+    inside = free.copy()
+    inside[16:18, :] = False  # the free space with the doorway closed
+    out = tidy(labels, free, min_fragment=10, min_area=1, inside=inside)
+    corridor, room = out[25, 2], out[5, 20]
+    assert (out[18:23, 5:] == corridor).all() and corridor != room
+    # without the free space inside the doorways the room, which lines the aisle, takes most of it
+    before = tidy(labels, free, min_fragment=10, min_area=1)
+    assert (before[18:23, 5:] == before[5, 20]).mean() > 0.5
