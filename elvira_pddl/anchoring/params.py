@@ -79,8 +79,10 @@ class SegmentationParams:
     join_branches: bool = True
     #: ... and only when the border is at least ``narrowing`` times as wide as the widest disc of the wider side
     #: within the border's length of it (a branch of about the same width, not a corridor opening into a hall:
-    #: the level tree's own test for a passage); off: whatever the wider side's width.
-    branch_width: bool = True
+    #: the level tree's own test for a passage); off (the default): whatever the wider side's width. Measured and
+    #: left off: while rooms entered at their full width are still part of a corridor's segment, the corridor
+    #: looks like a hall to its branches, which then stay apart (-0.3 points of recall over the variants).
+    branch_width: bool = False
     #: Doorways are looked for in the walls of every direction (modulo 90 degrees) along which at least this
     #: share of the straight wall length runs (a wing of the building at another angle), the strongest first.
     wall_share: float = 0.15

@@ -126,8 +126,10 @@ def segment_free(free: np.ndarray, res: float, params: SegmentationParams, sourc
     del seeds
     grow(labels, open_space)  # rooms meet at the closed doorways ...
     if params.enclosed_areas:
-        # space that walls and closed doorways enclose and that holds no core is an area of its own
-        label_large_pieces(labels, open_space & (labels == 0), params.min_fragment_area / res**2)
+        # space behind closed doorways that walls and doorways enclose and that holds no core is an area of its
+        # own (space that walls alone cut off is left to ``tidy`` and ``min_area``)
+        doorways = cv2.dilate((space & ~open_space).view(np.uint8), _RING3) > 0
+        label_large_pieces(labels, open_space & (labels == 0), params.min_fragment_area / res**2, doorways)
     grow(labels, space)  # ... which then join one of them
     labels[~free] = 0
     wide = dist >= params.door_halfwidth
@@ -146,13 +148,18 @@ def analysis_step(res: float, params: SegmentationParams) -> int:
     return max(1, round(params.analysis_cell / res))
 
 
-def label_large_pieces(labels: np.ndarray, unlabelled: np.ndarray, min_area: float) -> None:
-    """Give each connected piece of ``unlabelled`` that covers at least ``min_area`` pixels a new label of its
-    own (an area), in place; smaller pieces stay 0."""
+def label_large_pieces(labels: np.ndarray, unlabelled: np.ndarray, min_area: float,
+                       touching: np.ndarray | None = None) -> None:
+    """Give each connected piece of ``unlabelled`` that covers at least ``min_area`` pixels (and, when
+    ``touching`` is given, has a pixel in it) a new label of its own (an area), in place; the others stay 0."""
     count, pieces, stats, _ = cv2.connectedComponentsWithStats(unlabelled.astype(np.uint8), connectivity=8)
+    allowed = np.ones(count, bool)
+    if touching is not None:
+        allowed[:] = False
+        allowed[np.unique(pieces[touching & unlabelled])] = True
     next_label = int(labels.max()) + 1
     for piece in range(1, count):
-        if stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
+        if allowed[piece] and stats[piece, cv2.CC_STAT_AREA] >= min_area and next_label <= _MAX_LABEL:
             x, y, w, h = stats[piece, :4]
             window = (slice(y, y + h), slice(x, x + w))
             labels[window][pieces[window] == piece] = next_label

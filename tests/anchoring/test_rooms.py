@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import cv2
 import numpy as np
 import pytest
@@ -79,10 +81,12 @@ def test_map_without_free_space_is_bad_input() -> None:
 
 
 def test_parameters_are_physical(office) -> None:
-    # a door-width threshold wider than the doors (2 m) merges rooms A and the corridor
-    wide = SegmentationParams(door_halfwidth=1.0, narrowing=0.99)
+    # a door-width threshold wider than the doors (2 m) merges rooms A and the corridor ...
+    wide = SegmentationParams(door_halfwidth=1.0, narrowing=0.99, enclosed_areas=False)
     rooms = segment_rooms(office.grid, wide)
     assert rooms.count < 5
+    # ... unless the closed doorway keeps room A, left without a core, an area of its own
+    assert segment_rooms(office.grid, replace(wide, enclosed_areas=True)).count == 5
 
 
 def test_doorway_parameters_must_not_be_negative() -> None:

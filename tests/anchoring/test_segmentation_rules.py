@@ -1,6 +1,6 @@
 """The segmentation rules of issue 17, each on a drawn map where it decides: a room smaller than a core behind a
 doorway (``enclosed_areas``), a corridor opening into a hall and a T junction of two corridors
-(``branch_width``), and a narrow aisle given up in the clean-up (``regrow_inside``)."""
+(``branch_width``, off by default), and a narrow aisle given up in the clean-up (``regrow_inside``)."""
 
 from __future__ import annotations
 
@@ -54,12 +54,13 @@ def _hall() -> tuple[np.ndarray, dict[str, tuple[float, float]]]:
     return free, {"hall": (6, 6), "corridor": (16, 6), "office": (16, 9)}
 
 
-def test_a_corridor_opening_into_a_hall_stays_apart_from_it() -> None:
+def test_with_the_branch_width_test_a_corridor_opening_into_a_hall_stays_apart_from_it() -> None:
     free, points = _hall()
-    found = _labels(free, points)
+    found = _labels(free, points, replace(SegmentationParams(), branch_width=True))
     assert len(set(found.values())) == 3 and 0 not in found.values(), found
-    # the corridor does not widen into the hall and leads on: without the width test it joins the hall
-    off = _labels(free, points, replace(SegmentationParams(), branch_width=False))
+    # the corridor does not widen into the hall and leads on: without the width test (the default) it joins
+    # the hall
+    off = _labels(free, points)
     assert off["corridor"] == off["hall"] != off["office"]
 
 
@@ -72,9 +73,10 @@ def test_a_t_junction_of_two_corridors_is_one_segment() -> None:
     _box(free, 13.15, 5, 17, 9)
     _box(free, 13, 6, 13.15, 6.9)
     points = {"west": (5, 2), "east": (20, 2), "branch": (12, 8), "office": (6, 5), "office2": (15, 7)}
-    found = _labels(free, points)
-    assert found["west"] == found["east"] == found["branch"], found
-    assert len({found["west"], found["office"], found["office2"]}) == 3
+    for params in (SegmentationParams(), replace(SegmentationParams(), branch_width=True)):
+        found = _labels(free, points, params)
+        assert found["west"] == found["east"] == found["branch"], found
+        assert len({found["west"], found["office"], found["office2"]}) == 3
 
 
 def test_an_aisle_given_up_joins_the_corridor_it_opens_into_not_the_rooms_along_it() -> None:
