@@ -68,8 +68,9 @@ class SegmentationParams:
     min_passage: float = 0.5
     #: Free space that walls and closed doorways enclose and that holds no room core (a room smaller than
     #: ``min_room_area``, an aisle too narrow for a door-wide disc) is an area of its own when it covers at least
-    #: ``min_fragment_area``; off: it joins the rooms that grow into it across its doorways.
-    enclosed_areas: bool = True
+    #: ``min_fragment_area``; off (the default): it joins the rooms that grow into it across its doorways.
+    #: Measured and left off: no change on the benchmark maps, -0.1 points of precision over their variants.
+    enclosed_areas: bool = False
     #: Pieces of a room given up in the clean-up (it keeps its largest piece) are grown over by their neighbours
     #: inside the free space with the doorways closed before they may cross a doorway; off: across doorways as
     #: soon as no door-wide disc passes.

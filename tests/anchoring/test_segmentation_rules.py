@@ -1,5 +1,5 @@
 """The segmentation rules of issue 17, each on a drawn map where it decides: a room smaller than a core behind a
-doorway (``enclosed_areas``), a corridor opening into a hall and a T junction of two corridors
+doorway (``enclosed_areas``, off by default), a corridor opening into a hall and a T junction of two corridors
 (``branch_width``, off by default), and a narrow aisle given up in the clean-up (``regrow_inside``)."""
 
 from __future__ import annotations
@@ -37,10 +37,10 @@ def test_a_room_smaller_than_a_core_behind_a_doorway_is_an_area_of_its_own() -> 
     _box(free, 5, 3.15, 9, 7)  # an office
     _box(free, 6, 3, 6.9, 3.15)
     points = {"corridor": (8, 2), "store": (3.2, 4.0), "office": (7, 5)}
-    found = _labels(free, points)
+    found = _labels(free, points, replace(SegmentationParams(), enclosed_areas=True))
     assert len(set(found.values())) == 3 and 0 not in found.values(), found
-    # without the rule the store room has no core and the corridor grows into it through its door
-    off = _labels(free, points, replace(SegmentationParams(), enclosed_areas=False))
+    # without the rule (the default) the store room has no core and the corridor grows into it through its door
+    off = _labels(free, points)
     assert off["store"] == off["corridor"] != off["office"]
 
 
