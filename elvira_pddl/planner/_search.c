@@ -30,6 +30,8 @@ enum { COST_NORMAL = 0, COST_ONE = 1, COST_PLUSONE = 2 };
 #define MAX_COST_VALUE 100000000
 #define BOOST 1000
 #define SIGNAL_CHECK_S 0.05
+#define CLOCK_STRIDE 16
+#define CLOCK_STRIDE_MAX_OPS 2048
 #define MAX_SIMPLIFY_PRECONDITIONS 5
 
 static double now_s(void) {
@@ -670,11 +672,13 @@ static inline void heap_sift_up(QEntry *h, int64_t hole, int64_t top, QEntry val
     h[hole] = value;
 }
 
+/* libstdc++'s __adjust_heap: the hole goes down to a leaf along the first of the smaller children (chosen
+ * without a branch), then ``value`` sifts up from there. */
 static inline void heap_adjust(QEntry *h, int64_t hole, int64_t len, QEntry value) {
-    int64_t top = hole, second = hole;
-    while (second < (len - 1) / 2) {
+    int64_t top = hole, second = hole, inner = (len - 1) / 2;
+    while (second < inner) {
         second = 2 * (second + 1);
-        if (QAFTER(h[second], h[second - 1])) second--;
+        second -= h[second].key > h[second - 1].key;
         h[hole] = h[second];
         hole = second;
     }
@@ -793,7 +797,7 @@ static OEntry oheap_pop(OHeap *h) {
     for (;;) {
         int64_t c = 2 * i + 1;
         if (c >= n) break;
-        if (c + 1 < n && OLESS(h->a[c + 1], h->a[c])) c++;
+        if (c + 1 < n) c += OLESS(h->a[c + 1], h->a[c]);
         if (!OLESS(h->a[c], last)) break;
         h->a[i] = h->a[c];
         i = c;
@@ -816,6 +820,7 @@ typedef struct {
     int64_t max_states, max_bytes, bytes;
     PyThreadState *tstate;
     double next_signal_check;
+    int32_t clock_stride, clock_count; /* the clock is read every clock_stride states */
     int interrupted;
     /* goal */
     int32_t ngoal; Fact *goal; int32_t *goal_props;
@@ -826,6 +831,9 @@ typedef struct {
     uint8_t *in_plan; int32_t *plan_ops; int32_t n_plan_ops;
     uint8_t *preferred; int32_t *pref_list; int32_t n_pref;
     int32_t *stack;
+    int32_t *fired;     /* groups completed by one pop */
+    QEntry *improved;   /* the facts one pop improved, with their new costs */
+    int64_t *plan_cost; /* per operator: its cost for the heuristic */
     PropQueue q;
     /* state registry */
     uint64_t *states; int64_t nstates, ncap;
@@ -903,7 +911,11 @@ static int register_state(Search *s, const uint64_t *packed, int32_t *id) {
     for (;;) {
         int32_t sid = s->table[i];
         if (sid < 0) break;
-        if (memcmp(s->states + (int64_t)sid * nw, packed, sizeof(uint64_t) * (size_t)nw) == 0) { *id = sid; return 0; }
+        if (nw == 1 ? s->states[sid] == packed[0]
+                    : memcmp(s->states + (int64_t)sid * nw, packed, sizeof(uint64_t) * (size_t)nw) == 0) {
+            *id = sid;
+            return 0;
+        }
         i = (i + 1) & s->tmask;
     }
     if (s->max_states > 0 && s->nstates >= s->max_states) return 1;
@@ -958,14 +970,108 @@ static int register_state(Search *s, const uint64_t *packed, int32_t *id) {
     return 0;
 }
 
+/* Offers ``cost`` for ``prop`` through unary operator ``op``: taken (and queued) when strictly cheaper. The cost is
+ * compared unsigned, so that "not reached" (-1) is above every cost. */
 static inline int enqueue_if_necessary(Search *s, Prop *props, int32_t prop, int32_t cost, int32_t op) {
     Prop *p = &props[prop];
-    if (p->cost == -1 || p->cost > cost) {
+    if ((uint32_t)p->cost > (uint32_t)cost) {
         p->cost = cost;
         p->reached_by = op;
         return pq_push(&s->q, cost, prop);
     }
     return 0;
+}
+
+/* The work of one popped fact of cost pc: the counters of the groups it is a precondition of, then the offers
+ * of the groups it completed, in the order of its precondition list. The facts improved go to ``improved``
+ * (new cost, fact) in the order of the offers; returns their number. Queueing them after the loop pushes the
+ * same entries in the same order as queueing each at its offer: offers read and write costs, never the queue. */
+static inline int32_t relax_fact(const Relaxation *restrict r, UnaryState *restrict un, Prop *restrict props,
+                                 int32_t *restrict fired, QEntry *restrict improved, int32_t prop, int32_t pc) {
+    const int32_t *restrict prec_of = r->prec_of, *restrict first = r->group_first, *restrict eff = r->eff;
+    int32_t nfired = 0;
+    for (int32_t k = r->prec_of_start[prop], end = r->prec_of_start[prop + 1]; k < end; k++) {
+        int32_t gi = prec_of[k];
+        UnaryState *o = &un[gi];
+        int32_t c = o->cost + pc;
+        c = c > MAX_COST_VALUE ? MAX_COST_VALUE : c;
+        o->cost = c;
+        int32_t left = --o->unsat;
+        fired[nfired] = gi;
+        nfired += left == 0;
+    }
+    int32_t nimproved = 0;
+    for (int32_t k = 0; k < nfired; k++) {
+        int32_t gi = fired[k], c = un[gi].cost;
+        for (int32_t u = first[gi], end = first[gi + 1]; u < end; u++) {
+            int32_t e = eff[u];
+            Prop *p = &props[e];
+            if ((uint32_t)p->cost > (uint32_t)c) {
+                p->cost = c;
+                p->reached_by = u;
+                improved[nimproved].key = c;
+                improved[nimproved].val = e;
+                nimproved++;
+            }
+        }
+    }
+    return nimproved;
+}
+
+/* h^add by a generalised Dijkstra over the unary operators' groups (one per operator: its preconditions counted
+ * once, its effects offered in id order when the last one is popped), on Fast Downward's adaptive queue: its
+ * order of equal keys decides the best supporters. The queue starts in bucket mode and may turn into a heap,
+ * never back: the heap phase runs on local copies of the heap's array and size, with room reserved for every
+ * push of an exploration. Returns the number of goals not reached; -1 when out of memory. */
+static int64_t explore(Search *s, const int32_t *vals) {
+    const TaskObject *t = s->t;
+    const Relaxation *r = s->r;
+    PropQueue *q = &s->q;
+    pq_clear(q);
+    Prop *restrict props = s->prop;
+    memset(props, 0xff, sizeof(Prop) * (size_t)t->nfacts); /* cost -1: not reached */
+    memcpy(s->un, s->un_init, sizeof(UnaryState) * (size_t)r->ngroups);
+    const int32_t *restrict first = r->group_first;
+    for (int32_t k = 0; k < s->n_no_pre; k++) {
+        int32_t gi = s->no_pre[k];
+        for (int32_t u = first[gi]; u < first[gi + 1]; u++)
+            if (enqueue_if_necessary(s, props, r->eff[u], s->un_init[gi].cost, u) < 0) return -1;
+    }
+    for (int32_t v = 0; v < t->nvars; v++)
+        if (enqueue_if_necessary(s, props, t->offset[v] + vals[v], 0, NO_OP) < 0) return -1;
+    int64_t unsolved = s->ngoal;
+    const uint8_t *restrict is_goal = s->is_goal;
+    UnaryState *restrict un = s->un;
+    int32_t *restrict fired = s->fired;
+    QEntry *restrict improved = s->improved;
+    while (!q->heap_mode) {
+        if (q->num_entries == 0) return unsolved;
+        QEntry top = pq_pop(q);
+        int32_t prop = top.val, pc = props[prop].cost;
+        if (pc < top.key) continue;
+        if (is_goal[prop] && --unsolved == 0) return 0;
+        int32_t n = relax_fact(r, un, props, fired, improved, prop, pc);
+        for (int32_t k = 0; k < n; k++)
+            if (pq_push(q, improved[k].key, improved[k].val) < 0) return -1;
+    }
+    QEntry *restrict h = q->heap;
+    int64_t hn = q->hn;
+    while (hn > 0) {
+        /* pop_heap */
+        QEntry top = h[0];
+        hn--;
+        QEntry last = h[hn];
+        h[hn] = top;
+        heap_adjust(h, 0, hn, last);
+        int32_t prop = top.val, pc = props[prop].cost;
+        if (pc < top.key) continue;
+        if (is_goal[prop] && --unsolved == 0) break;
+        int32_t n = relax_fact(r, un, props, fired, improved, prop, pc);
+        for (int32_t k = 0; k < n; k++) /* push_heap; the room is reserved */
+            heap_sift_up(h, hn++, 0, improved[k]);
+    }
+    q->hn = hn;
+    return unsolved;
 }
 
 /* FF heuristic of vals: the value (-1 for a dead end); preferred operators in s->pref_list. -2: out of memory. */
@@ -974,70 +1080,45 @@ static int64_t ff(Search *s, const int32_t *vals) {
     const Relaxation *r = s->r;
     for (int32_t k = 0; k < s->n_pref; k++) s->preferred[s->pref_list[k]] = 0;
     s->n_pref = 0;
-    pq_clear(&s->q);
-    Prop *props = s->prop;
-    memset(props, 0xff, sizeof(Prop) * (size_t)t->nfacts); /* cost -1: not reached */
-    memset(s->marked, 0, (size_t)t->nfacts);
-    memcpy(s->un, s->un_init, sizeof(UnaryState) * (size_t)r->ngroups);
-    const int32_t *restrict first = r->group_first;
-    for (int32_t k = 0; k < s->n_no_pre; k++) {
-        int32_t gi = s->no_pre[k];
-        for (int32_t u = first[gi]; u < first[gi + 1]; u++)
-            if (enqueue_if_necessary(s, props, r->eff[u], s->un_init[gi].cost, u) < 0) return -2;
-    }
-    for (int32_t v = 0; v < t->nvars; v++)
-        if (enqueue_if_necessary(s, props, t->offset[v] + vals[v], 0, NO_OP) < 0) return -2;
-    int64_t unsolved = s->ngoal;
-    const int32_t *restrict prec_start = r->prec_of_start, *restrict prec_of = r->prec_of, *restrict eff = r->eff;
-    const uint8_t *restrict is_goal = s->is_goal;
-    UnaryState *restrict un = s->un;
-    while (!pq_empty(&s->q)) {
-        QEntry top = pq_pop(&s->q);
-        int32_t prop = top.val;
-        int32_t pc = props[prop].cost;
-        if (pc < top.key) continue;
-        if (is_goal[prop] && --unsolved == 0) break;
-        for (int32_t k = prec_start[prop], end = prec_start[prop + 1]; k < end; k++) {
-            int32_t gi = prec_of[k];
-            UnaryState *o = &un[gi];
-            int32_t c = o->cost + pc;
-            if (c > MAX_COST_VALUE) c = MAX_COST_VALUE;
-            o->cost = c;
-            if (--o->unsat == 0)
-                for (int32_t u = first[gi]; u < first[gi + 1]; u++)
-                    if (enqueue_if_necessary(s, props, eff[u], c, u) < 0) return -2;
-        }
-    }
-    for (int32_t k = 0; k < s->ngoal; k++)
-        if (props[s->goal_props[k]].cost == -1) return -1;
+    int64_t unsolved = explore(s, vals);
+    if (unsolved < 0) return -2;
+    Prop *restrict props = s->prop;
+    if (unsolved > 0)
+        for (int32_t k = 0; k < s->ngoal; k++)
+            if (props[s->goal_props[k]].cost == -1) return -1;
     /* relaxed plan and preferred operators: every marked subgoal's best supporter */
+    uint8_t *restrict marked = s->marked;
+    memset(marked, 0, (size_t)t->nfacts);
+    int32_t *restrict stack = s->stack;
     int32_t sp = 0;
-    s->n_plan_ops = 0;
+    int32_t nplan = 0;
     for (int32_t k = 0; k < s->ngoal; k++) {
         int32_t g = s->goal_props[k];
-        if (!s->marked[g]) { s->marked[g] = 1; s->stack[sp++] = g; }
+        if (!marked[g]) { marked[g] = 1; stack[sp++] = g; }
     }
+    const int32_t *restrict pre_start = r->pre_start, *restrict pres = r->pre, *restrict opno = r->opno;
+    uint8_t *restrict in_plan = s->in_plan, *restrict preferred = s->preferred;
     while (sp > 0) {
-        int32_t prop = s->stack[--sp];
+        int32_t prop = stack[--sp];
         int32_t u = props[prop].reached_by;
         if (u == NO_OP) continue;
         int is_pref = 1;
-        for (int32_t q = r->pre_start[u]; q < r->pre_start[u + 1]; q++) {
-            int32_t pre = r->pre[q];
-            if (props[pre].reached_by != NO_OP) is_pref = 0;
-            if (!s->marked[pre]) { s->marked[pre] = 1; s->stack[sp++] = pre; }
+        for (int32_t q = pre_start[u]; q < pre_start[u + 1]; q++) {
+            int32_t pre = pres[q];
+            is_pref &= props[pre].reached_by == NO_OP;
+            if (!marked[pre]) { marked[pre] = 1; stack[sp++] = pre; }
         }
-        int32_t op = r->opno[u];
-        if (!s->in_plan[op]) { s->in_plan[op] = 1; s->plan_ops[s->n_plan_ops++] = op; }
-        if (is_pref && !s->preferred[op]) { s->preferred[op] = 1; s->pref_list[s->n_pref++] = op; }
+        int32_t op = opno[u];
+        if (!in_plan[op]) { in_plan[op] = 1; s->plan_ops[nplan++] = op; }
+        if (is_pref && !preferred[op]) { preferred[op] = 1; s->pref_list[s->n_pref++] = op; }
     }
-    int64_t h = 0;
-    for (int32_t k = 0; k < s->n_plan_ops; k++) {
+    int64_t hval = 0;
+    for (int32_t k = 0; k < nplan; k++) {
         int32_t op = s->plan_ops[k];
-        s->in_plan[op] = 0;
-        h += adjusted(s, op, s->heur_cost);
+        in_plan[op] = 0;
+        hval += s->plan_cost[op];
     }
-    return h;
+    return hval;
 }
 
 static int is_goal_state(const Search *s, const int32_t *vals) {
@@ -1051,6 +1132,7 @@ static void search_free(Search *s) {
     free(s->prop); free(s->marked); free(s->is_goal);
     free(s->un); free(s->un_init); free(s->no_pre);
     free(s->in_plan); free(s->plan_ops); free(s->preferred); free(s->pref_list); free(s->stack);
+    free(s->fired); free(s->plan_cost); free(s->improved);
     pq_free(&s->q);
     free(s->states); free(s->table);
     free(s->g); free(s->h); free(s->parent); free(s->creator); free(s->status);
@@ -1073,17 +1155,24 @@ static int search_alloc(Search *s) {
     s->plan_ops = malloc(sizeof(int32_t) * no);
     s->preferred = calloc(no, 1);
     s->pref_list = malloc(sizeof(int32_t) * no);
+    s->fired = malloc(sizeof(int32_t) * nu);
+    s->improved = malloc(sizeof(QEntry) * (nu + 1));
+    s->plan_cost = malloc(sizeof(int64_t) * no);
     s->vals = malloc(sizeof(int32_t) * nv);
     s->pvals = malloc(sizeof(int32_t) * nv);
     s->packed = malloc(sizeof(uint64_t) * (size_t)t->nwords);
     s->tmask = 1023;
     s->table = malloc(sizeof(int32_t) * (s->tmask + 1));
     if (!s->prop || !s->marked || !s->is_goal || !s->stack || !s->un || !s->un_init
-        || !s->no_pre || !s->in_plan || !s->plan_ops || !s->preferred || !s->pref_list || !s->vals || !s->pvals
+        || !s->no_pre || !s->in_plan || !s->plan_ops || !s->preferred || !s->pref_list || !s->fired || !s->plan_cost || !s->improved
+        || !s->vals || !s->pvals
         || !s->packed || !s->table)
         return -1;
     memset(s->table, 0xff, sizeof(int32_t) * (s->tmask + 1));
-    s->bytes = (int64_t)(nf * 22 + nu * 20 + no * 10 + nv * 8 + (s->tmask + 1) * 4);
+    /* every exploration pushes at most one entry per variable and per unary operator: room for all of them */
+    if (heap_reserve(&s->q, (int64_t)nv + (int64_t)nu + 1) < 0) return -1;
+    for (int32_t op = 0; op < t->nops; op++) s->plan_cost[op] = adjusted(s, op, s->heur_cost);
+    s->bytes = (int64_t)(nf * 22 + nu * 32 + no * 18 + nv * 16 + (s->tmask + 1) * 4);
     for (int32_t gi = 0; gi < s->r->ngroups; gi++) {
         int32_t u = s->r->group_first[gi];
         s->un_init[gi].cost = (int32_t)adjusted(s, s->r->opno[u], s->heur_cost);
@@ -1099,6 +1188,8 @@ static int search_alloc(Search *s) {
 
 /* Checks the clock (and every SIGNAL_CHECK_S the signals, with the GIL); 1 when the search must stop. */
 static int out_of_time(Search *s) {
+    if (++s->clock_count < s->clock_stride) return 0;
+    s->clock_count = 0;
     double now = now_s();
     if (s->deadline >= 0 && now >= s->deadline) return 1;
     if (now >= s->next_signal_check) {
@@ -1129,6 +1220,7 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
         int reopen = s->alg == ALG_WASTAR && st == NODE_CLOSED && cur_g < s->g[cur];
         if (st == NODE_NEW || reopen) {
             s->evaluated++;
+            unpack(t, s->states + (int64_t)cur * nw, s->vals);
             /* s->vals holds the current state. A reopened state keeps its heuristic value and, as in Fast
              * Downward's lazy search (whose cached value comes without preferred operators), has none. */
             int64_t h;
@@ -1186,9 +1278,13 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
         s->priority[best]++;
         OEntry e = oheap_pop(&s->open[best]);
         pred = e.state; cur_op = e.op;
-        unpack(t, s->states + (int64_t)pred * nw, s->vals);
-        for (int32_t k = t->eff_start[cur_op]; k < t->eff_start[cur_op + 1]; k++) s->vals[t->eff[k].var] = t->eff[k].val;
-        pack(t, s->vals, s->packed);
+        /* the successor, packed: the parent's words with the operator's effects written in */
+        memcpy(s->packed, s->states + (int64_t)pred * nw, sizeof(uint64_t) * (size_t)nw);
+        for (int32_t k = t->eff_start[cur_op]; k < t->eff_start[cur_op + 1]; k++) {
+            int32_t var = t->eff[k].var;
+            uint64_t *w = &s->packed[t->word[var]];
+            *w = (*w & ~t->mask[var]) | ((uint64_t)(uint32_t)t->eff[k].val << t->shift[var]);
+        }
         if ((rc = register_state(s, s->packed, &cur))) return rc > 0 ? ST_LIMIT : ST_ERROR;
         cur_g = s->g[pred] + adjusted(s, cur_op, s->search_cost);
     }
@@ -1217,6 +1313,10 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
     s.max_states = max_states;
     s.max_bytes = max_bytes;
     s.next_signal_check = start + SIGNAL_CHECK_S;
+    /* a state of a task this small takes well under 0.1 ms: reading the clock every CLOCK_STRIDE states keeps the
+     * deadline within a few ms; larger tasks read it at every state */
+    s.clock_stride = self->nops <= CLOCK_STRIDE_MAX_OPS ? CLOCK_STRIDE : 1;
+    s.clock_count = s.clock_stride - 1; /* the first state reads it */
     int unit_view = s.heur_cost == COST_ONE || self->unit_cost;
     IVec gv = {0};
     int32_t *init = NULL;
