@@ -11,7 +11,7 @@ setup(
         Extension(
             "elvira_pddl.planner._search",
             sources=["elvira_pddl/planner/_search.c"],
-            extra_compile_args=["-O2", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
+            extra_compile_args=["-O3", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
                                 "-Wno-missing-field-initializers"],
             optional=True,
         )

@@ -255,10 +255,14 @@ static int build_successor_generator(TaskObject *t) {
     return 0;
 }
 
-static void generate(const TaskObject *t, int32_t node, const int32_t *state, IVec *out_ops, int *fail) {
+/* Appends the operators applicable in ``state`` below ``node`` to out (room for every operator: each is in one
+ * leaf), in the generator's order; *n counts them. */
+static void generate(const TaskObject *t, int32_t node, const int32_t *state, int32_t *restrict out, int64_t *n) {
     const GenNode *nd = &t->gen_nodes[node];
-    for (int32_t k = 0; k < nd->leaf_count; k++)
-        if (ivec_push(out_ops, t->gen_ops[nd->leaf_start + k]) < 0) { *fail = 1; return; }
+    const int32_t *leaf = t->gen_ops + nd->leaf_start;
+    int64_t m = *n;
+    for (int32_t k = 0; k < nd->leaf_count; k++) out[m++] = leaf[k];
+    *n = m;
     for (int32_t s = 0; s < nd->sw_count; s++) {
         const GenSwitch *sw = &t->gen_sw[nd->sw_start + s];
         int32_t val = state[sw->var], child = -1;
@@ -273,10 +277,7 @@ static void generate(const TaskObject *t, int32_t node, const int32_t *state, IV
                 if (v < val) lo = mid + 1; else hi = mid - 1;
             }
         }
-        if (child >= 0) {
-            generate(t, child, state, out_ops, fail);
-            if (*fail) return;
-        }
+        if (child >= 0) generate(t, child, state, out, n);
     }
 }
 
@@ -1057,12 +1058,10 @@ static int64_t explore(Search *s, const int32_t *vals) {
     QEntry *restrict h = q->heap;
     int64_t hn = q->hn;
     while (hn > 0) {
-        /* pop_heap */
+        /* pop_heap, without keeping the popped entry past the end */
         QEntry top = h[0];
         hn--;
-        QEntry last = h[hn];
-        h[hn] = top;
-        heap_adjust(h, 0, hn, last);
+        heap_adjust(h, 0, hn, h[hn]);
         int32_t prop = top.val, pc = props[prop].cost;
         if (pc < top.key) continue;
         if (is_goal[prop] && --unsolved == 0) break;
@@ -1159,13 +1158,15 @@ static int search_alloc(Search *s) {
     s->improved = malloc(sizeof(QEntry) * (nu + 1));
     s->plan_cost = malloc(sizeof(int64_t) * no);
     s->vals = malloc(sizeof(int32_t) * nv);
+    s->succ.a = malloc(sizeof(int32_t) * no);
+    s->succ.cap = (int64_t)no;
     s->pvals = malloc(sizeof(int32_t) * nv);
     s->packed = malloc(sizeof(uint64_t) * (size_t)t->nwords);
     s->tmask = 1023;
     s->table = malloc(sizeof(int32_t) * (s->tmask + 1));
     if (!s->prop || !s->marked || !s->is_goal || !s->stack || !s->un || !s->un_init
         || !s->no_pre || !s->in_plan || !s->plan_ops || !s->preferred || !s->pref_list || !s->fired || !s->plan_cost || !s->improved
-        || !s->vals || !s->pvals
+        || !s->vals || !s->succ.a || !s->pvals
         || !s->packed || !s->table)
         return -1;
     memset(s->table, 0xff, sizeof(int32_t) * (s->tmask + 1));
@@ -1250,9 +1251,7 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
                     s->priority[1] -= BOOST;
                 }
                 s->succ.n = 0;
-                int fail = 0;
-                if (t->n_gen_nodes > 0) generate(t, 0, s->vals, &s->succ, &fail);
-                if (fail) return ST_ERROR;
+                if (t->n_gen_nodes > 0) generate(t, 0, s->vals, s->succ.a, &s->succ.n);
                 s->generated += s->succ.n;
                 /* Every successor is queued with the expanded state's key, g + w h (greedy: h): Fast Downward's
                  * lazy search evaluates a successor's key in its parent's evaluation context, whose cached
