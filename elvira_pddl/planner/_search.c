@@ -567,9 +567,15 @@ static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
             goto fail;
         }
         PyObject *op = PySequence_Fast_GET_ITEM(ofast, i);
-        PyObject *prevail = PyObject_GetAttr(op, s_prevail);
-        PyObject *effects = prevail ? PyObject_GetAttr(op, s_effects) : NULL;
-        PyObject *costobj = effects ? PyObject_GetAttr(op, s_cost) : NULL;
+        PyObject *prevail, *effects, *costobj;
+        if (PyTuple_Check(op) && PyTuple_GET_SIZE(op) == 4) { /* a SasOperator (a named tuple): by position */
+            prevail = PyTuple_GET_ITEM(op, 1); effects = PyTuple_GET_ITEM(op, 2); costobj = PyTuple_GET_ITEM(op, 3);
+            Py_INCREF(prevail); Py_INCREF(effects); Py_INCREF(costobj);
+        } else {
+            prevail = PyObject_GetAttr(op, s_prevail);
+            effects = prevail ? PyObject_GetAttr(op, s_effects) : NULL;
+            costobj = effects ? PyObject_GetAttr(op, s_cost) : NULL;
+        }
         int ok = costobj != NULL;
         tup.n = 0;
         int64_t c = 1;

@@ -24,7 +24,8 @@ cached operator set is the same tuple object on every hit (engines may cache the
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from functools import cached_property
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
@@ -40,7 +41,8 @@ CLEAR = 0
 
 @dataclass(frozen=True, eq=False)
 class SasLayout:
-    """Variable numbering and pre-rendered text for one map and box set (shared by every task on them)."""
+    """Variable numbering for one map and box set (shared by every task on them), and the text of its variables
+    and mutexes for Fast Downward, rendered on first use (the in-process engine never needs it)."""
 
     locations: tuple[str, ...]
     boxes: tuple[str, ...]
@@ -53,11 +55,27 @@ class SasLayout:
     #: the base variables' value names and names (the impossible-goal variable is added per task)
     variable_values: tuple[tuple[str, ...], ...]
     variable_names: tuple[str, ...]
-    mutex_groups: tuple[tuple[tuple[int, int], ...], ...]
-    header: str
-    variables: str
-    impossible_variable: str
-    mutexes: str
+    use_costs: bool
+
+    @cached_property
+    def mutex_groups(self) -> tuple[tuple[tuple[int, int], ...], ...]:
+        return _mutex_groups(self)
+
+    @cached_property
+    def header(self) -> str:
+        return f"begin_version\n3\nend_version\nbegin_metric\n{int(self.use_costs)}\nend_metric\n"
+
+    @cached_property
+    def variables(self) -> str:
+        return "".join(_variable(name, vals) for name, vals in zip(self.variable_names, self.variable_values))
+
+    @property
+    def impossible_variable(self) -> str:
+        return _IMPOSSIBLE_TEXT
+
+    @cached_property
+    def mutexes(self) -> str:
+        return _mutex_text(self.mutex_groups)
 
     def loc_var(self, box: str) -> int:
         return 1 + 3 * self.box_index[box]
@@ -98,6 +116,9 @@ IMPOSSIBLE_VARIABLE = ("impossible-goal", ("NegatedAtom impossible-goal()", "Ato
 
 def _variable(name: str, values: tuple[str, ...]) -> str:
     return f"begin_variable\n{name}\n-1\n{len(values)}\n" + "\n".join(values) + "\nend_variable\n"
+
+
+_IMPOSSIBLE_TEXT = _variable(*IMPOSSIBLE_VARIABLE)
 
 
 def _components(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...]) -> dict[str, int]:
@@ -181,7 +202,7 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
     names.append("hand")
     values.append(("Atom hand-empty()", "NegatedAtom hand-empty()"))
     _check(deadline)
-    layout = SasLayout(
+    return SasLayout(
         locations=locations,
         boxes=boxes,
         loc_index=loc_index,
@@ -191,14 +212,8 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
         manipulation_cost=MANIPULATION_COST if use_costs else 1,
         variable_values=tuple(values),
         variable_names=tuple(names),
-        mutex_groups=(),
-        header=f"begin_version\n3\nend_version\nbegin_metric\n{int(use_costs)}\nend_metric\n",
-        variables="".join(_variable(name, vals) for name, vals in zip(names, values)),
-        impossible_variable=_variable(*IMPOSSIBLE_VARIABLE),
-        mutexes="",
+        use_costs=use_costs,
     )
-    groups = _mutex_groups(layout)
-    return replace(layout, mutex_groups=groups, mutexes=_mutex_text(groups))
 
 
 _LAYOUT_CACHE: dict[tuple, SasLayout] = {}
@@ -267,35 +282,38 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     Raises ``DeadlineReached`` once ``time.perf_counter()`` passes ``deadline`` (checked per location).
     """
     op = SasOperator
+    make = tuple.__new__  # SasOperator(...) without the named tuple's Python-level __new__: same object
     li = layout.loc_index
     moves = [(a, b, cost) for (a, b), cost in layout.move_costs.items() if layout.component[a] == component]
     ops: list[SasOperator] = []
     for start in range(0, len(moves), _CHUNK):
         _check(deadline)
-        ops.extend(op(f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost)
+        ops.extend(make(op, (f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost))
                    for a, b, cost in moves[start:start + _CHUNK])
     allowed = None if sites is None else set(sites)
     places = [loc for loc in layout.locations
               if layout.component[loc] == component and (allowed is None or loc in allowed)]
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
-    box_vars = [(b, layout.loc_var(b), layout.floor_var(b), layout.top_var(b)) for b in movable]
+    # the effects that do not depend on the location, per box and per pair of boxes
+    boxes = []
+    for b in movable:
+        lv, fv, tv = layout.loc_var(b), layout.floor_var(b), layout.top_var(b)
+        pairs = [(u, layout.loc_var(u), (layout.top_var(u), CLEAR, layout.on_value(b, u)),
+                  (layout.top_var(u), layout.on_value(b, u), CLEAR)) for u in movable if u != b]
+        boxes.append((b, lv, ((fv, TRUE, FALSE), (tv, CLEAR, none), (hand, TRUE, FALSE)),
+                      ((fv, -1, TRUE), (tv, -1, CLEAR), (hand, -1, TRUE)),
+                      ((tv, -1, CLEAR), (hand, -1, TRUE)), ((tv, CLEAR, none), (hand, TRUE, FALSE)), pairs))
     for loc in places:
         _check(deadline)
         il = li[loc]
         at = ((ROBOT_VAR, il),)
-        for b, lv, fv, tv in box_vars:
-            ops.append(op(f"pick-up {b} {loc}", at,
-                          ((lv, il, held), (fv, TRUE, FALSE), (tv, CLEAR, none), (hand, TRUE, FALSE)), m))
-            ops.append(op(f"put-down {b} {loc}", at,
-                          ((lv, held, il), (fv, -1, TRUE), (tv, -1, CLEAR), (hand, -1, TRUE)), m))
-            for u, lu, _, tu in box_vars:
-                if u == b:
-                    continue
-                on = layout.on_value(b, u)
-                ops.append(op(f"stack {b} {u} {loc}", at + ((lu, il),),
-                              ((lv, held, il), (tu, CLEAR, on), (tv, -1, CLEAR), (hand, -1, TRUE)), m))
-                ops.append(op(f"unstack {b} {u} {loc}", at,
-                              ((lv, il, held), (tu, on, CLEAR), (tv, CLEAR, none), (hand, TRUE, FALSE)), m))
+        for b, lv, pick, put, stack, unstack, pairs in boxes:
+            take, leave = (lv, il, held), (lv, held, il)
+            ops.append(make(op, (f"pick-up {b} {loc}", at, (take, *pick), m)))
+            ops.append(make(op, (f"put-down {b} {loc}", at, (leave, *put), m)))
+            for u, lu, onto, off in pairs:
+                ops.append(make(op, (f"stack {b} {u} {loc}", ((ROBOT_VAR, il), (lu, il)), (leave, onto, *stack), m)))
+                ops.append(make(op, (f"unstack {b} {u} {loc}", at, (take, off, *unstack), m)))
     return tuple(ops)
 
 

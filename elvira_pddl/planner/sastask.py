@@ -12,13 +12,17 @@ parentheses, e.g. ``"move r1 r2"``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from elvira_pddl.errors import BadInput
 
 
-@dataclass(frozen=True)
-class SasOperator:
-    """One ground action: conditions that stay (``prevail``), effects ``(var, pre, post)``, a cost."""
+class SasOperator(NamedTuple):
+    """One ground action: conditions that stay (``prevail``), effects ``(var, pre, post)``, a cost.
+
+    A named tuple: tasks hold thousands, built per subproblem, and a tuple is built several times faster than a
+    frozen dataclass instance (the compiled search also reads its fields by position).
+    """
 
     name: str
     prevail: tuple[tuple[int, int], ...]
