@@ -8,6 +8,7 @@ import os
 import signal
 import threading
 import time
+from dataclasses import dataclass, replace
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -119,6 +120,29 @@ def test_a_hand_made_task_is_solved_with_the_cheap_roads():
     greedy = native.search(task, Algorithm.GREEDY)
     assert greedy.status is SearchStatus.SOLVED
     run_plan(task, greedy.plan)
+
+
+@dataclass(frozen=True)
+class _AttributeOperator:
+    """An operator that is not a tuple: the compiled search reads its fields by name."""
+
+    name: str
+    prevail: tuple[tuple[int, int], ...]
+    effects: tuple[tuple[int, int, int], ...]
+    cost: int
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_operators_read_by_name_search_as_named_tuples_do(seed):
+    """Operators given as objects with attributes compile to the same search as ``SasOperator``s (tuples, read
+    by position): same plan and counters, on the tasks the tests compare with Fast Downward."""
+    task = larger_task(seed)
+    by_name = replace(task, operators=tuple(_AttributeOperator(*op) for op in task.operators))
+    for algorithm in Algorithm:
+        ours, theirs = native.search(task, algorithm), native.search(by_name, algorithm)
+        assert ours.status is theirs.status
+        assert (ours.plan, ours.expanded, ours.evaluated, ours.generated) == (
+            theirs.plan, theirs.expanded, theirs.evaluated, theirs.generated)
 
 
 def test_one_compiled_task_serves_many_initial_states_and_goals():

@@ -748,8 +748,6 @@ static inline int pq_push(PropQueue *q, int32_t key, int32_t val) {
     return pq_push_slow(q, key, val);
 }
 
-static inline int pq_empty(const PropQueue *q) { return q->heap_mode ? q->hn == 0 : q->num_entries == 0; }
-
 static inline QEntry pq_pop(PropQueue *q) {
     QEntry r;
     if (q->heap_mode) {
@@ -851,7 +849,7 @@ typedef struct {
     int64_t priority[2];
     uint64_t seq;
     IVec succ;
-    int32_t *vals, *pvals;
+    int32_t *vals;
     uint64_t *packed;
     /* statistics */
     int64_t expanded, generated, evaluated, reopened, dead_ends;
@@ -952,7 +950,8 @@ static int register_state(Search *s, const uint64_t *packed, int32_t *id) {
         s->status = stt;
         s->ncap = cap;
     }
-    memcpy(s->states + n * nw, packed, sizeof(uint64_t) * (size_t)nw);
+    if (nw == 1) s->states[n] = packed[0];
+    else memcpy(s->states + n * nw, packed, sizeof(uint64_t) * (size_t)nw);
     s->status[n] = NODE_NEW;
     s->g[n] = 0; s->h[n] = -1; s->parent[n] = -1; s->creator[n] = -1;
     s->nstates = n + 1;
@@ -1142,7 +1141,7 @@ static void search_free(Search *s) {
     free(s->states); free(s->table);
     free(s->g); free(s->h); free(s->parent); free(s->creator); free(s->status);
     free(s->open[0].a); free(s->open[1].a);
-    free(s->succ.a); free(s->vals); free(s->pvals); free(s->packed);
+    free(s->succ.a); free(s->vals); free(s->packed);
 }
 
 static int search_alloc(Search *s) {
@@ -1166,13 +1165,12 @@ static int search_alloc(Search *s) {
     s->vals = malloc(sizeof(int32_t) * nv);
     s->succ.a = malloc(sizeof(int32_t) * no);
     s->succ.cap = (int64_t)no;
-    s->pvals = malloc(sizeof(int32_t) * nv);
     s->packed = malloc(sizeof(uint64_t) * (size_t)t->nwords);
     s->tmask = 1023;
     s->table = malloc(sizeof(int32_t) * (s->tmask + 1));
     if (!s->prop || !s->marked || !s->is_goal || !s->stack || !s->un || !s->un_init
         || !s->no_pre || !s->in_plan || !s->plan_ops || !s->preferred || !s->pref_list || !s->fired || !s->plan_cost || !s->improved
-        || !s->vals || !s->succ.a || !s->pvals
+        || !s->vals || !s->succ.a
         || !s->packed || !s->table)
         return -1;
     memset(s->table, 0xff, sizeof(int32_t) * (s->tmask + 1));
@@ -1284,7 +1282,8 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
         OEntry e = oheap_pop(&s->open[best]);
         pred = e.state; cur_op = e.op;
         /* the successor, packed: the parent's words with the operator's effects written in */
-        memcpy(s->packed, s->states + (int64_t)pred * nw, sizeof(uint64_t) * (size_t)nw);
+        if (nw == 1) s->packed[0] = s->states[pred];
+        else memcpy(s->packed, s->states + (int64_t)pred * nw, sizeof(uint64_t) * (size_t)nw);
         for (int32_t k = t->eff_start[cur_op]; k < t->eff_start[cur_op + 1]; k++) {
             int32_t var = t->eff[k].var;
             uint64_t *w = &s->packed[t->word[var]];
