@@ -9,8 +9,9 @@ Two searches, both Fast Downward's lazy best-first search with the FF heuristic 
   its landmark heuristic): coverage first, plan cost second.
 
 The plans, and the expanded/evaluated/generated counts, are those Fast Downward's ``downward`` binary reports on
-the same task text (tests compare them). The search runs without the GIL, stops at its deadline (checked at every
-state) and at its state or memory cap with a status of its own, and answers Ctrl-C within 50 ms.
+the same task text (tests compare them). The search runs without the GIL, stops at its deadline (read every 16
+states on small tasks, at every state on large ones) and at its state or memory cap with a status of its own,
+and answers Ctrl-C within 50 ms.
 
 >>> from elvira_pddl.planner.sastask import SasOperator, SasTask
 >>> task = SasTask(variables=(("a", "b", "c"),), initial=(0,), goal=((0, 2),),
@@ -128,7 +129,7 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
     """Search ``task`` from its initial state for its goal.
 
     ``timeout`` (seconds, None: none) covers compiling the task (when not cached) and the search, and is checked
-    at every state; ``max_states`` caps the registered states and
+    every 16 states (at every state on tasks above 2,048 operators); ``max_states`` caps the registered states and
     ``max_memory_mb`` the memory the search allocates (states, nodes, open lists): either ends the search with
     ``SearchStatus.LIMIT``. ``weight`` is A*'s heuristic weight (``WASTAR`` only). ``BadInput`` for a malformed
     task; ``KeyboardInterrupt`` propagates within 50 ms.

@@ -312,7 +312,8 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
             ops.append(make(op, (f"pick-up {b} {loc}", at, (take, *pick), m)))
             ops.append(make(op, (f"put-down {b} {loc}", at, (leave, *put), m)))
             for u, lu, onto, off in pairs:
-                ops.append(make(op, (f"stack {b} {u} {loc}", ((ROBOT_VAR, il), (lu, il)), (leave, onto, *stack), m)))
+                ops.append(make(op, (f"stack {b} {u} {loc}", ((ROBOT_VAR, il), (lu, il)),
+                                     (leave, onto, *stack), m)))
                 ops.append(make(op, (f"unstack {b} {u} {loc}", at, (take, off, *unstack), m)))
     return tuple(ops)
 
