@@ -73,7 +73,7 @@ class ExecutionCostModel:
                     kind_durations.setdefault(name, []).append(step.duration_s)
                 elif graph.has_edge(*args):
                     edge_durations.setdefault(edge_key(*args), []).append(step.duration_s)
-                    length = float(graph.edges[args]["length"])
+                    length = float(graph.edges[args[0], args[1]]["length"])
                     if length > 0:
                         ratios.append(step.duration_s / length)
                 else:

@@ -9,14 +9,12 @@ rejects, naming the parts:
 * a building whose places do not form one connected part (e.g. a floor cut off from the others);
 * a building that the robot cannot reach from its place.
 
-Everything is a few passes over the places and the connections (connected components with scipy).
+Everything is a few passes over the places and the connections (connected components by union-find).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-
-import numpy as np
 
 from elvira_pddl.errors import BadInput
 
@@ -26,13 +24,22 @@ VERTICAL_KINDS = frozenset({"stairs", "lift"})
 SiteInfo = Mapping[str, tuple[str, str, str | None, int | None]]
 
 
-def _components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The connected-component label of each of ``n`` nodes joined by the edges ``a[i]``-``b[i]``."""
-    from scipy.sparse import coo_matrix  # only campus worlds get here: scipy is not loaded with every world
-    from scipy.sparse.csgraph import connected_components
+def _components(n: int, edges: Iterable[tuple[int, int]]) -> list[int]:
+    """A connected-component label of each of ``n`` nodes joined by ``edges`` (union-find: equal labels, same
+    component)."""
+    root = list(range(n))
 
-    matrix = coo_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(n, n)).tocsr()
-    return connected_components(matrix, directed=False)[1]
+    def find(i: int) -> int:
+        while root[i] != i:
+            root[i] = root[root[i]]
+            i = root[i]
+        return i
+
+    for a, b in edges:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            root[ra] = rb
+    return [find(i) for i in range(n)]
 
 
 def _floors_text(floors: Iterable[int]) -> str:
@@ -66,17 +73,16 @@ def check_sites(places: SiteInfo, connections: Iterable[tuple[str, str]], robot:
                                f"{'has' if len(missing) == 1 else 'have'} no stairs or lift place")
     ids = list(places)
     index = {pid: i for i, pid in enumerate(ids)}
-    pairs = np.array([(index[a], index[b]) for a, b in connections], dtype=np.int64).reshape(-1, 2)
+    pairs = [(index[a], index[b]) for a, b in connections]
     building_names = sorted(buildings)
     number = {name: k for k, name in enumerate(building_names)}
-    site = np.array([number.get(info[2], -1) if info[2] is not None else -1 for info in places.values()])
-    same = (site[pairs[:, 0]] == site[pairs[:, 1]]) & (site[pairs[:, 0]] >= 0)
-    inside = _components(len(ids), pairs[same, 0], pairs[same, 1])
-    everywhere = _components(len(ids), pairs[:, 0], pairs[:, 1])
+    site = [number.get(info[2], -1) if info[2] is not None else -1 for info in places.values()]
+    inside = _components(len(ids), ((a, b) for a, b in pairs if site[a] == site[b] and site[a] >= 0))
+    everywhere = _components(len(ids), pairs)
     parts: dict[str, dict[int, list[int]]] = {}
     for i, info in enumerate(places.values()):
         if info[2] is not None and info[3] is not None:
-            parts.setdefault(info[2], {}).setdefault(int(inside[i]), []).append(info[3])
+            parts.setdefault(info[2], {}).setdefault(inside[i], []).append(info[3])
     for building in building_names:
         if len(parts[building]) > 1:
             pieces = sorted(parts[building].values(), key=lambda fl: (-len(fl), min(fl)))
@@ -87,7 +93,7 @@ def check_sites(places: SiteInfo, connections: Iterable[tuple[str, str]], robot:
     reach: dict[str, bool] = {}
     for i, info in enumerate(places.values()):
         if info[2] is not None and info[2] not in reach:
-            reach[info[2]] = bool(everywhere[i] == home)
+            reach[info[2]] = everywhere[i] == home
     cut_off = sorted(b for b, ok in reach.items() if not ok)
     if cut_off:
         names = ", ".join(repr(b) for b in cut_off[:5]) + (", ..." if len(cut_off) > 5 else "")

@@ -23,13 +23,13 @@ import enum
 import itertools
 from collections.abc import Iterable, Sequence
 
-import networkx as nx
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from elvira_pddl.atoms import Atom
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import node_connected_component
 from elvira_pddl.tasks import GoalKey, Task, goal_holds, goal_key
 from elvira_pddl.world import World
 
@@ -107,7 +107,7 @@ class _TaskChooser:
     def __init__(self, world: World) -> None:
         self.world = world
         graph = world.graph()
-        self.reachable = sorted(nx.node_connected_component(graph, world.robot))
+        self.reachable = sorted(node_connected_component(graph, world.robot))
         self.room_of = {p: world.places[p].room for p in self.reachable}
         self.rooms: dict[str, list[str]] = {}
         for p in self.reachable:

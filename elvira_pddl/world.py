@@ -12,11 +12,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, cast
 
-import networkx as nx
-
 from elvira_pddl.capacity import paused_gc
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import check_format, read_json, write_json_atomic
+from elvira_pddl.graphs import Graph, is_connected, node_connected_component
 from elvira_pddl.names import build_name_map
 from elvira_pddl.sites import check_sites
 
@@ -74,14 +73,14 @@ class World:
     boxes: dict[str, Box]
     robot: str
     version: int = 0
-    _graph: nx.Graph | None = field(default=None, repr=False, compare=False)
+    _graph: Graph | None = field(default=None, repr=False, compare=False)
     _pddl_names: dict[str, str] | None = field(default=None, repr=False, compare=False)
 
     # ----------------------------------------------------------------- queries
-    def graph(self) -> nx.Graph:
+    def graph(self) -> Graph:
         """The place graph: nodes carry ``x``, ``y``, ``room``, ``kind``; edges carry ``length``."""
         if self._graph is None:
-            g = nx.Graph()
+            g = Graph()
             with paused_gc():
                 g.add_nodes_from((p.id, _node_attributes(p)) for p in self.places.values())
                 g.add_edges_from((c.a, c.b, {"length": c.length}) for c in self.connections)
@@ -401,7 +400,7 @@ def save_world(world: World, path: str | Path) -> None:
 
 def reachable_places(world: World, start: str | None = None) -> set[str]:
     """Places reachable from ``start`` (default: the robot's place)."""
-    return set(nx.node_connected_component(world.graph(), start or world.robot))
+    return node_connected_component(world.graph(), start or world.robot)
 
 
 def iter_box_ids(world: World) -> Iterable[str]:
@@ -415,7 +414,7 @@ def world_summary(world: World) -> dict[str, Any]:
     return {
         "name": world.name, "version": world.version, "places": len(world.places), "rooms": len(world.rooms()),
         "connections": len(world.connections), "boxes": len(world.boxes), "robot": world.robot,
-        "connected": nx.is_connected(g),
+        "connected": is_connected(g),
         "total_length_m": round(sum(c.length for c in world.connections), 2),
         "stacks": world.stacks(),
         "kinds": {k: sum(1 for p in world.places.values() if p.kind == k) for k in PLACE_KINDS},

@@ -11,10 +11,9 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.names import sanitise
 from elvira_pddl.world import World
@@ -177,7 +176,7 @@ def goal_at_level(hierarchy: Hierarchy, goal: Iterable[Atom], level: int) -> tup
 
 def compile_state(
     world: World,
-    graph: nx.Graph,
+    graph: Graph,
     state: LevelState,
     goal: Iterable[Atom],
     nodes: Iterable[str] | None = None,

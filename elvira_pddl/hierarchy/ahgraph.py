@@ -11,12 +11,10 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-import networkx as nx
-import numpy as np
-
 from elvira_pddl.capacity import paused_gc
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import check_format
+from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.distances import pair_distances
 from elvira_pddl.world import World
 
@@ -29,7 +27,7 @@ class Level:
     """One level: its graph (edge attribute ``length`` in metres) and each node's parent in the level above."""
 
     index: int
-    graph: nx.Graph
+    graph: Graph
     parent: dict[str, str]
     representative: dict[str, str]
     children: dict[str, list[str]] = field(default_factory=dict)
@@ -79,11 +77,41 @@ class Hierarchy:
                 for lv in self.levels]
 
 
+def _pairwise_sum(values: list[float], start: int, n: int) -> float:
+    """The sum of ``values[start:start + n]`` added in numpy's order (pairwise, eight partial sums per block of
+    at most 128), so that a centroid comes out to the last bit as ``numpy.mean`` computes it: the
+    representatives and with them every abstract edge length stay what they were when numpy computed them."""
+    if n < 8:
+        total = 0.0
+        for i in range(start, start + n):
+            total += values[i]
+        return total
+    if n <= 128:
+        r = values[start:start + 8]
+        end = start + n - n % 8
+        for i in range(start + 8, end, 8):
+            for j in range(8):
+                r[j] += values[i + j]
+        total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        for i in range(end, start + n):
+            total += values[i]
+        return total
+    half = n // 2
+    half -= half % 8
+    return _pairwise_sum(values, start, half) + _pairwise_sum(values, start + half, n - half)
+
+
+def mean(values: list[float]) -> float:
+    """The mean of ``values`` (not empty), as ``numpy.mean`` computes it for a float array."""
+    return _pairwise_sum(values, 0, len(values)) / len(values)
+
+
 def _centroid_place(world: World, places: list[str]) -> str:
-    xs = np.array([world.places[p].x for p in places])
-    ys = np.array([world.places[p].y for p in places])
-    d2 = (xs - xs.mean()) ** 2 + (ys - ys.mean()) ** 2
-    best = min(range(len(places)), key=lambda i: (round(float(d2[i]), 9), places[i]))
+    xs = [world.places[p].x for p in places]
+    ys = [world.places[p].y for p in places]
+    mx, my = mean(xs), mean(ys)
+    d2 = [(x - mx) * (x - mx) + (y - my) * (y - my) for x, y in zip(xs, ys)]
+    best = min(range(len(places)), key=lambda i: (round(d2[i], 9), places[i]))
     return places[best]
 
 
@@ -124,7 +152,7 @@ def _build(world: World, parent_maps: Sequence[Mapping[str, str]], name: str,
         for n in below.graph.nodes:
             children.setdefault(below.parent[n], []).append(n)
         reps = _representatives(world, below, children, representatives, k)
-        upper = nx.Graph()
+        upper = Graph()
         upper.add_nodes_from(children)
         for a, b in below.graph.edges:
             pa, pb = below.parent[a], below.parent[b]
@@ -162,7 +190,7 @@ def _set_abstract_lengths(world: World, levels: list[Level]) -> None:
     dist = pair_distances(world, pairs)
     for lv in levels[1:]:
         reps = lv.representative
-        for a, b, data in lv.graph.edges(data=True):
+        for a, b, data in lv.graph.edges.data():
             d = dist[(reps[a], reps[b])]
             data["length"] = d if math.isfinite(d) else 0.0
 

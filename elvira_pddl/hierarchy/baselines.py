@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import networkx as nx
 
+from elvira_pddl.graphs import to_networkx
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
 from elvira_pddl.hierarchy.builders import (
     flat_hierarchy,
@@ -22,7 +23,7 @@ def community_hierarchy(world: World, seed: int = 0, min_nodes: int = 3) -> Hier
     """Louvain communities of the place graph, applied again to the graph of communities until it stops
     shrinking or has at most ``min_nodes`` nodes (networkx ``louvain_communities``, deterministic by ``seed``)."""
     maps: list[dict[str, str]] = []
-    graph = world.graph()
+    graph = to_networkx(world.graph())
     level = 1
     while graph.number_of_nodes() > min_nodes:
         communities = nx.community.louvain_communities(graph, seed=seed)

@@ -7,10 +7,9 @@ import heapq
 import math
 from pathlib import Path
 
-import networkx as nx
-
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_json, write_json_atomic
+from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy, load_parent_maps
 from elvira_pddl.memo import PerObjectMemo
 from elvira_pddl.world import World
@@ -43,7 +42,7 @@ def rooms_hierarchy(world: World) -> Hierarchy:
     return build_hierarchy(world, [pmap], name="rooms", representatives=[reps])
 
 
-def group_nodes(graph: nx.Graph, positions: dict[str, tuple[float, float]], size: int, prefix: str) -> dict[str, str]:
+def group_nodes(graph: Graph, positions: dict[str, tuple[float, float]], size: int, prefix: str) -> dict[str, str]:
     """Partition a level's graph into connected groups of about ``size`` nodes.
 
     Seeds are spread by farthest-point sampling on the graph distance; every node joins its nearest seed

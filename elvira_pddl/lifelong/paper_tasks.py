@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from collections.abc import Set as AbstractSet
 
-import networkx as nx
 import numpy as np
 
+from elvira_pddl.graphs import shortest_path_lengths
 from elvira_pddl.tasks import GoalKey, Task, goal_key
 from elvira_pddl.world import World
 
@@ -24,7 +24,7 @@ def _pick(items: Sequence[str], rng: np.random.Generator) -> str:
 
 def _far(world: World, source: str, candidates: list[str], place_of: dict[str, str]) -> list[str]:
     """The farther half of ``candidates`` (ids whose place is ``place_of[id]``) by path length from ``source``."""
-    dist = nx.single_source_dijkstra_path_length(world.graph(), source, weight="length")
+    dist = shortest_path_lengths(world.graph(), source)
     reachable = [c for c in candidates if place_of[c] in dist]
     ranked = sorted(reachable, key=lambda c: (dist[place_of[c]], c))
     return ranked[len(ranked) // 2:]

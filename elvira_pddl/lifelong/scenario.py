@@ -14,12 +14,12 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
 from elvira_pddl.errors import UsageError
 from elvira_pddl.execution.truth import TrueDurations
 from elvira_pddl.generator import generate_world
+from elvira_pddl.graphs import Graph, is_connected
 from elvira_pddl.lifelong.events import Event, MoveBox, RemoveBox, RemoveConnection, RemovePlace
 from elvira_pddl.lifelong.exploration import Batch, plan_exploration, scene_at
 from elvira_pddl.lifelong.paper_tasks import paper_tasks
@@ -154,7 +154,7 @@ def _shuffled(items: list[str], rng: np.random.Generator) -> list[str]:
     return [items[int(i)] for i in rng.permutation(len(items))]
 
 
-def _dynamic_event(kind: str, scene: World, final: nx.Graph, protected_boxes: set[str],
+def _dynamic_event(kind: str, scene: World, final: Graph, protected_boxes: set[str],
                    protected_places: set[str], rng: np.random.Generator) -> Event | None:
     """One event of ``kind`` that keeps the known and the final place graphs connected, or None."""
     graph = scene.graph()
@@ -184,10 +184,10 @@ def _dynamic_event(kind: str, scene: World, final: nx.Graph, protected_boxes: se
     return None
 
 
-def _connected_without(graph: nx.Graph, edge: tuple[str, str] | None = None, node: str | None = None) -> bool:
+def _connected_without(graph: Graph, edge: tuple[str, str] | None = None, node: str | None = None) -> bool:
     trial = graph.copy()
     if edge is not None:
         trial.remove_edge(*edge)
     if node is not None:
         trial.remove_node(node)
-    return trial.number_of_nodes() > 0 and nx.is_connected(trial)
+    return trial.number_of_nodes() > 0 and is_connected(trial)

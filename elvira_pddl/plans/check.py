@@ -16,11 +16,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-import networkx as nx
-
 from elvira_pddl.atoms import ACTION_SIGNATURES, GOAL_SIGNATURES, Action, Atom
 from elvira_pddl.domains.compile import Compiled, LevelState, compile_state, relevant_boxes
 from elvira_pddl.domains.semantics import InvalidPlan, simulate
+from elvira_pddl.graphs import node_connected_component
 from elvira_pddl.planner.base import PlanStatus
 from elvira_pddl.plans.records import TaskPlan
 from elvira_pddl.world import World
@@ -75,7 +74,7 @@ DEFAULT_MESSAGES = {
 def unreachable_reason(world: World, goal: Iterable[Atom]) -> str:
     """Why ``goal`` is out of the robot's reach, when a place it needs is not connected to the robot ('' if
     every place it needs is)."""
-    reach = nx.node_connected_component(world.graph(), world.robot)
+    reach = node_connected_component(world.graph(), world.robot)
     for atom in goal:
         for x in atom[1:]:
             place = x if x in world.places else world.box_place(x) if x in world.boxes else None

@@ -9,10 +9,9 @@ from __future__ import annotations
 from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
-from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed, cluster_indices
+from elvira_pddl.hierarchy.ga.clustering import GroundGraph, as_indexed, cluster_indices
 from elvira_pddl.hierarchy.ga.decode import LevelStack, repair
 from elvira_pddl.hierarchy.ga.encoding import Individual
 
@@ -22,7 +21,7 @@ MAX_TRIALS = 64  # alternative seeds tried per level when seeding a given partit
 
 
 def random_individual(
-    ground: nx.Graph | IndexedGraph,
+    ground: GroundGraph,
     rng: np.random.Generator,
     *,
     max_levels: int = 5,
@@ -44,7 +43,7 @@ def random_individual(
 
 
 def initial_population(
-    ground: nx.Graph | IndexedGraph,
+    ground: GroundGraph,
     rng: np.random.Generator,
     size: int = 15,
     *,
@@ -146,7 +145,7 @@ def _majority(ground_labels: list[Hashable], ground_owner: list[int], n: int) ->
 
 
 def individual_from_parent_maps(
-    ground: nx.Graph | IndexedGraph, parent_maps: Sequence[Mapping[Any, Hashable]], *, candidates: int = 4
+    ground: GroundGraph, parent_maps: Sequence[Mapping[Any, Hashable]], *, candidates: int = 4
 ) -> Individual:
     """An individual whose Fig. 4 levels reproduce a given hierarchy as closely as the clustering allows.
 
@@ -175,7 +174,7 @@ def individual_from_parent_maps(
 
 
 def individual_from_partition(
-    ground: nx.Graph | IndexedGraph, parent_map: Mapping[Any, Hashable], *, candidates: int = 4
+    ground: GroundGraph, parent_map: Mapping[Any, Hashable], *, candidates: int = 4
 ) -> Individual:
     """A one-chromosome individual reproducing the partition ``parent_map`` (ground node -> block), e.g. rooms."""
     return individual_from_parent_maps(ground, [parent_map], candidates=candidates)

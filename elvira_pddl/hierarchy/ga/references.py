@@ -23,9 +23,7 @@ from __future__ import annotations
 from collections.abc import Hashable, Sequence
 from typing import cast
 
-import networkx as nx
-
-from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed
+from elvira_pddl.hierarchy.ga.clustering import GroundGraph, as_indexed
 from elvira_pddl.hierarchy.ga.decode import DecodedHierarchy, LevelStack
 from elvira_pddl.hierarchy.ga.encoding import Individual
 
@@ -41,7 +39,7 @@ def to_anchor_form(decoded: DecodedHierarchy) -> AnchorForm:
     return form
 
 
-def from_anchor_form(form: Sequence[Sequence[Hashable]], ground: nx.Graph | IndexedGraph) -> Individual:
+def from_anchor_form(form: Sequence[Sequence[Hashable]], ground: GroundGraph) -> Individual:
     """The repaired individual whose seeds denote the nodes anchored as in ``form``."""
     stack = LevelStack(as_indexed(ground))
     for anchors in form:
