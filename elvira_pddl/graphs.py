@@ -110,12 +110,17 @@ class Graph:
 
     def add_nodes_from(self, nodes: Iterable[str | tuple[str, Mapping[str, Any]]]) -> None:
         """Add nodes given as ids or as ``(id, attributes)``."""
+        node, adj = self._node, self._adj
         for entry in nodes:
             if isinstance(entry, tuple):
                 n, attr = entry
-                self.add_node(n, **attr)
             else:
-                self.add_node(entry)
+                n, attr = entry, {}
+            if n not in node:
+                adj[n] = {}
+                node[n] = dict(attr)
+            else:
+                node[n].update(attr)
 
     def add_edge(self, u: str, v: str, /, **attr: Any) -> None:
         """Add the edge ``u``-``v`` (and its nodes), or update its attributes."""
@@ -134,13 +139,21 @@ class Graph:
 
     def add_edges_from(self, edges: Iterable[tuple[str, str] | tuple[str, str, Mapping[str, Any]]]) -> None:
         """Add edges given as ``(u, v)`` or ``(u, v, attributes)``."""
+        node, adj, added = self._node, self._adj, self._added
         for edge in edges:
+            u, v = edge[0], edge[1]
+            for n in (u, v):
+                if n not in node:
+                    adj[n] = {}
+                    node[n] = {}
+            data = adj[u].get(v)
+            if data is None:
+                data = {}
+                added[(u, v)] = None
             if len(edge) == 3:
-                u, v, attr = edge  # type: ignore[misc]
-                self.add_edge(u, v, **attr)
-            else:
-                u, v = edge  # type: ignore[misc]
-                self.add_edge(u, v)
+                data.update(edge[2])  # type: ignore[misc]
+            adj[u][v] = data
+            adj[v][u] = data
 
     def remove_edge(self, u: str, v: str) -> None:
         """Remove the edge ``u``-``v``; ``KeyError`` when there is none."""

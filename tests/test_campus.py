@@ -6,7 +6,6 @@ import copy
 import json
 from pathlib import Path
 
-import networkx as nx
 import pytest
 from click.testing import CliRunner
 
@@ -14,6 +13,7 @@ from elvira_pddl.campus import CampusSize, generate_campus
 from elvira_pddl.capacity import check_fits
 from elvira_pddl.cli import main
 from elvira_pddl.errors import BadInput, UsageError
+from elvira_pddl.graphs import is_connected
 from elvira_pddl.hierarchy.builders import OUTDOORS, resolve_hierarchy, site_hierarchy, site_parent_maps
 from elvira_pddl.world import World, load_world, save_world, world_summary
 
@@ -109,7 +109,7 @@ def test_campus_is_seeded_and_has_its_parts(campus: World) -> None:
         for f in range(3):
             kinds = [p.kind for p in places if (p.building, p.floor) == (f"bld{b}", f)]
             assert kinds.count("lift") == 1 and kinds.count("stairs") >= 1
-    assert nx.is_connected(campus.graph())
+    assert is_connected(campus.graph())
     assert len(campus.boxes) == 10
     assert all(campus.places[campus.box_place(b)].building is not None for b in campus.boxes)
     # the file round-trips through the validating loader

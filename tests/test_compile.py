@@ -15,6 +15,7 @@ from elvira_pddl.domains.compile import LevelState, compile_level, compile_state
 from elvira_pddl.domains.pddl import domain_pddl, problem_pddl
 from elvira_pddl.errors import BadInput
 from elvira_pddl.generator import generate_world
+from elvira_pddl.graphs import to_networkx
 from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy
 from elvira_pddl.world import World
 
@@ -126,10 +127,11 @@ def test_abstract_edge_lengths_are_ground_distances_between_representatives(worl
 
     h = rooms_hierarchy(world)
     lv = h.levels[1]
-    for a, b, data in lv.graph.edges(data=True):
+    ground = to_networkx(world.graph())
+    for a, b, data in lv.graph.edges.data():
         ra, rb = lv.representative[a], lv.representative[b]
         assert world.places[ra].kind == "room-centre" and world.places[ra].room == a
-        assert data["length"] == pytest.approx(nx.shortest_path_length(world.graph(), ra, rb, weight="length"))
+        assert data["length"] == pytest.approx(nx.shortest_path_length(ground, ra, rb, weight="length"))
 
 
 def test_odd_ids_get_sanitised_names_at_every_level():

@@ -20,6 +20,7 @@ from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.edges import edge_key
 from elvira_pddl.errors import BadInput, Unsolvable
 from elvira_pddl.execution import TrueDurations, generate_history
+from elvira_pddl.graphs import to_networkx
 from elvira_pddl.history import ActionRecord, HistoryRecord
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
@@ -42,7 +43,7 @@ def bfs_planner(world: World, goal: tuple[Atom, ...]) -> list[Action]:
     (atom,) = goal
     if atom[0] != "robot-at":
         raise Unsolvable("navigation only")
-    path = nx.shortest_path(world.graph(), world.robot, atom[1])
+    path = nx.shortest_path(to_networkx(world.graph()), world.robot, atom[1])
     return [("move", a, b) for a, b in itertools.pairwise(path)]
 
 

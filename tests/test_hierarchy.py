@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 
-import networkx as nx
 import pytest
 
 from elvira_pddl.errors import BadInput
 from elvira_pddl.generator import generate_world
+from elvira_pddl.graphs import is_connected
 from elvira_pddl.hierarchy.ahgraph import build_hierarchy
 from elvira_pddl.hierarchy.builders import (
     flat_hierarchy,
@@ -52,7 +52,7 @@ def test_rooms_and_groups_shapes():
     rooms = rooms_hierarchy(world)
     assert rooms.depth == 3
     assert rooms.levels[1].graph.number_of_nodes() == 40
-    assert nx.is_connected(rooms.levels[1].graph)
+    assert is_connected(rooms.levels[1].graph)
     centre = rooms.levels[1].representative["r3"]
     assert world.places[centre].kind == "room-centre"
     groups = groups_hierarchy(world)

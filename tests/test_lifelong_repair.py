@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import networkx as nx
 import numpy as np
 import pytest
 
 from elvira_pddl.generator import generate_world
+from elvira_pddl.graphs import is_connected
 from elvira_pddl.hierarchy.ahgraph import build_hierarchy
 from elvira_pddl.hierarchy.ga import (
     UNIVERSE,
@@ -39,7 +39,7 @@ def check_valid(individual: Individual, world: World) -> None:
         if list(upper.graph.nodes) == [UNIVERSE]:
             continue
         for kids in upper.children.values():
-            assert nx.is_connected(lower.graph.subgraph(kids))
+            assert is_connected(lower.graph.subgraph(kids))
 
 
 def removable_places(world: World) -> list[str]:
@@ -49,7 +49,7 @@ def removable_places(world: World) -> list[str]:
         for p in places:
             trial = world.graph().copy()
             trial.remove_node(p)
-            if world.places[p].kind == "place" and nx.is_connected(trial):
+            if world.places[p].kind == "place" and is_connected(trial):
                 chosen.append(p)
                 break
     return chosen

@@ -11,6 +11,7 @@ from worlds import two_rooms as _two_rooms
 
 from elvira_pddl.domains.problem import Action, Atom
 from elvira_pddl.execution.truth import TrueDurations
+from elvira_pddl.graphs import to_networkx
 from elvira_pddl.hierarchy.builders import flat_hierarchy
 from elvira_pddl.lifelong.events import MoveBox, RemoveConnection, apply_event, apply_events
 from elvira_pddl.lifelong.robot import MAX_PLANS, Mission, advance, restore_events, segment_length, vanished
@@ -28,7 +29,7 @@ def two_rooms() -> World:
 
 def shortest_route(world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
     """A navigation-only planner: the shortest path to the goal's place."""
-    path = nx.shortest_path(world.graph(), world.robot, goal[0][1], weight="length")
+    path = nx.shortest_path(to_networkx(world.graph()), world.robot, goal[0][1], weight="length")
     return [("move", a, b) for a, b in itertools.pairwise(path)]
 
 

@@ -215,7 +215,7 @@ def test_abstract_distances_are_for_abstract_edges_only(gen, tmp_path):
     _, problem, _ = export(path, tmp_path / "x", "--level", "1")
     found = {(a, b): int(c) for a, b, c in DISTANCE.findall(problem)}
     expected = {}
-    for a, b, d in lv.graph.edges(data=True):
+    for a, b, d in lv.graph.edges.data():
         expected[(a, b)] = expected[(b, a)] = round(d["length"] * 100)
     assert found == expected
     assert len(found) < len(lv.graph) * (len(lv.graph) - 1)  # not the complete graph

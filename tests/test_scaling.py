@@ -16,6 +16,7 @@ from elvira_pddl.domains.compile import compile_ground
 from elvira_pddl.domains.semantics import InvalidPlan, simulate
 from elvira_pddl.domains.validate import validate_with_up
 from elvira_pddl.generator import generate_world
+from elvira_pddl.graphs import is_connected, to_networkx
 from elvira_pddl.hierarchy.builders import group_nodes, rooms_hierarchy, site_hierarchy
 from elvira_pddl.hierarchy.distances import pair_distances
 from elvira_pddl.methods import plan_task
@@ -35,8 +36,9 @@ def test_pair_distances_are_shortest_paths() -> None:
     ids = sorted(world.places)
     pairs = [(ids[int(i)], ids[int(j)]) for i, j in rng.integers(len(ids), size=(40, 2))]
     dist = pair_distances(world, pairs)
+    ground = to_networkx(world.graph())
     for a, b in pairs:
-        expected = nx.shortest_path_length(world.graph(), a, b, weight="length")
+        expected = nx.shortest_path_length(ground, a, b, weight="length")
         assert dist[(a, b)] == pytest.approx(expected) and dist[(b, a)] == dist[(a, b)]
 
 
@@ -50,10 +52,11 @@ def test_pair_distances_of_an_unreachable_place_are_infinite() -> None:
 def test_abstract_lengths_of_the_site_hierarchy_are_ground_distances() -> None:
     world = generate_campus(2, 2, 4, seed=4)
     h = site_hierarchy(world)
+    ground = to_networkx(world.graph())
     for level in h.levels[1:]:
-        for a, b, data in level.graph.edges(data=True):
+        for a, b, data in level.graph.edges.data():
             ra, rb = level.representative[a], level.representative[b]
-            assert data["length"] == pytest.approx(nx.shortest_path_length(world.graph(), ra, rb, weight="length"))
+            assert data["length"] == pytest.approx(nx.shortest_path_length(ground, ra, rb, weight="length"))
 
 
 def _mutations(plan: list[tuple[str, ...]]) -> list[list[tuple[str, ...]]]:
@@ -104,7 +107,7 @@ def test_a_box_the_plan_never_names_still_counts() -> None:
     on_top = next(b for b in WORLD.boxes.values() if b.on is not None)
     under = WORLD.boxes[on_top.on or ""]
     place = WORLD.box_place(under.id)
-    path = nx.shortest_path(WORLD.graph(), WORLD.robot, place, weight="length")
+    path = nx.shortest_path(to_networkx(WORLD.graph()), WORLD.robot, place, weight="length")
     take = ("pick-up", under.id, place) if under.on is None else ("unstack", under.id, under.on, place)
     plan = [("move", a, b) for a, b in itertools.pairwise(path)] + [take]
     goal = (("holding", under.id),)
@@ -145,7 +148,7 @@ def test_group_nodes_make_connected_groups_of_about_the_size() -> None:
         groups.setdefault(group, []).append(node)
     assert len(groups) == -(-level.graph.number_of_nodes() // 5)
     for members in groups.values():
-        assert nx.is_connected(level.graph.subgraph(members))
+        assert is_connected(level.graph.subgraph(members))
     assert group_nodes(level.graph, positions, 5, "g-") == parent
 
 

@@ -20,6 +20,7 @@ from elvira_pddl.execution import (
     load_truth,
     save_truth,
 )
+from elvira_pddl.graphs import to_networkx
 from elvira_pddl.history import read_history, task_frequencies, write_history
 from elvira_pddl.tasks import Task, goal_holds
 from elvira_pddl.world import World
@@ -45,7 +46,7 @@ CARRY_X2 = [
 
 def navigate(world: World, target: str) -> list[Action]:
     """Fewest-hops route from the robot's place to ``target``."""
-    path = nx.shortest_path(world.graph(), world.robot, target)
+    path = nx.shortest_path(to_networkx(world.graph()), world.robot, target)
     return [("move", a, b) for a, b in itertools.pairwise(path)]
 
 

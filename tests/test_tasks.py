@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import to_networkx
 from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.tasks import (
     Task,
@@ -201,7 +202,7 @@ def test_random_tasks_are_seeded_distinct_and_valid(tmp_path: Path) -> None:
 
 
 def _room_distance(world: World, source: str, room: str) -> float:
-    dist = nx.single_source_dijkstra_path_length(world.graph(), source, weight="length")
+    dist = nx.single_source_dijkstra_path_length(to_networkx(world.graph()), source, weight="length")
     return min(d for p, d in dist.items() if world.places[p].room == room)
 
 

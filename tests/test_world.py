@@ -9,6 +9,7 @@ import pytest
 
 from elvira_pddl.errors import BadInput
 from elvira_pddl.graphml import write_graphml
+from elvira_pddl.graphs import is_connected
 from elvira_pddl.world import World, load_world, save_world
 
 
@@ -113,7 +114,7 @@ def test_generated_worlds_are_valid_and_deterministic():
     assert a.to_dict() == b.to_dict()
     assert a.to_dict() != c.to_dict()
     assert len(a.places) == 128 and len(a.rooms()) == 20 and len(a.boxes) == 5
-    assert nx.is_connected(a.graph())
+    assert is_connected(a.graph())
     World.from_dict(a.to_dict())
     per_room = [len(v) for v in a.rooms().values()]
     assert min(per_room) >= 4 and max(per_room) <= 10

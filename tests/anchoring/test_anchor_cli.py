@@ -6,13 +6,13 @@ import json
 from pathlib import Path
 
 import cv2
-import networkx as nx
 import numpy as np
 import pytest
 from anchoring_synthetic import SceneBox, render_frame
 
 from elvira_pddl.anchoring.boxes import Camera
 from elvira_pddl.cli import main as cli
+from elvira_pddl.graphs import is_connected
 from elvira_pddl.world import load_world
 
 
@@ -40,7 +40,7 @@ def test_map_from_bare_png_writes_world_labels_and_render(tmp_path: Path, office
     summary = json.loads(capsys.readouterr().out)
     world = load_world(out)
     assert summary["rooms"] == 5 and summary["places"] == len(world.places)
-    assert nx.is_connected(world.graph())
+    assert is_connected(world.graph())
     label_image = cv2.imread(str(labels), cv2.IMREAD_UNCHANGED)
     assert label_image.dtype == np.uint16 and label_image.shape == office.image.shape
     assert set(np.unique(label_image)) == set(range(6))

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import time
 
-import networkx as nx
 import pytest
 from anchoring_synthetic import IPA_MAPS
 
@@ -12,6 +11,7 @@ from elvira_pddl.anchoring.gridmap import load_map
 from elvira_pddl.anchoring.places import anchor_places
 from elvira_pddl.anchoring.rooms import segment_rooms
 from elvira_pddl.anchoring.scoring import read_ground_truth, score_segmentation
+from elvira_pddl.graphs import is_connected
 from elvira_pddl.world import World
 
 pytestmark = pytest.mark.skipif(not (IPA_MAPS / "lab_ipa.png").is_file(), reason="shared IPA maps absent")
@@ -28,7 +28,7 @@ def lab_ipa():
 def test_lab_ipa_world_is_connected(lab_ipa) -> None:
     grid, rooms, _ = lab_ipa
     world = World.from_dict(anchor_places(grid, rooms).world.to_dict())
-    assert nx.is_connected(world.graph())
+    assert is_connected(world.graph())
     assert len([p for p in world.places.values() if p.kind == "room-centre"]) == rooms.count
 
 

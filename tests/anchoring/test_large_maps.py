@@ -18,6 +18,7 @@ from elvira_pddl.anchoring.rooms import segment_free, segment_rooms
 from elvira_pddl.anchoring.scoring import score_segmentation
 from elvira_pddl.cli import main as cli
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import is_connected
 
 
 def run_cli(argv: list[str]) -> int:
@@ -211,8 +212,6 @@ def test_a_map_yaml_of_absurdly_fine_resolution_is_refused_in_one_line(tmp_path:
 def test_large_rooms_get_places_from_a_sample_and_connections_from_a_coarser_graph(office: Office,
                                                                                    monkeypatch) -> None:
     """Rooms larger than the sample and graph budgets (here made tiny) still get valid places and lengths."""
-    import networkx as nx
-
     from elvira_pddl.anchoring import places
 
     rooms = segment_rooms(office.grid)
@@ -220,7 +219,7 @@ def test_large_rooms_get_places_from_a_sample_and_connections_from_a_coarser_gra
     monkeypatch.setattr(places, "_SAMPLE_PIXELS", 2000)
     small = places.anchor_places(office.grid, rooms, places.PlaceParams(graph_cells=500)).world
     assert {p.room for p in small.places.values()} == {p.room for p in full.places.values()}
-    assert nx.is_connected(small.graph())
+    assert is_connected(small.graph())
     free = office.grid.free
     for place in small.places.values():
         row, col = office.grid.world_to_pixel(place.x, place.y)

@@ -9,6 +9,7 @@ import pytest
 
 from elvira_pddl.anchoring.places import PlaceParams, anchor_places
 from elvira_pddl.anchoring.rooms import segment_rooms
+from elvira_pddl.graphs import is_connected, to_networkx
 from elvira_pddl.names import is_valid_pddl_name
 from elvira_pddl.world import World
 
@@ -32,7 +33,7 @@ def test_world_validates_and_ids_are_pddl_names(anchored) -> None:
     assert all(is_valid_pddl_name(pid) for pid in world.places)
     assert world.boxes == {}
     assert world.places[world.robot].kind == "room-centre"
-    assert nx.is_connected(world.graph())
+    assert is_connected(world.graph())
 
 
 def test_every_room_has_one_centre_inside_it(office, anchored) -> None:
@@ -73,7 +74,7 @@ def test_geodesic_lengths_are_plausible(office, anchored) -> None:
         assert straight - 0.15 <= link.length <= 1.5 * straight + 0.3
     # from room C's centre to room A's centre the robot goes through B and the corridor: at least the detour
     names = {v: k for k, v in _room_names(office, anchored).items()}
-    route = nx.shortest_path_length(world.graph(), f"{names['C']}-c", f"{names['A']}-c", weight="length")
+    route = nx.shortest_path_length(to_networkx(world.graph()), f"{names['C']}-c", f"{names['A']}-c", weight="length")
     (xa, ya), (xc, yc) = office.rooms["A"], office.rooms["C"]
     assert route >= math.hypot(xa - xc, ya - yc) + 2.0
     assert route <= 2.0 * math.hypot(xa - xc, ya - yc) + 6.0
