@@ -14,11 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
-from typing import TypeAlias
 
 import networkx as nx
-
-from elvira_pddl.graphs import Graph
 
 
 def node_sort_key(node: Hashable) -> tuple[str, Hashable]:
@@ -35,8 +32,8 @@ class IndexedGraph:
     adj: tuple[tuple[int, ...], ...]
 
     @classmethod
-    def from_graph(cls, graph: nx.Graph | Graph) -> IndexedGraph:
-        """Index a networkx graph or a ``graphs.Graph`` (self-loops are ignored)."""
+    def from_graph(cls, graph: nx.Graph) -> IndexedGraph:
+        """Index a networkx graph (self-loops are ignored)."""
         if graph.is_directed():
             raise ValueError("the ground graph of an AH-graph must be undirected")
         nodes = tuple(sorted(graph.nodes, key=node_sort_key))
@@ -50,11 +47,7 @@ class IndexedGraph:
         return len(self.nodes)
 
 
-#: a ground graph as the GA takes it: networkx's, ours (a world's place graph) or already indexed
-GroundGraph: TypeAlias = "nx.Graph | Graph | IndexedGraph"
-
-
-def as_indexed(graph: GroundGraph) -> IndexedGraph:
+def as_indexed(graph: nx.Graph | IndexedGraph) -> IndexedGraph:
     """The graph itself if already indexed, else its index (build it once and reuse it in loops)."""
     return graph if isinstance(graph, IndexedGraph) else IndexedGraph.from_graph(graph)
 
@@ -107,7 +100,7 @@ class Clusterization:
         return self.clusters[self.n_seeded:]
 
 
-def cluster(graph: GroundGraph, seeds: Sequence[Hashable]) -> Clusterization:
+def cluster(graph: nx.Graph | IndexedGraph, seeds: Sequence[Hashable]) -> Clusterization:
     """Fig. 4 clustering of ``graph`` from ``seeds`` (distinct node ids, in order)."""
     ig = as_indexed(graph)
     missing = [s for s in seeds if s not in ig.index]

@@ -17,7 +17,7 @@ from typing import cast
 
 import networkx as nx
 
-from elvira_pddl.hierarchy.ga.clustering import GroundGraph, IndexedGraph, as_indexed, cluster_indices
+from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed, cluster_indices
 from elvira_pddl.hierarchy.ga.encoding import Individual
 
 UNIVERSE = "universe"
@@ -154,7 +154,7 @@ class DecodedHierarchy:
         return g
 
 
-def decode_hierarchy(individual: Individual, ground: GroundGraph) -> DecodedHierarchy:
+def decode_hierarchy(individual: Individual, ground: nx.Graph | IndexedGraph) -> DecodedHierarchy:
     """Build the levels encoded by ``individual`` over ``ground``, dropping invalid seeds."""
     stack = LevelStack(as_indexed(ground))
     index = stack.ground.index
@@ -166,17 +166,17 @@ def decode_hierarchy(individual: Individual, ground: GroundGraph) -> DecodedHier
     return stack.result()
 
 
-def decode(individual: Individual, ground: GroundGraph) -> list[dict[Hashable, Hashable]]:
+def decode(individual: Individual, ground: nx.Graph | IndexedGraph) -> list[dict[Hashable, Hashable]]:
     """Parent maps level by level (ground nodes -> ``c1-j`` -> ``c2-j`` ... -> one top node)."""
     return decode_hierarchy(individual, ground).parent_maps()
 
 
-def decode_world(individual: Individual, ground: GroundGraph) -> list[dict[str, str]]:
+def decode_world(individual: Individual, ground: nx.Graph | IndexedGraph) -> list[dict[str, str]]:
     """``decode`` over a world's place graph, whose node ids are strings (as ``build_hierarchy`` takes them)."""
     return [{str(k): str(v) for k, v in level.items()} for level in decode(individual, ground)]
 
 
-def repair(individual: Individual, ground: GroundGraph) -> Individual:
+def repair(individual: Individual, ground: nx.Graph | IndexedGraph) -> Individual:
     """The canonical individual decoding to the same hierarchy: no invalid or repeated seed, no empty chromosome.
 
     If the ground chromosome is dropped, the next chromosome (indices of ground nodes) is rewritten in ground ids.

@@ -21,9 +21,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
+import networkx as nx
 import numpy as np
 
-from elvira_pddl.hierarchy.ga.clustering import GroundGraph, IndexedGraph, as_indexed
+from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed
 from elvira_pddl.hierarchy.ga.decode import repair
 from elvira_pddl.hierarchy.ga.encoding import Individual, IndividualKey
 from elvira_pddl.hierarchy.ga.operators import mutate, recombine
@@ -83,7 +84,7 @@ class GeneticOptimizer:
 
     def __init__(
         self,
-        ground: GroundGraph,
+        ground: nx.Graph | IndexedGraph,
         evaluate: Evaluate,
         rng: np.random.Generator,
         config: GAConfig | None = None,
@@ -111,7 +112,7 @@ class GeneticOptimizer:
         self.history: list[GenerationRecord] = []
         self.best: tuple[Individual, Evaluation] | None = None
 
-    def _set_ground_graph(self, ground: GroundGraph) -> None:
+    def _set_ground_graph(self, ground: nx.Graph | IndexedGraph) -> None:
         self.ground = as_indexed(ground)
         self.fingerprint = ground_fingerprint(self.ground)
 
@@ -121,7 +122,7 @@ class GeneticOptimizer:
         self.measurements.clear()
         self.best = None
 
-    def set_ground(self, ground: GroundGraph) -> None:
+    def set_ground(self, ground: nx.Graph | IndexedGraph) -> None:
         """Adopt a changed ground graph: repair the population against it and invalidate the cache."""
         self._set_ground_graph(ground)
         self.population = [repair(ind, self.ground) for ind in self.population]
@@ -303,7 +304,7 @@ class GeneticOptimizer:
 
     @classmethod
     def from_state(
-        cls, state: dict[str, Any], ground: GroundGraph, evaluate: Evaluate,
+        cls, state: dict[str, Any], ground: nx.Graph | IndexedGraph, evaluate: Evaluate,
         remeasure: Evaluate | None = None,
     ) -> GeneticOptimizer:
         """Resume from ``to_state``; if ``ground`` is not the checkpoint's graph, the population is repaired

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 
+import networkx as nx
 import numpy as np
 
-from elvira_pddl.hierarchy.ga.clustering import GroundGraph, IndexedGraph, as_indexed
+from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed
 from elvira_pddl.hierarchy.ga.decode import DecodedHierarchy, decode_hierarchy
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.references import (
@@ -82,7 +83,7 @@ def _recombine_decoded(
 
 
 def recombine_at(
-    i: Individual, h: Individual, chromosome: int, cross_point: int, ground: GroundGraph
+    i: Individual, h: Individual, chromosome: int, cross_point: int, ground: nx.Graph | IndexedGraph
 ) -> tuple[Individual, Individual]:
     """Cross chromosome ``chromosome`` (0-based) of the repaired i and h after ``cross_point`` seeds.
 
@@ -93,7 +94,7 @@ def recombine_at(
 
 
 def recombine(
-    i: Individual, h: Individual, rng: np.random.Generator, ground: GroundGraph
+    i: Individual, h: Individual, rng: np.random.Generator, ground: nx.Graph | IndexedGraph
 ) -> tuple[Individual, Individual]:
     """Fig. 6 with a random chromosome present in both and a random cross point; children are repaired.
 
@@ -127,7 +128,7 @@ def _add(decoded: DecodedHierarchy, c: int, seed: Hashable) -> Individual:
     return from_anchor_form(form, decoded.ground)
 
 
-def mutate_delete(individual: Individual, chromosome: int, position: int, ground: GroundGraph) -> Individual:
+def mutate_delete(individual: Individual, chromosome: int, position: int, ground: nx.Graph | IndexedGraph) -> Individual:
     """Delete seed ``position`` of ``chromosome`` (0-based, repaired individual) and every reference to it."""
     decoded = decode_hierarchy(individual, ground)
     if not (0 <= chromosome < len(decoded.individual) and 0 <= position < len(decoded.individual[chromosome])):
@@ -135,7 +136,7 @@ def mutate_delete(individual: Individual, chromosome: int, position: int, ground
     return _delete(decoded, chromosome, position)
 
 
-def mutate_add(individual: Individual, chromosome: int, seed: Hashable, ground: GroundGraph) -> Individual:
+def mutate_add(individual: Individual, chromosome: int, seed: Hashable, ground: nx.Graph | IndexedGraph) -> Individual:
     """Append ``seed`` (a node of level ``chromosome`` not yet a seed) to the chromosome; references above keep
     pointing at the same nodes. ``chromosome`` may be one past the top, creating a one-seed chromosome."""
     decoded = decode_hierarchy(individual, ground)
@@ -144,7 +145,7 @@ def mutate_add(individual: Individual, chromosome: int, seed: Hashable, ground: 
     return _add(decoded, chromosome, seed)
 
 
-def add_level(individual: Individual, seeds: Sequence[Hashable], ground: GroundGraph) -> Individual:
+def add_level(individual: Individual, seeds: Sequence[Hashable], ground: nx.Graph | IndexedGraph) -> Individual:
     """Append a top chromosome with ``seeds`` (indices of the top level; ground ids if the individual is empty);
     the result is repaired."""
     ig = as_indexed(ground)
@@ -160,7 +161,7 @@ def _level_values(decoded: DecodedHierarchy, c: int) -> list[Hashable]:
 def mutate(
     individual: Individual,
     rng: np.random.Generator,
-    ground: GroundGraph,
+    ground: nx.Graph | IndexedGraph,
     *,
     add_prob: float = 0.5,
     new_level_prob: float = 0.0,

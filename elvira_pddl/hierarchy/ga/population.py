@@ -9,9 +9,10 @@ from __future__ import annotations
 from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
+import networkx as nx
 import numpy as np
 
-from elvira_pddl.hierarchy.ga.clustering import GroundGraph, as_indexed, cluster_indices
+from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed, cluster_indices
 from elvira_pddl.hierarchy.ga.decode import LevelStack, repair
 from elvira_pddl.hierarchy.ga.encoding import Individual
 
@@ -21,7 +22,7 @@ MAX_TRIALS = 64  # alternative seeds tried per level when seeding a given partit
 
 
 def random_individual(
-    ground: GroundGraph,
+    ground: nx.Graph | IndexedGraph,
     rng: np.random.Generator,
     *,
     max_levels: int = 5,
@@ -43,7 +44,7 @@ def random_individual(
 
 
 def initial_population(
-    ground: GroundGraph,
+    ground: nx.Graph | IndexedGraph,
     rng: np.random.Generator,
     size: int = 15,
     *,
@@ -145,7 +146,7 @@ def _majority(ground_labels: list[Hashable], ground_owner: list[int], n: int) ->
 
 
 def individual_from_parent_maps(
-    ground: GroundGraph, parent_maps: Sequence[Mapping[Any, Hashable]], *, candidates: int = 4
+    ground: nx.Graph | IndexedGraph, parent_maps: Sequence[Mapping[Any, Hashable]], *, candidates: int = 4
 ) -> Individual:
     """An individual whose Fig. 4 levels reproduce a given hierarchy as closely as the clustering allows.
 
@@ -174,7 +175,7 @@ def individual_from_parent_maps(
 
 
 def individual_from_partition(
-    ground: GroundGraph, parent_map: Mapping[Any, Hashable], *, candidates: int = 4
+    ground: nx.Graph | IndexedGraph, parent_map: Mapping[Any, Hashable], *, candidates: int = 4
 ) -> Individual:
     """A one-chromosome individual reproducing the partition ``parent_map`` (ground node -> block), e.g. rooms."""
     return individual_from_parent_maps(ground, [parent_map], candidates=candidates)

@@ -23,7 +23,9 @@ from __future__ import annotations
 from collections.abc import Hashable, Sequence
 from typing import cast
 
-from elvira_pddl.hierarchy.ga.clustering import GroundGraph, as_indexed
+import networkx as nx
+
+from elvira_pddl.hierarchy.ga.clustering import IndexedGraph, as_indexed
 from elvira_pddl.hierarchy.ga.decode import DecodedHierarchy, LevelStack
 from elvira_pddl.hierarchy.ga.encoding import Individual
 
@@ -39,7 +41,7 @@ def to_anchor_form(decoded: DecodedHierarchy) -> AnchorForm:
     return form
 
 
-def from_anchor_form(form: Sequence[Sequence[Hashable]], ground: GroundGraph) -> Individual:
+def from_anchor_form(form: Sequence[Sequence[Hashable]], ground: nx.Graph | IndexedGraph) -> Individual:
     """The repaired individual whose seeds denote the nodes anchored as in ``form``."""
     stack = LevelStack(as_indexed(ground))
     for anchors in form:
