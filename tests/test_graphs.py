@@ -141,3 +141,18 @@ def test_the_centroid_mean_on_long_inputs() -> None:
         values = [float(v) for v in rng.uniform(-500, 500, n)]
         assert mean(values) == float(np.array(values).mean())
         assert math.isclose(mean(values), math.fsum(values) / n, rel_tol=1e-9, abs_tol=1e-9)
+
+
+def test_a_pickled_graph_keeps_its_orders() -> None:
+    """Worlds travel to evaluation processes pickled, their place graph with them."""
+    import pickle
+
+    w = load_world(ROOT / "problems" / "elvira-end.json")
+    g = w.graph()
+    g.remove_edge(*next(iter(g.edges)))
+    again = pickle.loads(pickle.dumps(w)).graph()
+    assert again is not g and list(again.edges.data()) == list(g.edges.data())
+    assert all(list(again.adj[n]) == list(g.adj[n]) for n in g)
+    assert list(to_networkx(again).edges) == list(to_networkx(g).edges)
+    again.add_edge("r0-c", "r1-c", length=1.0)
+    assert again.has_edge("r1-c", "r0-c") and not g.has_edge("r1-c", "r0-c")
