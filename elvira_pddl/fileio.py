@@ -7,6 +7,8 @@ Output rules, the same for every command:
   (``OutputError``), so a write never replaces ``/dev/full`` with a file nor follows a link somewhere else;
 - a whole file is written to a temporary file in the same folder and renamed over the target (``os.replace``);
   on any failure (full device, read-only folder) the temporary file is removed and the target is untouched;
+  a temporary file left by a writer killed mid-write (SIGKILL allows no cleanup) carries that writer's process
+  id and is removed by the next write of the same target;
 - an append adds one whole record and ``fsync``s it; a target that is a link is refused (``O_NOFOLLOW``).
 """
 
@@ -69,8 +71,10 @@ def write_bytes_atomic(path: PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
     target = check_output_target(path)
     make_folder(target.parent)
+    _remove_dead_writers_files(target)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        fd, tmp = tempfile.mkstemp(prefix=f"{temporary_prefix(target)}{os.getpid()}.", suffix=".tmp",
+                                   dir=target.parent)
     except OSError as exc:
         raise OutputError(f"{target}: cannot write in {target.parent} ({_reason(exc)})") from None
     umask = os.umask(0)
@@ -88,6 +92,35 @@ def write_bytes_atomic(path: PathLike, data: bytes) -> None:
     except BaseException:
         _remove(tmp)
         raise
+
+
+def temporary_prefix(target: Path) -> str:
+    """How the temporary files of writes to ``target`` begin: ``.NAME.``, then the writer's process id."""
+    return f".{target.name}."
+
+
+def _remove_dead_writers_files(target: Path) -> None:
+    """Remove the temporary files of ``target`` that a writer killed mid-write left (SIGKILL ends a process
+    before any cleanup): those whose writer's process id is no longer running."""
+    prefix = temporary_prefix(target)
+    try:
+        names = [n for n in os.listdir(target.parent) if n.startswith(prefix) and n.endswith(".tmp")]
+    except OSError:
+        return
+    for name in names:
+        pid = name[len(prefix):].split(".", 1)[0]
+        if pid.isdigit() and not _running(int(pid)):
+            _remove(str(target.parent / name))
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # running, under another user
+        return True
+    return True
 
 
 def _remove(path: str) -> None:

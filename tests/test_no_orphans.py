@@ -8,6 +8,7 @@ folder may hold no temporary file.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -17,6 +18,8 @@ import uuid
 from pathlib import Path
 
 import pytest
+
+from elvira_pddl.fileio import temporary_prefix, write_json_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = str(Path(sys.executable).with_name("elvira-pddl"))
@@ -81,7 +84,31 @@ def test_a_killed_command_leaves_nothing(tmp_path: Path, command: str, after: fl
         time.sleep(0.1)
     assert not left, f"{command}: processes {left} survived {sig.name}"
     assert not list(tmp.iterdir()), f"{command} left {sorted(p.name for p in tmp.iterdir())} in TMPDIR"
-    assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+    left_files = [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+    if sig is signal.SIGKILL:  # no cleanup survives SIGKILL: a write it cut leaves its file, for the next write
+        left_files = [p for p in left_files if f".{proc.pid}." not in p.name]
+    assert not left_files, f"{command} left {left_files}"
+
+
+def test_the_next_write_removes_what_a_killed_writer_left(tmp_path: Path) -> None:
+    """A temporary file named with a dead writer's process id goes at the next write of its target; one of a
+    running writer, or of another target, stays."""
+    target = tmp_path / "checkpoint.json"
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True, check=True)
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        left = tmp_path / f"{temporary_prefix(target)}{dead.stdout.strip()}.abc.tmp"
+        busy = tmp_path / f"{temporary_prefix(target)}{live.pid}.def.tmp"
+        other = tmp_path / f".other.json.{dead.stdout.strip()}.ghi.tmp"
+        for path in (left, busy, other):
+            path.write_text("{")
+        write_json_atomic(target, {"generation": 3})
+        assert json.loads(target.read_text()) == {"generation": 3}
+        assert not left.exists() and busy.exists() and other.exists()
+    finally:
+        live.kill()
+        live.wait()
 
 
 @pytest.mark.parametrize("engine", ["inprocess", "fast", "up"])
