@@ -37,7 +37,8 @@ from elvira_pddl.planner.registry import get_engine
 WASTAR_BUDGET_MB = 1.0
 #: The seconds the first stage may take on engines without a memory cap.
 WASTAR_BUDGET_S = 0.25
-#: On engines with a memory cap, a stage's time budget is this many times ``budget_s``: only a safety net.
+#: On engines with a memory cap that hand a problem to a search they cannot cap (``PortfolioEngine._limit``), a
+#: memory-budgeted stage's time budget is this many times ``budget_s``: only a safety net.
 MEMORY_SAFETY = 8.0
 #: The seconds each greedy search of the second stage may take; the third stage shares what is left.
 GREEDY_BUDGET_S = 2.0
@@ -127,13 +128,7 @@ class PortfolioEngine:
                 if left is not None and left <= 0.0:  # out of time: that is the answer, not a stage's error
                     last = PlanResult(PlanStatus.TIMEOUT, message="time limit reached")
                     break
-                budget = stage.budget_s
-                if budget is not None and stage.memory_mb is not None and hasattr(engine, "max_memory_mb"):
-                    budget *= MEMORY_SAFETY  # the memory cap is the budget, the time a safety net
-                if budget is None:
-                    limit = None if left is None else left / (len(engines) - position)
-                else:
-                    limit = budget if left is None else min(budget, left)
+                limit = self._limit(stage, engine, problem, left, len(engines) - position)
                 last = engine.solve(problem, limit)
                 tally.add(last)
                 if last.status is PlanStatus.SOLVED:
@@ -143,6 +138,27 @@ class PortfolioEngine:
             if solved:
                 return self._best(problem, solved, stage, tally, index)
         return self._answer(last, tally, len(self.stages) - 1, 0.0)
+
+    @staticmethod
+    def _limit(stage: Stage, engine: Engine, problem: PlanningProblem, left: float | None,
+               to_run: int) -> float | None:
+        """The time limit of ``engine``'s call in ``stage`` with ``left`` seconds left and ``to_run`` searches of
+        the stage still to run (this one included).
+
+        A stage with a memory budget, on an engine that caps this problem's search memory (``caps_memory``), has
+        no time limit of its own: the memory is the budget, so the call does the same work, and answers the
+        same, on a quiet and on a loaded machine. Where the engine hands the problem to a search it cannot cap
+        (Fast Downward for lama-first), the stage's seconds times ``MEMORY_SAFETY``: rarely reached."""
+        budget = stage.budget_s
+        if stage.memory_mb is not None and hasattr(engine, "max_memory_mb"):
+            caps = getattr(engine, "caps_memory", None)
+            if callable(caps) and caps(problem):
+                return left
+            if budget is not None:
+                budget *= MEMORY_SAFETY
+        if budget is None:
+            return None if left is None else left / to_run
+        return budget if left is None else min(budget, left)
 
     def _best(self, problem: PlanningProblem, solved: list[PlanResult], stage: Stage, tally: _Tally,
               index: int) -> PlanResult:

@@ -35,9 +35,16 @@ from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
 from elvira_pddl.history import read_history
 from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.base import PlanResult, PlanStatus
-from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB
+from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB, InProcessEngine
 from elvira_pddl.plans.records import PlanMethod
-from elvira_pddl.searches import GREEDY_BUDGET_MB, WASTAR_BUDGET_MB, PortfolioEngine, Stage, make_engine
+from elvira_pddl.searches import (
+    GREEDY_BUDGET_MB,
+    MEMORY_SAFETY,
+    WASTAR_BUDGET_MB,
+    PortfolioEngine,
+    Stage,
+    make_engine,
+)
 from elvira_pddl.taskgen import TaskKind, random_tasks
 from elvira_pddl.tasks import goal_holds, load_tasks
 from elvira_pddl.world import World, save_world
@@ -186,6 +193,38 @@ def test_a_stage_without_a_budget_shares_the_time_left() -> None:
     assert portfolio.solve(_corridor(), 8.0).solved
     assert slow.limits == [pytest.approx(4.0, abs=0.05)]
     assert fast.limits[0] == pytest.approx(8.0, abs=0.1)  # the last search of the stage gets all that is left
+
+
+@dataclass
+class _Capped(_Scripted):
+    """A scripted engine with a memory cap that it applies to the problems ``caps`` says."""
+
+    max_memory_mb: float = 1.0
+    caps: bool = True
+
+    def caps_memory(self, problem: PlanningProblem) -> bool:
+        return self.caps
+
+
+def test_a_memory_budget_replaces_the_stage_time_where_the_engine_caps_memory() -> None:
+    capped = _Capped([_result(PlanStatus.ERROR)])
+    handed_on = _Capped([_result(PlanStatus.SOLVED, _corridor_plan())], caps=False)
+    plain = _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
+    portfolio = PortfolioEngine(((capped, handed_on, plain),), (Stage(("a", "b", "c"), 0.5, memory_mb=1.0),), "t")
+    assert portfolio.solve(_corridor(), 30.0).solved
+    assert capped.limits == [pytest.approx(30.0, abs=0.1)]  # no time budget of its own: the memory is the budget
+    assert handed_on.limits == [0.5 * MEMORY_SAFETY]  # a search the engine cannot cap: a generous time net
+    assert plain.limits == [0.5]  # an engine without a memory cap: the stage's seconds
+    unlimited = _Capped([_result(PlanStatus.SOLVED, _corridor_plan())])
+    PortfolioEngine(((unlimited,),), (Stage(("a",), 0.5, memory_mb=1.0),), "t").solve(_corridor(), None)
+    assert unlimited.limits == [None]
+
+
+def test_the_in_process_engine_caps_memory_unless_it_hands_the_problem_on() -> None:
+    problem = _corridor()
+    assert InProcessEngine("greedy").caps_memory(problem)
+    assert not InProcessEngine("lama-first").caps_memory(problem)  # Fast Downward plans it
+    assert not InProcessEngine("wastar", max_actions=1).caps_memory(problem)
 
 
 def _corridor_plan() -> list[tuple[str, ...]]:

@@ -70,6 +70,10 @@ class InProcessEngine:
             return Fallback.SIZE
         return None
 
+    def caps_memory(self, problem: PlanningProblem) -> bool:
+        """Whether ``max_memory_mb`` bounds the search for ``problem`` (it does unless Fast Downward plans it)."""
+        return self.fallback_reason(problem) is None
+
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         """Plan for ``problem`` in process (or on Fast Downward, see ``fallback_reason``).
 
