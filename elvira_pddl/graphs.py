@@ -327,3 +327,21 @@ def to_networkx(graph: Graph) -> nx.Graph:
     g.add_nodes_from((n, dict(d)) for n, d in graph.nodes.items())
     g.add_edges_from((u, v, dict(graph.adj[u][v])) for u, v in graph._added)
     return g
+
+
+def component_labels(n: int, edges: Iterable[tuple[int, int]]) -> list[int]:
+    """A connected-component label of each of ``n`` nodes joined by ``edges`` (union-find: equal labels, same
+    component)."""
+    root = list(range(n))
+
+    def find(i: int) -> int:
+        while root[i] != i:
+            root[i] = root[root[i]]
+            i = root[i]
+        return i
+
+    for a, b in edges:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            root[ra] = rb
+    return [find(i) for i in range(n)]

@@ -17,29 +17,12 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import component_labels
 
 #: Place kinds that join the floors of a building.
 VERTICAL_KINDS = frozenset({"stairs", "lift"})
 #: place id -> (room, kind, building, floor)
 SiteInfo = Mapping[str, tuple[str, str, str | None, int | None]]
-
-
-def _components(n: int, edges: Iterable[tuple[int, int]]) -> list[int]:
-    """A connected-component label of each of ``n`` nodes joined by ``edges`` (union-find: equal labels, same
-    component)."""
-    root = list(range(n))
-
-    def find(i: int) -> int:
-        while root[i] != i:
-            root[i] = root[root[i]]
-            i = root[i]
-        return i
-
-    for a, b in edges:
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            root[ra] = rb
-    return [find(i) for i in range(n)]
 
 
 def _floors_text(floors: Iterable[int]) -> str:
@@ -77,8 +60,8 @@ def check_sites(places: SiteInfo, connections: Iterable[tuple[str, str]], robot:
     building_names = sorted(buildings)
     number = {name: k for k, name in enumerate(building_names)}
     site = [number.get(info[2], -1) if info[2] is not None else -1 for info in places.values()]
-    inside = _components(len(ids), ((a, b) for a, b in pairs if site[a] == site[b] and site[a] >= 0))
-    everywhere = _components(len(ids), pairs)
+    inside = component_labels(len(ids), ((a, b) for a, b in pairs if site[a] == site[b] and site[a] >= 0))
+    everywhere = component_labels(len(ids), pairs)
     parts: dict[str, dict[int, list[int]]] = {}
     for i, info in enumerate(places.values()):
         if info[2] is not None and info[3] is not None:

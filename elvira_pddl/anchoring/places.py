@@ -26,6 +26,7 @@ from elvira_pddl.anchoring.geodesic import GridGraph
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.rooms import RoomSegmentation, border_pairs, distance_metres
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import component_labels
 from elvira_pddl.world import Connection, Place, World
 
 #: k-means of a room's distinctive places runs on at most about this many of its pixels (a regular grid)
@@ -273,14 +274,4 @@ def _room_connections(
 
 def _linked(count: int, pairs: dict[tuple[int, int], float]) -> bool:
     """True when the ``pairs`` link all ``count`` places into one connected graph."""
-    parent = list(range(count))
-
-    def root(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i, j in pairs:
-        parent[root(i)] = root(j)
-    return len({root(i) for i in range(count)}) == 1
+    return len(set(component_labels(count, pairs))) == 1

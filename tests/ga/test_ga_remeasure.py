@@ -32,13 +32,17 @@ class Noisy:
         sizes = decode_hierarchy(ind, self.ground).sizes()
         return float(sizes[1] + len(sizes))
 
+    def lucky(self, n: int) -> bool:
+        """Whether an individual's measurement number ``n`` (0: the first) is lucky."""
+        return n == 0 and self.rng.random() < self.p
+
     def __call__(self, batch: list[Individual]) -> list[Evaluation]:
         out = []
         for ind in batch:
             n = self.measured.get(ind.key(), 0)
             self.measured[ind.key()] = n + 1
             cost = self.true_cost(ind)
-            if n == 0 and self.rng.random() < self.p:
+            if self.lucky(n):
                 cost /= 10
             out.append(Evaluation(cost, planning_s=cost))
         return out
@@ -75,16 +79,8 @@ class LuckyBeforeVerdict(Noisy):
     """Each of an individual's first three measurements is lucky (a tenth of the cost) with probability ``p``:
     the confirmed median itself is lucky when two of them are. Later measurements are true."""
 
-    def __call__(self, batch: list[Individual]) -> list[Evaluation]:
-        out = []
-        for ind in batch:
-            n = self.measured.get(ind.key(), 0)
-            self.measured[ind.key()] = n + 1
-            cost = self.true_cost(ind)
-            if n < 3 and self.rng.random() < self.p:
-                cost /= 10
-            out.append(Evaluation(cost, planning_s=cost))
-        return out
+    def lucky(self, n: int) -> bool:
+        return n < 3 and self.rng.random() < self.p
 
 
 def test_the_best_is_judged_on_measurements_made_after_it_was_picked() -> None:
