@@ -68,30 +68,45 @@ def test_without_remeasuring_a_lucky_measurement_wins_with_it_the_best_is_true()
                               remeasure=honest_noise)
     ind, ev = honest.run(generations=12)
     assert ev.cost == pytest.approx(honest_noise.true_cost(ind))
-    # 3 measurements before it could challenge the best, and 3 more, made after it was picked, for its verdict
-    assert len(honest.measurements[ind.key()]) == 6 and len(ev.extra["measurements"]) == 3
+    # 3 measurements before it could challenge the best, 3 made after it was picked (its verdict) and 3 after it
+    # won (the cost reported)
+    assert len(honest.measurements[ind.key()]) == 9 and len(ev.extra["measurements"]) == 3
     for record in honest.history:  # every generation's best was confirmed before it was recorded
         key = record.best_individual.key()
         assert len(honest.measurements[key]) >= 3
 
 
-class LuckyBeforeVerdict(Noisy):
-    """Each of an individual's first three measurements is lucky (a tenth of the cost) with probability ``p``:
-    the confirmed median itself is lucky when two of them are. Later measurements are true."""
+class LuckyEarly(Noisy):
+    """Each of an individual's first ``until`` measurements is lucky (a tenth of the cost) with probability ``p``;
+    later ones are true. ``until`` 3: its confirmed median can be lucky; 6: its verdict too."""
+
+    def __init__(self, ground: IndexedGraph, p: float, seed: int, until: int) -> None:
+        super().__init__(ground, p, seed)
+        self.until = until
 
     def lucky(self, n: int) -> bool:
-        return n < 3 and self.rng.random() < self.p
+        return n < self.until and self.rng.random() < self.p
 
 
 def test_the_best_is_judged_on_measurements_made_after_it_was_picked() -> None:
     ig = grid(8, 8)
-    noise = LuckyBeforeVerdict(ig, 0.5, seed=3)
+    noise = LuckyEarly(ig, 0.5, seed=3, until=3)
     opt = GeneticOptimizer(ig, noise, np.random.default_rng(4), GAConfig(pm=0.6, remeasure=2), remeasure=noise)
     ind, ev = opt.run(generations=12)
     # the confirmed medians were lucky somewhere: a generation's best looked cheaper than it is
     assert any(r.best_cost < noise.true_cost(r.best_individual) - 1e-9 for r in opt.history)
     assert ev.cost == pytest.approx(noise.true_cost(ind))  # the run's best: its verdict, the true cost
     assert all(v.cost == pytest.approx(noise.true_cost(Individual(k))) for k, v in opt.verdicts.items())
+
+
+def test_the_cost_reported_for_the_best_is_measured_after_it_won() -> None:
+    ig = grid(8, 8)
+    noise = LuckyEarly(ig, 0.5, seed=3, until=6)
+    opt = GeneticOptimizer(ig, noise, np.random.default_rng(4), GAConfig(pm=0.6, remeasure=2), remeasure=noise)
+    ind, ev = opt.run(generations=12)
+    # verdicts were lucky somewhere (the best is chosen on them), the reported cost is not
+    assert any(v.cost < noise.true_cost(Individual(k)) - 1e-9 for k, v in opt.verdicts.items())
+    assert ev.cost == pytest.approx(noise.true_cost(ind))
 
 
 def test_remeasure_needs_its_callback_and_survives_a_checkpoint() -> None:

@@ -176,24 +176,36 @@ class GeneticOptimizer:
             self.evaluations += len(pending)
         return [self.cache[ind.key()] for ind in self.population]
 
-    def _verdict(self, challenger: Individual, selected_on: Evaluation) -> Evaluation:
-        """What ``challenger``, picked for the measurements it has, costs by ``1 + remeasure`` measurements made
-        after it was picked (``remeasure.py``): the median of those alone, free of the luck that picked it (the
-        run's best is compared and reported on such verdicts). Without re-measurement its evaluation as it is."""
-        if not self.config.remeasure:
-            return selected_on
-        key = challenger.key()
-        if key in self.verdicts:  # judged before (and lost): its luck is not measured again
-            return self.verdicts[key]
+    def _fresh_median(self, ind: Individual) -> Evaluation:
+        """``1 + remeasure`` new measurements of ``ind`` (kept with its others): the median of these alone."""
         assert self.remeasure is not None
-        fresh = list(self.remeasure([challenger] * (1 + self.config.remeasure)))
+        fresh = list(self.remeasure([ind] * (1 + self.config.remeasure)))
         if len(fresh) != 1 + self.config.remeasure:
             raise ValueError(f"remeasure returned {len(fresh)} evaluations for {1 + self.config.remeasure}")
         self.evaluations += len(fresh)
-        self.measurements[key].extend(fresh)
-        self.cache[key] = median_evaluation(self.measurements[key])
-        self.verdicts[key] = median_evaluation(fresh)
+        self.measurements[ind.key()].extend(fresh)
+        self.cache[ind.key()] = median_evaluation(self.measurements[ind.key()])
+        return median_evaluation(fresh)
+
+    def _verdict(self, challenger: Individual, selected_on: Evaluation) -> Evaluation:
+        """What ``challenger``, picked for the measurements it has, costs by ``1 + remeasure`` measurements made
+        after it was picked (``remeasure.py``): the median of those alone, free of the luck that picked it; the
+        run's best is chosen on such verdicts. Without re-measurement its evaluation as it is."""
+        if not self.config.remeasure:
+            return selected_on
+        key = challenger.key()
+        if key not in self.verdicts:  # judged before (and lost): its luck is not measured again
+            self.verdicts[key] = self._fresh_median(challenger)
         return self.verdicts[key]
+
+    def _best_verdict(self) -> float:
+        assert self.best is not None
+        return self.verdicts.get(self.best[0].key(), self.best[1]).rank_cost
+
+    def _crown(self, winner: Individual, verdict: Evaluation) -> None:
+        """Make ``winner`` the run's best. Its verdict won a comparison, so it too is the lowest of several noisy
+        values; the cost reported for the best is measured once more, after it won (``remeasure.py``)."""
+        self.best = (winner, self._fresh_median(winner) if self.config.remeasure else verdict)
 
     def _select(self, costs: list[float], n: int) -> list[int]:
         if self.config.selection == "tournament":
@@ -242,10 +254,10 @@ class GeneticOptimizer:
             candidates = [j for j in range(len(costs)) if self._confirmed(self.population[j].key())]
             if candidates:
                 c = min(candidates, key=lambda j: (costs[j], j))
-                if self.best is None or costs[c] < self.best[1].rank_cost:
+                if self.best is None or costs[c] < self._best_verdict():
                     verdict = self._verdict(self.population[c], evaluations[c])
-                    if self.best is None or verdict.rank_cost < self.best[1].rank_cost:
-                        self.best = (self.population[c], verdict)
+                    if self.best is None or verdict.rank_cost < self._best_verdict():
+                        self._crown(self.population[c], verdict)
                     evaluations = [self.cache[ind.key()] for ind in self.population]
                     costs = [ev.rank_cost for ev in evaluations]
                     b = min(range(len(costs)), key=lambda j: (costs[j], j))
