@@ -10,6 +10,7 @@ import hashlib
 import re
 
 import pytest
+from worlds import ODD
 
 from elvira_pddl.domains.compile import LevelState, compile_level, compile_state, relevant_boxes
 from elvira_pddl.domains.pddl import domain_pddl, problem_pddl
@@ -135,20 +136,7 @@ def test_abstract_edge_lengths_are_ground_distances_between_representatives(worl
 
 
 def test_odd_ids_get_sanitised_names_at_every_level():
-    data = {
-        "format": "elvira-world", "name": "Odd World", "robot": "Hall A",
-        "places": [{"id": "Hall A", "x": 0, "y": 0, "room": "Main Hall", "kind": "room-centre"},
-                   {"id": "Hall/Door", "x": 2, "y": 0, "room": "Main Hall", "kind": "door"},
-                   {"id": "Lab(1) door", "x": 3, "y": 0, "room": "Lab #1", "kind": "door"},
-                   {"id": "Lab(1) centre", "x": 5, "y": 0, "room": "Lab #1", "kind": "room-centre"},
-                   {"id": "12", "x": 5, "y": 2, "room": "Lab #1", "kind": "place"},
-                   {"id": "at", "x": 0, "y": 2, "room": "Main Hall", "kind": "place"}],
-        "connections": [{"a": "Hall A", "b": "Hall/Door"}, {"a": "Hall/Door", "b": "Lab(1) door"},
-                        {"a": "Lab(1) door", "b": "Lab(1) centre"}, {"a": "Lab(1) centre", "b": "12"},
-                        {"a": "Hall A", "b": "at"}],
-        "boxes": [{"id": "Box 1", "at": "12"}, {"id": "Box#2", "on": "Box 1"}, {"id": "b3", "at": "at"}],
-    }
-    world = World.from_dict(data)
+    world = World.from_dict(ODD)
     h = rooms_hierarchy(world)
     goal = (("box-at", "Box 1", "at"), ("robot-at", "Lab(1) centre"))
     for k in range(h.depth):

@@ -17,6 +17,7 @@ from elvira_pddl.world import save_world
 if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path
     sys.path.insert(0, str(Path(__file__).parent))
 import independent as ind
+from worlds import ODD
 
 DISTANCE = re.compile(r"\(= \(distance (\S+) (\S+)\) (\d+)\)")
 CONNECTED = re.compile(r"\(connected (\S+) (\S+)\)")
@@ -51,20 +52,6 @@ def gen(tmp_path_factory) -> tuple[Path, dict]:
     return path, json.loads(path.read_text())
 
 
-ODD = {
-    "format": "elvira-world", "name": "Odd World", "robot": "Hall A",
-    "places": [{"id": "Hall A", "x": 0, "y": 0, "room": "Main Hall", "kind": "room-centre"},
-               {"id": "Hall/Door", "x": 2, "y": 0, "room": "Main Hall", "kind": "door"},
-               {"id": "Lab(1) door", "x": 3, "y": 0, "room": "Lab #1", "kind": "door"},
-               {"id": "Lab(1) centre", "x": 5, "y": 0, "room": "Lab #1", "kind": "room-centre"},
-               {"id": "12", "x": 5, "y": 2, "room": "Lab #1", "kind": "place"},
-               {"id": "at", "x": 0, "y": 2, "room": "Main Hall", "kind": "place"}],
-    "connections": [{"a": "Hall A", "b": "Hall/Door", "length": 2}, {"a": "Hall/Door", "b": "Lab(1) door", "length": 1},
-                    {"a": "Lab(1) door", "b": "Lab(1) centre"}, {"a": "Lab(1) centre", "b": "12"},
-                    {"a": "Hall A", "b": "at"}],
-    "boxes": [{"id": "Box 1", "colour": "red", "at": "12"}, {"id": "Box#2", "on": "Box 1"},
-              {"id": "b3", "at": "at"}],
-}
 
 
 @pytest.fixture

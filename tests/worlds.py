@@ -47,3 +47,20 @@ def two_rooms(boxes: list[dict[str, Any]]) -> World:
         ],
         "boxes": boxes,
     })
+
+
+#: A world whose ids are no PDDL names (spaces, slashes, brackets, a number, a PDDL keyword), for the name
+#: sanitising of compilation, export and the PDDL profiles.
+ODD: dict[str, Any] = {
+    "format": "elvira-world", "name": "Odd World", "robot": "Hall A",
+    "places": [{"id": "Hall A", "x": 0, "y": 0, "room": "Main Hall", "kind": "room-centre"},
+               {"id": "Hall/Door", "x": 2, "y": 0, "room": "Main Hall", "kind": "door"},
+               {"id": "Lab(1) door", "x": 3, "y": 0, "room": "Lab #1", "kind": "door"},
+               {"id": "Lab(1) centre", "x": 5, "y": 0, "room": "Lab #1", "kind": "room-centre"},
+               {"id": "12", "x": 5, "y": 2, "room": "Lab #1", "kind": "place"},
+               {"id": "at", "x": 0, "y": 2, "room": "Main Hall", "kind": "place"}],
+    "connections": [{"a": "Hall A", "b": "Hall/Door", "length": 2}, {"a": "Hall/Door", "b": "Lab(1) door"},
+                    {"a": "Lab(1) door", "b": "Lab(1) centre"}, {"a": "Lab(1) centre", "b": "12"},
+                    {"a": "Hall A", "b": "at"}],
+    "boxes": [{"id": "Box 1", "colour": "red", "at": "12"}, {"id": "Box#2", "on": "Box 1"}, {"id": "b3", "at": "at"}],
+}
