@@ -55,9 +55,10 @@ GREEDY_FD = ("let(hff,eval_modify_costs(ff(),cost_type=one),"
 @dataclass(frozen=True)
 class Stage:
     """Searches run one after the other on the same problem, each within ``budget_s`` seconds (None: an equal
-    share of the time left, among this stage's searches still to run) or, on engines with a memory cap (a field
-    ``max_memory_mb``) when ``memory_mb`` is set, within that memory (and ``MEMORY_SAFETY`` times the time);
-    the cheapest plan found wins, improved by ``domains.improve`` when ``improve``."""
+    share of the time left, among this stage's searches still to run) or, when ``memory_mb`` is set and the
+    engine caps search memory (a field ``max_memory_mb``, a method ``caps_memory``), within that memory
+    (``PortfolioEngine._limit``); the cheapest plan found wins, improved by ``domains.improve`` when
+    ``improve``."""
 
     searches: tuple[str, ...]
     budget_s: float | None = None
@@ -150,9 +151,9 @@ class PortfolioEngine:
         same, on a quiet and on a loaded machine. Where the engine hands the problem to a search it cannot cap
         (Fast Downward for lama-first), the stage's seconds times ``MEMORY_SAFETY``: rarely reached."""
         budget = stage.budget_s
-        if stage.memory_mb is not None and hasattr(engine, "max_memory_mb"):
-            caps = getattr(engine, "caps_memory", None)
-            if callable(caps) and caps(problem):
+        caps = getattr(engine, "caps_memory", None) if stage.memory_mb is not None else None
+        if caps is not None:
+            if caps(problem):
                 return left
             if budget is not None:
                 budget *= MEMORY_SAFETY
