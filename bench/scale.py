@@ -45,8 +45,8 @@ from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.population import individual_from_parent_maps
 from elvira_pddl.methods import make_planner, plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
-from elvira_pddl.plans.check import check_ground_plan
 from elvira_pddl.planner.registry import DEFAULT_ENGINE
+from elvira_pddl.plans.check import check_ground_plan
 from elvira_pddl.plans.records import PlanMethod, TaskPlan
 from elvira_pddl.searches import make_engine
 from elvira_pddl.taskgen import TaskKind, random_tasks
