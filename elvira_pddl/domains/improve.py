@@ -1,32 +1,35 @@
-"""Making a valid plan cheaper without planning again: shortest routes and action elimination.
+"""Making a valid plan cheaper without planning again: shortest routes, action elimination, reordering.
 
 Greedy searches solve the large multi-box problems fast but drive detours (unit-cost greedy does not look at
-lengths) and sometimes carry a box back and forth. ``improve_plan`` repeats two steps that keep a plan valid and
-never make it dearer, until neither helps:
+lengths), serve the boxes in a poor order and sometimes carry a box back and forth. ``improve_plan`` repeats
+three steps that keep a plan valid and never make it dearer, until none helps:
 
 * **routes**: every maximal run of moves between two manipulations is replaced by a shortest path between its
   ends (moves change nothing but the robot's place, so any path between the same ends does);
 * **elimination** (greedy action elimination, Nakhost and Müller 2010): a manipulation is dropped together with
   every later action that is no longer applicable without it, when the rest still reaches the goal and costs
-  less.
+  less;
+* **reordering** (``reorder``): the manipulations reordered by or-opt and stopovers dropped, the moves between
+  them shortest routes.
 
 Costs are the problem's own (edge costs for moves with action costs, else one per action).
 """
 
 from __future__ import annotations
 
-import heapq
-import itertools
 from collections.abc import Sequence
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Action, Atom, PlanningProblem
+from elvira_pddl.domains.reorder import reorder_manipulations
+from elvira_pddl.domains.routes import Routes
 from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
 
-#: Rounds of (routes, elimination) at most.
+#: Rounds of (routes, elimination, reordering) at most.
 MAX_ROUNDS = 4
 
 
-def _costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
+def edge_costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
+    """The cost of each move, both directions of every edge, under the problem's metric."""
     unit = not problem.use_costs
     costs: dict[tuple[str, str], int] = {}
     for a, b, c in problem.edges:
@@ -37,40 +40,16 @@ def _costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
 def metric_cost(problem: PlanningProblem, plan: Sequence[Action], costs: dict[tuple[str, str], int] | None = None
               ) -> int:
     """The plan's cost under the problem's metric."""
-    costs = _costs(problem) if costs is None else costs
+    costs = edge_costs(problem) if costs is None else costs
     manipulation = MANIPULATION_COST if problem.use_costs else 1
     return sum(costs[(s[1], s[2])] if s[0] == "move" else manipulation for s in plan)
-
-
-def _shortest(adjacency: dict[str, list[tuple[str, int]]], source: str, target: str) -> list[str] | None:
-    """The locations of a shortest path from ``source`` to ``target`` (both included), or None."""
-    dist = {source: 0}
-    back: dict[str, str] = {}
-    heap = [(0, source)]
-    while heap:
-        d, u = heapq.heappop(heap)
-        if u == target:
-            path = [u]
-            while path[-1] != source:
-                path.append(back[path[-1]])
-            return path[::-1]
-        if d > dist[u]:
-            continue
-        for v, w in adjacency.get(u, ()):
-            nd = d + w
-            if nd < dist.get(v, nd + 1):
-                dist[v], back[v] = nd, u
-                heapq.heappush(heap, (nd, v))
-    return None
 
 
 def shorten_routes(problem: PlanningProblem, plan: Sequence[Action],
                    costs: dict[tuple[str, str], int] | None = None) -> list[Action]:
     """``plan`` with each run of moves replaced by a shortest path between its ends (when that is cheaper)."""
-    costs = _costs(problem) if costs is None else costs
-    adjacency: dict[str, list[tuple[str, int]]] = {}
-    for (a, b), c in costs.items():
-        adjacency.setdefault(a, []).append((b, c))
+    costs = edge_costs(problem) if costs is None else costs
+    routes = Routes(costs)
     result: list[Action] = []
     i = 0
     while i < len(plan):
@@ -83,8 +62,7 @@ def shorten_routes(problem: PlanningProblem, plan: Sequence[Action],
             j += 1
         run = plan[i:j]
         start, end = run[0][1], run[-1][2]
-        path = [start] if start == end else _shortest(adjacency, start, end)
-        steps = [("move", a, b) for a, b in itertools.pairwise(path)] if path is not None else run
+        steps = routes.moves(start, end) if routes.distance(start, end) < float("inf") else run
         if metric_cost(problem, steps, costs) < metric_cost(problem, run, costs):
             result.extend(steps)
         else:
@@ -100,7 +78,7 @@ def _goal_holds(atoms: set[Atom], goal: Sequence[Atom]) -> bool:
 def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
                       costs: dict[tuple[str, str], int] | None = None) -> list[Action]:
     """Greedy action elimination of manipulations (see the module docstring)."""
-    costs = _costs(problem) if costs is None else costs
+    costs = edge_costs(problem) if costs is None else costs
     edges = set(costs)
     current = list(plan)
     best = metric_cost(problem, current, costs)
@@ -128,11 +106,14 @@ def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
 
 def improve_plan(problem: PlanningProblem, plan: Sequence[Action]) -> list[Action]:
     """A plan for ``problem`` at most as costly as ``plan`` (a valid plan), by routes and elimination."""
-    costs = _costs(problem)
+    costs = edge_costs(problem)
     current = list(plan)
     cost = metric_cost(problem, current, costs)
     for _ in range(MAX_ROUNDS):
         better = eliminate_actions(problem, shorten_routes(problem, current, costs), costs)
+        reordered = reorder_manipulations(problem, better, costs)
+        if metric_cost(problem, reordered, costs) < metric_cost(problem, better, costs):
+            better = reordered
         new = metric_cost(problem, better, costs)
         if new >= cost:
             break

@@ -1,0 +1,249 @@
+"""Reordering a plan's manipulations: or-opt over blocks of manipulations and dropped stopovers, reconnected by
+shortest routes.
+
+A boxnav plan is its sequence of manipulations (pick-up, put-down, stack, unstack, each at a location) joined by
+runs of moves; with the moves recomputed as shortest routes, its cost is the manipulations' cost plus the length
+of the tour through their places, from the robot's start (and on to the goal's robot place when the goal names
+one). Greedy searches solve multi-box tasks fast but visit the boxes in a poor order (box A carried across the
+building, then box B fetched from next to A's start) and make stopovers (a box set down on the way to free the
+hand, and taken again later from the same place). ``reorder_manipulations`` repeats two local-search moves until
+neither helps (at most ``MAX_PASSES`` rounds):
+
+* **or-opt** (the local search of vehicle routing, Or 1976): a block of up to ``MAX_BLOCK`` consecutive
+  manipulations is moved to the position where it shortens the tour most. The robot has one hand and every
+  manipulation takes or releases a box, so only a block that starts and ends with the hand empty can move, and
+  only to where the hand is empty: that rules out most candidates before any simulation.
+* **dropping a stopover**: a box released at a place and taken again there by its next manipulation is carried
+  straight on instead; the manipulations in between (which needed the hand) move to where the hand is empty, and
+  the order is then or-opted; kept when the tour is shorter.
+
+Every candidate is simulated from the state before its first change (the states before each manipulation are
+kept) and must reach the goal; the result is a valid plan, never dearer than its input, with the same
+manipulations or fewer. Distances come from one Dijkstra per place the manipulations use, never all pairs of the
+graph.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+from elvira_pddl.domains.problem import MANIPULATION_COST, Action, Atom, PlanningProblem
+from elvira_pddl.domains.routes import Routes
+from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
+
+#: The longest block of consecutive manipulations moved at once (a box fetched from under two others and carried
+#: away is six: unstack, put-down, unstack, put-down, pick-up, put-down).
+MAX_BLOCK = 6
+#: Passes over every (block, position) pair at most.
+MAX_PASSES = 8
+
+def _place(action: Action) -> str:
+    return action[-1]
+
+
+def _valid(problem: PlanningProblem, prefix: tuple[set[Atom], str], order: Sequence[Action],
+           edges: set[tuple[str, str]]) -> bool:
+    """Whether the manipulations ``order``, the robot driven to each one's place, are applicable in turn from the
+    state ``prefix`` (atoms and the robot's place) and reach the goal."""
+    atoms, here = set(prefix[0]), prefix[1]
+    for step in order:
+        place = _place(step)
+        if place != here:
+            atoms.discard(("robot-at", here))
+            atoms.add(("robot-at", place))
+            here = place
+        try:
+            apply_step(edges, atoms, step)
+        except InvalidPlan:
+            return False
+    end = _goal_place(problem)
+    if end is not None:
+        atoms.discard(("robot-at", here))
+        atoms.add(("robot-at", end))
+    return all(a in atoms for a in problem.goal)
+
+
+def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tuple[str, str]]
+              ) -> tuple[list[tuple[set[Atom], str]], list[bool]]:
+    """The state before each manipulation of ``order`` (and after the last), and whether the hand is empty there."""
+    atoms: set[Atom] = State.initial(problem).atoms
+    here = problem.robot
+    states = [(set(atoms), here)]
+    for step in order:
+        if _place(step) != here:
+            atoms.discard(("robot-at", here))
+            here = _place(step)
+            atoms.add(("robot-at", here))
+        apply_step(edges, atoms, step)
+        states.append((set(atoms), here))
+    return states, [("hand-empty",) in a for a, _ in states]
+
+
+def _goal_place(problem: PlanningProblem) -> str | None:
+    return next((a[1] for a in problem.goal if a[0] == "robot-at"), None)
+
+
+def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action],
+                          costs: dict[tuple[str, str], int]) -> list[Action]:
+    """``plan`` (valid) with its manipulations reordered (or-opt, stopovers dropped) and its moves made shortest
+    routes when that shortened the manipulations' tour; else ``plan`` unchanged. ``costs`` holds both directions
+    of every edge (``improve.edge_costs``)."""
+    order = [step for step in plan if step[0] != "move"]
+    if len(order) < 2:
+        return list(plan)
+    search = _Reordering(problem, order, Routes(costs), set(costs))
+    improved = False
+    for _ in range(MAX_PASSES):
+        changed = search.or_opt()
+        changed = search.drop_stopover() or changed
+        improved = improved or changed
+        if not changed:
+            break
+    return _with_routes(search.order, search.start, search.end, search.routes) if improved else list(plan)
+
+
+class _Reordering:
+    """The current order of the manipulations, the places of its tour, the state before each manipulation."""
+
+    def __init__(self, problem: PlanningProblem, order: list[Action], routes: Routes,
+                 edges: set[tuple[str, str]], like: _Reordering | None = None) -> None:
+        """The reordering of ``order``; ``like``: one of the same manipulations whose distance table to share."""
+        self.problem = problem
+        self.routes, self.edges = routes, edges
+        self.start, self.end = problem.robot, _goal_place(problem)
+        self.index: dict[str, int]
+        self.dist: list[list[float]]
+        if like is not None:
+            self.index, self.dist = like.index, like.dist
+        else:  # places as indices into a distance table: 0 the start, 1 the end (none: 0 from and to everywhere)
+            names = [self.start, self.end] + sorted({_place(m) for m in order} - {self.start, self.end})
+            self.index = {name: k for k, name in enumerate(names) if name is not None}
+            self.dist = [[0.0 if a is None or b is None else routes.distance(a, b) for b in names] for a in names]
+        self.manipulation = _manipulation(problem)
+        self._set(order)
+
+    def _set(self, order: list[Action]) -> None:
+        self.order = order
+        self.places = self.place_indices(order)
+        self.states, self.empty = _prefixes(self.problem, order, self.edges)
+
+    def place_indices(self, order: Sequence[Action]) -> list[int]:
+        """The tour of ``order``: the start, each manipulation's place, the end (indices into ``dist``)."""
+        index = self.index
+        return [0] + [index[_place(m)] for m in order] + [1]
+
+    def tour(self, order: Sequence[Action]) -> float:
+        dist = self.dist
+        return (sum(dist[a][b] for a, b in itertools.pairwise(self.place_indices(order)))
+                + len(order) * self.manipulation)
+
+    def valid(self, candidate: Sequence[Action], low: int) -> bool:
+        """Whether ``candidate``, equal to the current order before index ``low``, is a plan."""
+        return _valid(self.problem, self.states[low], candidate[low:], self.edges)
+
+    def or_opt(self) -> bool:
+        """One pass of or-opt over blocks of even length; whether a block moved."""
+        moved = False
+        order, places, empty, dist = self.order, self.places, self.empty, self.dist
+        n = len(order)
+        for length in range(2, min(MAX_BLOCK, n - 1) + 1, 2):
+            i = 0
+            while i + length <= n:
+                # the block order[i:i+length], between places[i] (before it) and places[i+length+1] (after it);
+                # one hand: only a block that takes and puts back as much as it takes can move, and only to
+                # where the hand is empty (each manipulation takes or releases a box)
+                if not (empty[i] and empty[i + length]):
+                    i += 1
+                    continue
+                first, last = places[i + 1], places[i + length]
+                before, after = places[i], places[i + length + 1]
+                saved = dist[before][first] + dist[last][after] - dist[before][after]
+                if saved <= 0:  # with the block elsewhere the tour only grows (triangle inequality)
+                    i += 1
+                    continue
+                rest = places[:i + 1] + places[i + length + 1:]  # start, the other manipulations, end
+                best_gain, best = 0.0, None
+                for j in range(len(rest) - 1):  # insert between rest[j] and rest[j + 1], before order's j-th
+                    if j == i or not empty[j if j < i else j + length]:
+                        continue
+                    a, b = rest[j], rest[j + 1]
+                    added = dist[a][first] + dist[last][b] - dist[a][b]
+                    if saved - added > best_gain:
+                        candidate = order[:i] + order[i + length:]
+                        candidate[j:j] = order[i:i + length]
+                        if self.valid(candidate, min(i, j)):
+                            best_gain, best = saved - added, candidate
+                if best is not None:
+                    self._set(best)
+                    order, places, empty = self.order, self.places, self.empty
+                    moved = True
+                else:
+                    i += 1
+        return moved
+
+    def drop_stopover(self) -> bool:
+        """Drop the most profitable stopover, if any: a box released at a place and taken again there by the next
+        manipulation of it, the manipulations in between (which needed the hand) moved to where the hand is empty
+        and the box carried straight on. The rest of the order then often wants to change too (what came before
+        the box was taken may now fit better elsewhere), so each candidate is judged after or-opt on it; whether
+        one was dropped."""
+        order, empty = self.order, self.empty
+        best_cost, best = self.tour(order), None
+        for i, step in enumerate(order):
+            if step[0] not in ("put-down", "stack"):
+                continue
+            box = step[1]
+            k = next((m for m in range(i + 1, len(order)) if order[m][1] == box), None)
+            if k is None or order[k][0] not in ("pick-up", "unstack") or _place(order[k]) != _place(step):
+                continue
+            between, rest, shift = order[i + 1:k], order[:i] + order[k + 1:], k + 1 - i
+            if between:
+                first = self._placed(between, rest, [j for j in range(len(rest) + 1)
+                                                     if empty[j if j < i else j + shift]], i)
+            else:
+                first = rest if self.valid(rest, i) else None
+            if first is None:
+                continue
+            trial = _Reordering(self.problem, first, self.routes, self.edges, like=self)
+            for _ in range(MAX_PASSES):
+                if not trial.or_opt():
+                    break
+            cost = trial.tour(trial.order)
+            if cost < best_cost:
+                best_cost, best = cost, trial.order
+        if best is None:
+            return False
+        self._set(best)
+        return True
+
+    def _placed(self, block: list[Action], rest: list[Action], slots: list[int], i: int) -> list[Action] | None:
+        """``block`` inserted into ``rest`` at the slot (an index of ``rest``) where the tour is shortest among those
+        where the result is valid; ``rest`` equals the current order before index ``i``."""
+        dist, tour = self.dist, self.place_indices(rest)
+        into, out = self.index[_place(block[0])], self.index[_place(block[-1])]
+        # inserted before rest[j], the block replaces the leg tour[j] -> tour[j + 1] by two (its own legs are the
+        # same wherever it goes)
+        ranked = sorted(slots, key=lambda j: dist[tour[j]][into] + dist[out][tour[j + 1]] - dist[tour[j]][tour[j + 1]])
+        for j in ranked:
+            candidate = rest[:j] + block + rest[j:]
+            if self.valid(candidate, min(i, j)):
+                return candidate
+        return None
+
+
+def _manipulation(problem: PlanningProblem) -> int:
+    return MANIPULATION_COST if problem.use_costs else 1
+
+
+def _with_routes(order: Sequence[Action], start: str, end: str | None, routes: Routes) -> list[Action]:
+    steps: list[Action] = []
+    here = start
+    for step in order:
+        if _place(step) != here:
+            steps.extend(routes.moves(here, _place(step)))
+            here = _place(step)
+        steps.append(step)
+    if end is not None and end != here:
+        steps.extend(routes.moves(here, end))
+    return steps

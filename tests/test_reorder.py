@@ -1,0 +1,125 @@
+"""Reordering a plan's manipulations (``domains.reorder``): or-opt, stopovers, and that every result is a plan.
+
+The property tests draw small worlds (random trees with random edge costs, stacks, a box in the hand or not, goals
+on boxes and the robot's place), plan them with unit-cost greedy search (which ignores distances, so its orders
+leave room), and check that reordering keeps a valid plan that is never dearer; the fixed cases are validated with
+unified-planning's validator as well.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from elvira_pddl.domains.improve import edge_costs, improve_plan, metric_cost
+from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.domains.reorder import reorder_manipulations
+from elvira_pddl.domains.semantics import simulate
+from elvira_pddl.domains.validate import validate_with_up
+from elvira_pddl.planner.inprocess_engine import InProcessEngine
+
+
+def _line(n: int, **fields) -> PlanningProblem:
+    """Locations l0 ... l{n-1} in a row, 100 apart."""
+    locations = tuple(f"l{i}" for i in range(n))
+    edges = tuple((f"l{i}", f"l{i + 1}", 100) for i in range(n - 1))
+    return PlanningProblem(name="line", locations=locations, edges=edges, **fields)
+
+
+def _with_moves(problem: PlanningProblem, manipulations: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
+    """The manipulations joined by moves along the line."""
+    plan: list[tuple[str, ...]] = []
+    here = int(problem.robot[1:])
+    for step in manipulations:
+        there = int(step[-1][1:])
+        direction = 1 if there > here else -1
+        plan += [("move", f"l{i}", f"l{i + direction}") for i in range(here, there, direction)]
+        plan.append(step)
+        here = there
+    return plan
+
+
+def test_or_opt_serves_the_near_box_first() -> None:
+    problem = _line(5, boxes=("x", "y"), robot="l0", on_floor=(("x", "l1"), ("y", "l3")), on=(),
+                    goal=(("box-at", "x", "l2"), ("box-at", "y", "l4")))
+    far_first = _with_moves(problem, [("pick-up", "y", "l3"), ("put-down", "y", "l4"),
+                                      ("pick-up", "x", "l1"), ("put-down", "x", "l2")])
+    simulate(problem, far_first)
+    better = reorder_manipulations(problem, far_first, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l1"), ("put-down", "x", "l2"),
+                                                      ("pick-up", "y", "l3"), ("put-down", "y", "l4")]
+    assert metric_cost(problem, better) == 404 < metric_cost(problem, far_first) == 804
+
+
+def test_a_stopover_is_dropped_and_the_box_carried_straight_on() -> None:
+    # x is carried past its goal to l4, set down there to carry y on, then taken back: a stopover
+    problem = _line(6, boxes=("x", "y"), robot="l1", on_floor=(("x", "l1"), ("y", "l4")), on=(),
+                    goal=(("box-at", "x", "l2"), ("box-at", "y", "l5")))
+    detour = _with_moves(problem, [("pick-up", "x", "l1"), ("put-down", "x", "l4"), ("pick-up", "y", "l4"),
+                                   ("put-down", "y", "l5"), ("pick-up", "x", "l4"), ("put-down", "x", "l2")])
+    simulate(problem, detour)
+    better = reorder_manipulations(problem, detour, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l1"), ("put-down", "x", "l2"),
+                                                      ("pick-up", "y", "l4"), ("put-down", "y", "l5")]
+    assert metric_cost(problem, better) == 404 < metric_cost(problem, detour)
+
+
+def test_a_plan_without_a_better_order_comes_back_unchanged() -> None:
+    problem = _line(4, boxes=("x",), robot="l0", on_floor=(("x", "l1"),), on=(), goal=(("box-at", "x", "l3"),))
+    plan = _with_moves(problem, [("pick-up", "x", "l1"), ("put-down", "x", "l3")])
+    assert reorder_manipulations(problem, plan, edge_costs(problem)) == plan
+
+
+@st.composite
+def _problems(draw: st.DrawFn) -> PlanningProblem:
+    n = draw(st.integers(3, 9))
+    locations = tuple(f"l{i}" for i in range(n))
+    edges = tuple((f"l{draw(st.integers(0, i - 1))}", f"l{i}", draw(st.integers(1, 500))) for i in range(1, n))
+    k = draw(st.integers(2, 6))
+    boxes = tuple(f"b{i}" for i in range(k))
+    holding = draw(st.sampled_from((None,) + boxes))
+    on_floor, on, tops = [], [], []
+    for box in boxes:
+        if box == holding:
+            continue
+        if tops and draw(st.booleans()):
+            under = draw(st.sampled_from(tops))
+            on.append((box, under))
+            tops[tops.index(under)] = box
+        else:
+            on_floor.append((box, draw(st.sampled_from(locations))))
+            tops.append(box)
+    order = draw(st.permutations(boxes))
+    goal: list[tuple[str, ...]] = []
+    for i, box in enumerate(order[:draw(st.integers(1, k))]):
+        if i and draw(st.booleans()):
+            goal.append(("on", box, order[i - 1]))
+        else:
+            goal.append(("box-at", box, draw(st.sampled_from(locations))))
+    if draw(st.booleans()):
+        goal.append(("robot-at", draw(st.sampled_from(locations))))
+    return PlanningProblem(name="drawn", locations=locations, edges=edges, boxes=boxes,
+                           robot=draw(st.sampled_from(locations)), on_floor=tuple(on_floor), on=tuple(on),
+                           goal=tuple(goal), holding=holding)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_problems())
+def test_reordering_keeps_a_plan_and_never_makes_it_dearer(problem: PlanningProblem) -> None:
+    found = InProcessEngine("greedy").solve(problem, 20)
+    if not found.solved:  # e.g. a box to stack on one that must stay in the hand: nothing to reorder
+        return
+    simulate(problem, found.plan)
+    costs = edge_costs(problem)
+    reordered = reorder_manipulations(problem, found.plan, costs)
+    simulate(problem, reordered)
+    improved = improve_plan(problem, found.plan)
+    simulate(problem, improved)
+    assert metric_cost(problem, reordered) <= metric_cost(problem, found.plan)
+    assert metric_cost(problem, improved) <= metric_cost(problem, found.plan)
+    # the same manipulations, or fewer (a dropped stopover takes two away), never new ones
+    assert not Counter(s for s in reordered if s[0] != "move") - Counter(s for s in found.plan if s[0] != "move")
