@@ -9,7 +9,8 @@ engine unless ``--engine``), each task within ``--timeout`` seconds:
   the median planning time of the solved ones and the cost against the cheapest plan any candidate found.
 
 Candidates: single searches (``wastar``, ``greedy``, ``lama-first``) and portfolios (``searches.PORTFOLIOS``
-and variants of ``auto`` built here: without the lama-first search, without plan improvement). Planning times
+and variants of ``auto`` built here: lama-first beside greedy search in the second stage, as before, plan
+improvement without the reordering, no plan improvement). Planning times
 are CPU time. The last line is the ``RESULT`` line of the default (``auto``).
 
     python bench/searches.py --world problems/elvira-end.json --seed 1
@@ -19,6 +20,7 @@ are CPU time. The last line is the ``RESULT`` line of the default (``auto``).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import statistics
 import sys
@@ -32,10 +34,9 @@ from elvira_pddl.planner.base import Engine
 from elvira_pddl.planner.registry import DEFAULT_ENGINE
 from elvira_pddl.plans.records import PlanMethod
 from elvira_pddl.searches import (
+    GREEDY_BUDGET_MB,
     GREEDY_BUDGET_S,
     PORTFOLIOS,
-    WASTAR_BUDGET_MB,
-    WASTAR_BUDGET_S,
     Stage,
     make_engine,
     portfolio_engine,
@@ -44,9 +45,12 @@ from elvira_pddl.taskgen import TaskKind, random_tasks
 from elvira_pddl.world import load_world
 
 VARIANTS: dict[str, tuple[Stage, ...]] = {
-    "auto-greedy-only": (Stage(("wastar",), WASTAR_BUDGET_S, memory_mb=WASTAR_BUDGET_MB),
-                         Stage(("greedy",), None, improve=True)),
-    "auto-no-improve": tuple(Stage(s.searches, s.budget_s, False, s.memory_mb) for s in PORTFOLIOS["auto"]),
+    # what auto was before its second stage dropped lama-first: both greedy searches, the cheaper plan kept
+    "auto-lama-beside": (PORTFOLIOS["auto"][0],
+                         Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
+                         *PORTFOLIOS["auto"][2:]),
+    "auto-no-reorder": tuple(dataclasses.replace(s, reorder=False) for s in PORTFOLIOS["auto"]),
+    "auto-no-improve": tuple(dataclasses.replace(s, improve=False) for s in PORTFOLIOS["auto"]),
     "greedy-lama": (Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True),
                     Stage(("lama-first", "greedy"), None, improve=True)),
 }

@@ -61,12 +61,13 @@ class Stage:
     share of the time left, among this stage's searches still to run) or, when ``memory_mb`` is set and the
     engine caps search memory (a field ``max_memory_mb``, a method ``caps_memory``), within that memory
     (``PortfolioEngine._limit``); the cheapest plan found wins, improved by ``domains.improve`` when
-    ``improve``."""
+    ``improve`` (with its reordering of the manipulations unless not ``reorder``)."""
 
     searches: tuple[str, ...]
     budget_s: float | None = None
     improve: bool = False
     memory_mb: float | None = None
+    reorder: bool = True
 
 
 #: Portfolio name -> its stages, in order.
@@ -169,7 +170,7 @@ class PortfolioEngine:
         begin, cpu_begin = time.perf_counter(), time.thread_time()
         options = []
         for result in solved:
-            plan = improve_plan(problem, result.plan) if stage.improve else list(result.plan)
+            plan = improve_plan(problem, result.plan, stage.reorder) if stage.improve else list(result.plan)
             options.append((metric_cost(problem, plan), plan, result))
         cost, plan, result = min(options, key=lambda o: o[0])
         before = min(metric_cost(problem, r.plan) for r in solved)

@@ -52,6 +52,9 @@ def test_or_opt_serves_the_near_box_first() -> None:
     assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l1"), ("put-down", "x", "l2"),
                                                       ("pick-up", "y", "l3"), ("put-down", "y", "l4")]
     assert metric_cost(problem, better) == 404 < metric_cost(problem, far_first) == 804
+    # routes and elimination alone cannot change the order: the reordering is what improve_plan adds
+    assert metric_cost(problem, improve_plan(problem, far_first, reorder=False)) == 804
+    assert metric_cost(problem, improve_plan(problem, far_first)) == 404
 
 
 def test_a_stopover_is_dropped_and_the_box_carried_straight_on() -> None:

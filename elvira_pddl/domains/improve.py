@@ -104,16 +104,18 @@ def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
     return current
 
 
-def improve_plan(problem: PlanningProblem, plan: Sequence[Action]) -> list[Action]:
-    """A plan for ``problem`` at most as costly as ``plan`` (a valid plan), by routes and elimination."""
+def improve_plan(problem: PlanningProblem, plan: Sequence[Action], reorder: bool = True) -> list[Action]:
+    """A plan for ``problem`` at most as costly as ``plan`` (a valid plan), by routes, elimination and (unless not
+    ``reorder``) reordering."""
     costs = edge_costs(problem)
     current = list(plan)
     cost = metric_cost(problem, current, costs)
     for _ in range(MAX_ROUNDS):
         better = eliminate_actions(problem, shorten_routes(problem, current, costs), costs)
-        reordered = reorder_manipulations(problem, better, costs)
-        if metric_cost(problem, reordered, costs) < metric_cost(problem, better, costs):
-            better = reordered
+        if reorder:
+            reordered = reorder_manipulations(problem, better, costs)
+            if metric_cost(problem, reordered, costs) < metric_cost(problem, better, costs):
+                better = reordered
         new = metric_cost(problem, better, costs)
         if new >= cost:
             break
