@@ -15,7 +15,8 @@ resolutions 0.025-0.1 m, speckle noise, missing wall pixels, furniture clutter; 
 ``--seed``), one line per variant with the means over the maps, and ends with
 ``RESULT maps=<n> precision=<plain> recall=<plain> robust_precision=<mean over variants and maps>
 robust_recall=<...> variants=<k> seconds_per_map=<...> cpu_per_map=<...>`` (times of the plain maps; each
-variant line gives its own CPU time per map). OpenCV runs on one thread, so that CPU time is the work done.
+variant line gives its own CPU time per map); before it, one ``variants NAME`` line per map with that map's
+mean over the variants. OpenCV runs on one thread, so that CPU time is the work done.
 
 ``--param NAME=VALUE`` overrides a field of ``SegmentationParams`` (the ablations of docs/anchoring.md).
 
@@ -252,6 +253,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"variant {vname:16s} precision={mean([r.precision for r in runs]):5.1f} "
                   f"recall={mean([r.recall for r in runs]):5.1f} rooms={counts} "
                   f"cpu={mean([r.cpu for r in runs]):.2f}")
+        if robust:
+            for m, (name, _, _) in enumerate(pairs):
+                mine = [runs[m] for runs in robust.values()]
+                print(f"variants {name:15s} precision={mean([r.precision for r in mine]):5.1f} "
+                      f"recall={mean([r.recall for r in mine]):5.1f}")
         bar.finish()
     except ElviraError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -221,7 +221,10 @@ def merge_continuations(
     distance of every pixel to the nearest obstacle, in pixels), when given, bounds the one-sided merge: the side
     that widens must be a branch of about the same width, not a hall, so the border must be at least
     ``narrowing`` times the widest disc's diameter in that side within the border's length of the border (the
-    level tree's own test for a passage, ``leveltree.CoreSelector.is_room``).
+    level tree's own test for a passage, ``leveltree.CoreSelector.is_room``) when ``params.branch_width`` is
+    set; when ``params.corridor_side`` is set, the side that keeps the border's width must be a corridor of about
+    that width: the widest disc in it within the border's length plus ``jamb_offset`` of the border at most the
+    border's length over ``narrowing`` (not a hall whose flood ran into a corridor's mouth).
     """
     sides = labels if sides is None else sides
     if params.jamb_offset <= 0:
@@ -263,9 +266,13 @@ def merge_continuations(
             leads_on = params.join_branches and any(
                 n and len(neighbours[side]) > 1 for n, side in zip(narrow, (a, b))
             )
-            if leads_on and clearance is not None and not all(narrow):
+            if leads_on and clearance is not None and not all(narrow) and params.branch_width:
                 wider = b if narrow[0] else a
                 leads_on = length >= params.narrowing * widest_near(seed, (r0, c0), sides, wider, clearance, length)
+            if leads_on and clearance is not None and not all(narrow) and params.corridor_side:
+                kept = a if narrow[0] else b
+                reach = length + offset
+                leads_on = length >= params.narrowing * widest_near(seed, (r0, c0), sides, kept, clearance, reach)
             if all(narrow) or leads_on:
                 parent[root(a)] = root(b)
     if (parent == np.arange(len(parent))).all():

@@ -84,6 +84,13 @@ class SegmentationParams:
     #: left off: while rooms entered at their full width are still part of a corridor's segment, the corridor
     #: looks like a hall to its branches, which then stay apart (-0.3 points of recall over the variants).
     branch_width: bool = False
+    #: ... and only when the side that keeps the border's width is a corridor of about that width beyond it:
+    #: the widest disc centred in that side within the border's length plus ``jamb_offset`` of the border is at
+    #: most the border's length over ``narrowing`` (a hall or room whose flood ran into a corridor's mouth keeps
+    #: the corridor's width at the border, but opens out just behind it); off (the default): whatever lies
+    #: behind it. Measured and left off: +0.6-0.7 precision on one map (a hall's corridor stub kept apart from a
+    #: room), -0.6-0.7 recall on another, no gain over the robustness variants (-0.1 recall).
+    corridor_side: bool = False
     #: Doorways are looked for in the walls of every direction (modulo 90 degrees) along which at least this
     #: share of the straight wall length runs (a wing of the building at another angle), the strongest first.
     wall_share: float = 0.15

@@ -1,6 +1,7 @@
 """The segmentation rules of issue 17, each on a drawn map where it decides: a room smaller than a core behind a
 doorway (``enclosed_areas``, off by default), a corridor opening into a hall and a T junction of two corridors
-(``branch_width``, off by default), and a narrow aisle given up in the clean-up (``regrow_inside``)."""
+(``branch_width``, off by default), a narrow aisle given up in the clean-up (``regrow_inside``), and a hall's
+segment reaching up a corridor to a room's door (``corridor_side``, off by default)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,10 @@ from dataclasses import replace
 
 import numpy as np
 
+from elvira_pddl.anchoring.doorways import merge_continuations
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.params import SegmentationParams
-from elvira_pddl.anchoring.rooms import segment_rooms, tidy
+from elvira_pddl.anchoring.rooms import border_pairs, distance_metres, segment_rooms, tidy
 
 RES = 0.05
 
@@ -97,3 +99,47 @@ def test_an_aisle_given_up_joins_the_corridor_it_opens_into_not_the_rooms_along_
     # without the free space inside the doorways the room, which lines the aisle, takes most of it
     before = tidy(labels, free, min_fragment=10, min_area=1)
     assert (before[18:23, 5:] == before[5, 20]).mean() > 0.5
+
+
+def _mouth(stub: float) -> tuple[np.ndarray, np.ndarray, dict[str, tuple[float, float]]]:
+    """A 4 x 4 m room (segment 1) entered at the full width of a 1.6 m corridor ``stub`` metres long whose
+    segment (2) goes on into a 6 x 6 m hall, and an office (3) off the hall: the labels a hall's flood leaves
+    when it runs up a corridor to the room's door."""
+    free = np.zeros((_px(9), _px(6 + stub + 9)), bool)
+    _box(free, 1, 1, 5, 5)  # the room
+    _box(free, 5, 2.2, 5 + stub, 3.8)  # the corridor
+    hall = 5 + stub
+    _box(free, hall, 0.5, hall + 6, 6.5)  # the hall
+    _box(free, hall + 6, 2.5, hall + 7, 3.5)  # a door and an office beyond it
+    _box(free, hall + 7, 1, hall + 8.5, 5)
+    labels = np.zeros(free.shape, np.uint16)
+    labels[:, : _px(5)] = 1
+    labels[:, _px(5) : _px(hall + 6)] = 2
+    labels[:, _px(hall + 6) :] = 3
+    labels[~free] = 0
+    return free, labels, {"room": (3, 3), "corridor": (5 + stub / 2, 3), "office": (hall + 7.5, 3)}
+
+
+def _merged(free: np.ndarray, labels: np.ndarray, params: SegmentationParams) -> np.ndarray:
+    clearance = distance_metres(free, RES) / RES
+    return merge_continuations(labels, border_pairs(labels), RES, params, None, clearance)
+
+
+def test_with_the_corridor_side_test_a_hall_reaching_into_a_corridor_mouth_keeps_apart_from_the_room() -> None:
+    # the border widens on the room's side only, and the segment beyond it leads on to the office: the default
+    # one-sided merge takes the room into the hall's segment
+    free, labels, points = _mouth(1.0)
+    at = {name: (_px(y), _px(x)) for name, (x, y) in points.items()}
+    default = _merged(free, labels, SegmentationParams())
+    assert default[at["room"]] == default[at["corridor"]] != default[at["office"]]
+    # 1.8 m beyond the border the hall holds a disc wider than the 1.6 m border over ``narrowing``: no corridor
+    found = _merged(free, labels, replace(SegmentationParams(), corridor_side=True))
+    assert len({int(found[p]) for p in at.values()}) == 3
+
+
+def test_with_the_corridor_side_test_a_long_corridor_still_takes_the_room_it_continues_into() -> None:
+    # the same, with 4 m of corridor before the hall: within 2.6 m of the border the corridor keeps its width
+    free, labels, points = _mouth(4.0)
+    at = {name: (_px(y), _px(x)) for name, (x, y) in points.items()}
+    found = _merged(free, labels, replace(SegmentationParams(), corridor_side=True))
+    assert found[at["room"]] == found[at["corridor"]] != found[at["office"]]
