@@ -48,7 +48,7 @@ VARIANTS: dict[str, tuple[Stage, ...]] = {
     # what auto was before its second stage dropped lama-first: both greedy searches, the cheaper plan kept
     "auto-lama-beside": (PORTFOLIOS["auto"][0],
                          Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
-                         *PORTFOLIOS["auto"][2:]),
+                         *PORTFOLIOS["auto"][3:]),
     "auto-no-reorder": tuple(dataclasses.replace(s, reorder=False) for s in PORTFOLIOS["auto"]),
     "auto-no-improve": tuple(dataclasses.replace(s, improve=False) for s in PORTFOLIOS["auto"]),
     "greedy-lama": (Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True),

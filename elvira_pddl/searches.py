@@ -10,16 +10,18 @@ multi-box tasks", has ``auto`` against eight other configurations on 5- and 10-b
 A* first, which finds the cheapest plans on one-box subproblems within a fraction of a second; when it has not
 finished within ``WASTAR_BUDGET_S``, lazy greedy search on FF, which solves the large multi-box problems that
 weighted A* cannot, within ``GREEDY_BUDGET_S``, its plan made cheaper by ``domains.improve`` (shortest routes,
-action elimination, the manipulations reordered); when it does not finish in time (greedy search can stray into
-a plateau that lama-first's landmarks avoid, and the other way round), lama-first and greedy search again,
-sharing the time left. Lama-first used to run beside greedy search in the second stage; with the reordering its
-plans were cheaper on 6 of 30 multi-box tasks by 1-3% and dearer on 10 by up to 25%, for up to 2 s of CPU a
-task (bench/RESULTS.md), so it now runs only when greedy search fails.
+action elimination, the manipulations reordered); when it does not finish in time, lama-first (greedy search can
+stray into a plateau that lama-first's landmarks avoid, and the other way round) within the same budget, improved
+the same way; when neither finishes, both again, sharing the time left. Lama-first used to run beside greedy
+search, the cheaper plan kept; with the reordering its plans were cheaper on 6 of 30 multi-box tasks by 1-3% and
+dearer on 10 by up to 25%, for up to 2 s of CPU a task (bench/RESULTS.md), so it now runs only when greedy
+search fails.
 
 On an engine with a memory cap (the in-process engine) the first two stages are bounded by the memory their
 searches fill (``WASTAR_BUDGET_MB``, ``GREEDY_BUDGET_MB``), not by seconds: which stage answers, and with which
 plan, is then the same on a quiet and on a loaded machine, so that effort-scored runs (``--cost effort``) repeat
-exactly. Only the third stage, reached when greedy search fails within its memory, runs on time.
+exactly. Lama-first, which Fast Downward runs, has ``GREEDY_BUDGET_S`` times ``MEMORY_SAFETY`` seconds there (a
+search the engine cannot cap); the last stage, reached when both fail, runs on time.
 """
 
 from __future__ import annotations
@@ -75,6 +77,7 @@ PORTFOLIOS: dict[str, tuple[Stage, ...]] = {
     "auto": (
         Stage(("wastar",), WASTAR_BUDGET_S, memory_mb=WASTAR_BUDGET_MB),
         Stage(("greedy",), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
+        Stage(("lama-first",), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
         Stage(("lama-first", "greedy"), None, improve=True),
     ),
 }

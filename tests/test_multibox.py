@@ -243,11 +243,11 @@ def test_make_engine_names() -> None:
     auto = make_engine("inprocess")
     assert isinstance(auto, PortfolioEngine) and auto.search == "auto"
     assert [[e.search for e in stage] for stage in auto.engines] == [  # type: ignore[attr-defined]
-        ["wastar"], ["greedy"], ["lama-first", "greedy"]]
+        ["wastar"], ["greedy"], ["lama-first"], ["lama-first", "greedy"]]
     # deterministic budgets: the first two stages are bounded by memory, the last by the time left
     assert auto.engines[0][0].max_memory_mb == WASTAR_BUDGET_MB  # type: ignore[attr-defined]
     assert [e.max_memory_mb for e in auto.engines[1]] == [GREEDY_BUDGET_MB]  # type: ignore[attr-defined]
-    assert [e.max_memory_mb for e in auto.engines[2]] == [MAX_MEMORY_MB] * 2  # type: ignore[attr-defined]
+    assert [e.max_memory_mb for e in auto.engines[3]] == [MAX_MEMORY_MB] * 2  # type: ignore[attr-defined]
     up = make_engine("up", "auto")
     assert isinstance(up, PortfolioEngine) and all(e.name == "up" for stage in up.engines for e in stage)
     assert not isinstance(make_engine("fast", "wastar"), PortfolioEngine)
