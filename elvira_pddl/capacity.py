@@ -39,8 +39,12 @@ def check_fits(what: str, need_bytes: float, error: type[ElviraError], available
 
 @contextlib.contextmanager
 def paused_gc() -> Iterator[None]:
-    """Run a block that makes many long-lived objects (a large world, a hierarchy) without the cyclic garbage
-    collector scanning them again and again; restores the collector's previous state."""
+    """Run a block that makes many objects without the cyclic garbage collector scanning them again and again;
+    restores the collector's previous state.
+
+    For blocks that make many long-lived objects (a large world, a hierarchy) and for planning one task (its
+    subproblems, SAS+ tasks and operators are small acyclic tuples, freed by reference counting, while the
+    collections their allocations trigger scan every young object, the planner's caches included)."""
     enabled = gc.isenabled()
     gc.disable()
     try:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 
 from elvira_pddl.atoms import Atom
+from elvira_pddl.capacity import paused_gc
 from elvira_pddl.domains.compile import compile_ground, relevant_boxes
 from elvira_pddl.planner.base import Engine
 from elvira_pddl.plans.check import finish
@@ -28,9 +29,10 @@ def plan_flat(
 ) -> TaskPlan:
     """Plan ``goal`` (world ids) on the whole ground level in one call of ``engine``; the plan is in world ids."""
     start, cpu_start = time.perf_counter(), time.thread_time()
-    boxes = relevant_boxes(world, goal) if prune else None
-    compiled = compile_ground(world, goal, boxes=boxes, use_costs=use_costs, prune_sites=prune_sites)
-    result = engine.solve(compiled.problem, timeout)
+    with paused_gc():  # the ground problem is many small acyclic objects: see capacity.paused_gc
+        boxes = relevant_boxes(world, goal) if prune else None
+        compiled = compile_ground(world, goal, boxes=boxes, use_costs=use_costs, prune_sites=prune_sites)
+        result = engine.solve(compiled.problem, timeout)
     elapsed = time.perf_counter() - start
     process_cpu = result.stats.get("process_cpu_s")
     subproblem = SubproblemRecord.of(compiled.problem, result, cached=False)

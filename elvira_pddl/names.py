@@ -26,6 +26,11 @@ def is_valid_pddl_name(name: str) -> bool:
     return bool(_VALID.match(name)) and name not in RESERVED
 
 
+#: sanitised names already computed (the function is pure; every subproblem of an abstract level asks again)
+_SANITISED: dict[str, str] = {}
+_SANITISED_SIZE = 1 << 16
+
+
 def sanitise(identifier: str) -> str:
     """Map a world id to a PDDL name: lower-case, invalid characters become ``_``, a leading non-letter gets ``n``.
 
@@ -34,6 +39,16 @@ def sanitise(identifier: str) -> str:
     >>> sanitise("12")
     'n12'
     """
+    name = _SANITISED.get(identifier)
+    if name is None:
+        name = _sanitise(identifier)
+        if len(_SANITISED) >= _SANITISED_SIZE:
+            _SANITISED.clear()
+        _SANITISED[identifier] = name
+    return name
+
+
+def _sanitise(identifier: str) -> str:
     name = _INVALID_CHAR.sub("_", identifier.strip().lower())
     if not name:
         raise BadInput(f"id {identifier!r} gives no usable PDDL name")

@@ -208,10 +208,14 @@ def compile_state(
 
     # edges in a deterministic order (a networkx subgraph view iterates a set: hash order)
     adjacency = graph.adj
-    edges = tuple(
-        (loc_names[a], loc_names[b], round(adjacency[a][b].get("length", 0.0) * 100))
-        for a in node_list for b in adjacency[a] if b in node_set and a < b
-    )
+    edge_list = []
+    add = edge_list.append
+    for a in node_list:
+        la = loc_names[a]
+        for b, data in adjacency[a].items():
+            if a < b and b in node_set:
+                add((la, loc_names[b], round(data.get("length", 0.0) * 100)))
+    edges = tuple(edge_list)
     on_floor, on = [], []
     for b in box_list:
         if b in state.on:

@@ -14,6 +14,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from elvira_pddl.atoms import Action, Atom
+from elvira_pddl.capacity import paused_gc
 from elvira_pddl.domains.compile import (
     LevelState,
     compile_state,
@@ -228,9 +229,10 @@ def plan_hpwa(
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
     try:
-        for level in range(hierarchy.top - 1, -1, -1):
-            plan = _refine_level(ctx, level, plan, goal, Refinement(refinement), window)
-            ctx.record(level).plan_length = len(plan)
+        with paused_gc():  # a task's subproblems are many small acyclic objects: see capacity.paused_gc
+            for level in range(hierarchy.top - 1, -1, -1):
+                plan = _refine_level(ctx, level, plan, goal, Refinement(refinement), window)
+                ctx.record(level).plan_length = len(plan)
     except _Failed as exc:
         status, message = exc.result.status, exc.result.message
         plan = []

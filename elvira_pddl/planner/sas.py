@@ -24,7 +24,7 @@ cached operator set is the same tuple object on every hit (engines may cache the
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
@@ -56,10 +56,19 @@ class SasLayout:
     variable_values: tuple[tuple[str, ...], ...]
     variable_names: tuple[str, ...]
     use_costs: bool
+    #: the map's share of the layout (its move operators are cached there)
+    map_part: _MapPart
 
     @cached_property
     def mutex_groups(self) -> tuple[tuple[tuple[int, int], ...], ...]:
-        return _mutex_groups(self)
+        # they depend only on how many locations and boxes there are
+        shape = (len(self.locations), len(self.boxes))
+        hit = _MUTEX_CACHE.get(shape)
+        if hit is None:
+            if len(_MUTEX_CACHE) >= _MUTEX_CACHE_SIZE:
+                _MUTEX_CACHE.clear()
+            hit = _MUTEX_CACHE[shape] = _mutex_groups(self)
+        return hit
 
     @cached_property
     def header(self) -> str:
@@ -122,19 +131,30 @@ _IMPOSSIBLE_TEXT = _variable(*IMPOSSIBLE_VARIABLE)
 
 
 def _components(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...]) -> dict[str, int]:
-    """Location -> id of its connected component (union-find over the undirected edges)."""
-    parent = {loc: loc for loc in locations}
-
-    def find(x: str) -> str:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
+    """Location -> id of its connected component over the undirected edges; ids numbered in the order of each
+    component's first location."""
+    neighbours: dict[str, list[str]] = {loc: [] for loc in locations}
     for a, b, _ in edges:
-        parent[find(a)] = find(b)
-    roots: dict[str, int] = {}
-    return {loc: roots.setdefault(find(loc), len(roots)) for loc in locations}
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    component: dict[str, int] = {}
+    label = -1
+    for loc in locations:
+        if loc in component:
+            continue
+        label += 1
+        component[loc] = label
+        frontier = [loc]
+        while frontier:
+            for nxt in neighbours[frontier.pop()]:
+                if nxt not in component:
+                    component[nxt] = label
+                    frontier.append(nxt)
+    return component
+
+
+_MUTEX_CACHE: dict[tuple[int, int], tuple[tuple[tuple[int, int], ...], ...]] = {}
+_MUTEX_CACHE_SIZE = 256
 
 
 def _mutex_groups(layout: SasLayout) -> tuple[tuple[tuple[int, int], ...], ...]:
@@ -174,12 +194,34 @@ def _check(deadline: float | None) -> None:
 _CHUNK = 4096
 
 
-def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], boxes: tuple[str, ...],
-            use_costs: bool, deadline: float | None = None) -> SasLayout:
-    if len(set(locations)) != len(locations) or len(set(boxes)) != len(boxes):
+@dataclass(eq=False)
+class _MapPart:
+    """What a layout takes from its map alone, shared by the layouts of every box set on that map: location
+    numbering, components, move costs, the robot's value names, and (filled on first use) each box's location
+    value names and each component's move operators."""
+
+    locations: tuple[str, ...]
+    loc_index: dict[str, int]
+    component: dict[str, int]
+    move_costs: dict[tuple[str, str], int]
+    robot_values: tuple[str, ...]
+    box_values: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    moves: dict[int, tuple[SasOperator, ...]] = field(default_factory=dict)
+
+    def loc_values(self, box: str) -> tuple[str, ...]:
+        """The value names of ``loc(box)``: at each location, then held."""
+        hit = self.box_values.get(box)
+        if hit is None:
+            hit = self.box_values[box] = tuple([f"Atom box-at({box}, {loc})" for loc in self.locations]
+                                               + [f"Atom holding({box})"])
+        return hit
+
+
+def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
+              deadline: float | None = None) -> _MapPart:
+    if len(set(locations)) != len(locations):
         raise BadInput("duplicate location or box names")
     loc_index = {loc: i for i, loc in enumerate(locations)}
-    box_index = {b: i for i, b in enumerate(boxes)}
     for a, b, _ in edges:
         if a not in loc_index or b not in loc_index:
             raise BadInput(f"edge ({a}, {b}) has an unknown location")
@@ -190,12 +232,41 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
             move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
     _check(deadline)
     component = _components(locations, edges)
+    robot_values = tuple([f"Atom robot-at({loc})" for loc in locations])
+    _check(deadline)
+    return _MapPart(locations, loc_index, component, move_costs, robot_values)
+
+
+_MAP_CACHE: dict[tuple, _MapPart] = {}
+_MAP_CACHE_SIZE = 64
+
+
+def _cached_map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
+                     deadline: float | None) -> _MapPart:
+    """``_map_part`` with a bounded cache (the deadline is not part of the key; nothing is cached when it
+    passes)."""
+    key = (locations, edges, use_costs)
+    hit = _MAP_CACHE.get(key)
+    if hit is None:
+        hit = _map_part(locations, edges, use_costs, deadline)
+        if len(_MAP_CACHE) >= _MAP_CACHE_SIZE:
+            _MAP_CACHE.clear()
+        _MAP_CACHE[key] = hit
+    return hit
+
+
+def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], boxes: tuple[str, ...],
+            use_costs: bool, deadline: float | None = None) -> SasLayout:
+    if len(set(boxes)) != len(boxes):
+        raise BadInput("duplicate location or box names")
+    part = _cached_map_part(locations, edges, use_costs, deadline)
+    box_index = {b: i for i, b in enumerate(boxes)}
     names = ["robot"]
-    values = [tuple(f"Atom robot-at({loc})" for loc in locations)]
+    values = [part.robot_values]
     for b in boxes:
         _check(deadline)
         names += [f"loc-{b}", f"floor-{b}", f"top-{b}"]
-        values.append(tuple(f"Atom box-at({b}, {loc})" for loc in locations) + (f"Atom holding({b})",))
+        values.append(part.loc_values(b))
         values.append((f"Atom on-floor({b})", f"NegatedAtom on-floor({b})"))
         values.append((f"Atom clear({b})",) + tuple(f"Atom on({x}, {b})" for x in boxes if x != b)
                       + ("<none of those>",))
@@ -205,14 +276,15 @@ def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
     return SasLayout(
         locations=locations,
         boxes=boxes,
-        loc_index=loc_index,
+        loc_index=part.loc_index,
         box_index=box_index,
-        component=component,
-        move_costs=move_costs,
+        component=part.component,
+        move_costs=part.move_costs,
         manipulation_cost=MANIPULATION_COST if use_costs else 1,
         variable_values=tuple(values),
         variable_names=tuple(names),
         use_costs=use_costs,
+        map_part=part,
     )
 
 
@@ -258,6 +330,8 @@ _OPERATOR_CACHE_SIZE = 256
 def clear_caches() -> None:
     """Forget the cached layouts and operator sets (benchmarks measuring first calls use this)."""
     _LAYOUT_CACHE.clear()
+    _MAP_CACHE.clear()
+    _MUTEX_CACHE.clear()
     _OPERATOR_CACHE.clear()
 
 
@@ -274,6 +348,23 @@ def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...
     return hit
 
 
+def _move_operators(part: _MapPart, component: int, deadline: float | None) -> tuple[SasOperator, ...]:
+    """The move operators within ``component`` of a map (cached in ``part``; ``DeadlineReached`` as
+    ``_operators``, nothing cached then)."""
+    hit = part.moves.get(component)
+    if hit is not None:
+        return hit
+    make, op, li = tuple.__new__, SasOperator, part.loc_index
+    moves = [(a, b, cost) for (a, b), cost in part.move_costs.items() if part.component[a] == component]
+    ops: list[SasOperator] = []
+    for start in range(0, len(moves), _CHUNK):
+        _check(deadline)
+        ops.extend(make(op, (f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost))
+                   for a, b, cost in moves[start:start + _CHUNK])
+    hit = part.moves[component] = tuple(ops)
+    return hit
+
+
 def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
                sites: tuple[str, ...] | None = None, deadline: float | None = None) -> tuple[SasOperator, ...]:
     """The operators usable from ``component`` on the ``movable`` boxes, with manipulation only at ``sites``
@@ -284,12 +375,7 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     op = SasOperator
     make = tuple.__new__  # SasOperator(...) without the named tuple's Python-level __new__: same object
     li = layout.loc_index
-    moves = [(a, b, cost) for (a, b), cost in layout.move_costs.items() if layout.component[a] == component]
-    ops: list[SasOperator] = []
-    for start in range(0, len(moves), _CHUNK):
-        _check(deadline)
-        ops.extend(make(op, (f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost))
-                   for a, b, cost in moves[start:start + _CHUNK])
+    ops = list(_move_operators(layout.map_part, component, deadline))
     allowed = None if sites is None else set(sites)
     places = [loc for loc in layout.locations
               if layout.component[loc] == component and (allowed is None or loc in allowed)]
