@@ -208,7 +208,7 @@ def compile_state(
 
     # edges in a deterministic order (a networkx subgraph view iterates a set: hash order)
     adjacency = graph.adj
-    edge_list = []
+    edge_list: list[tuple[str, str, int]] = []
     add = edge_list.append
     for a in node_list:
         la = loc_names[a]
