@@ -37,7 +37,8 @@ class Compiled:
 
     def plan_ids(self, plan: list[Action]) -> list[Action]:
         """A plan in PDDL names -> the same plan in world/hierarchy ids."""
-        return [(step[0],) + tuple(self.to_id[x] for x in step[1:]) for step in plan]
+        to_id = self.to_id.__getitem__
+        return [(step[0], *map(to_id, step[1:])) for step in plan]
 
     def plan_names(self, plan: list[Action]) -> list[Action]:
         """A plan in world/hierarchy ids -> PDDL names."""
@@ -150,9 +151,10 @@ def relevant_boxes(world: World, goal: Iterable[Atom]) -> set[str]:
 def _location_names(nodes: list[str], taken: set[str], world_names: dict[str, str], level: int) -> dict[str, str]:
     names: dict[str, str] = {}
     used: set[str] = set()
+    named = world_names.__getitem__ if level == 0 else sanitise
     for node in nodes:
-        name = world_names[node] if level == 0 else sanitise(node)
-        if name in taken or name in used:
+        name = named(node)
+        if name in used or name in taken:
             suffix = 1
             while f"{name}-l{level}-{suffix}" in taken or f"{name}-l{level}-{suffix}" in used:
                 suffix += 1
@@ -193,8 +195,8 @@ def compile_state(
     (``stacking_pairs``).
     """
     level = state.level
-    node_list = sorted(graph.nodes) if nodes is None else sorted(set(nodes))
-    node_set = set(node_list)
+    node_set = set(graph.nodes if nodes is None else nodes)
+    node_list = sorted(node_set)
     box_list = sorted(world.boxes) if boxes is None else sorted(set(boxes))
     box_set = set(box_list)
     world_names = world.pddl_names()

@@ -222,12 +222,10 @@ def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...
     if len(set(locations)) != len(locations):
         raise BadInput("duplicate location or box names")
     loc_index = {loc: i for i, loc in enumerate(locations)}
-    for a, b, _ in edges:
-        if a not in loc_index or b not in loc_index:
-            raise BadInput(f"edge ({a}, {b}) has an unknown location")
-    _check(deadline)
     move_costs: dict[tuple[str, str], int] = {}
     for a, b, cost in edges:
+        if a not in loc_index or b not in loc_index:
+            raise BadInput(f"edge ({a}, {b}) has an unknown location")
         if a != b:
             move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
     _check(deadline)
