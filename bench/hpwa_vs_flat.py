@@ -1,8 +1,10 @@
 """HPWA against flat planning on the same world and tasks, side by side in one run.
 
 Per task: naive flat (no relevance pruning), flat with pruning, HPWA on the rooms hierarchy and on the deepest
-builder hierarchy (``groups``): planning time, expanded states, plan cost (metres) and the ratios; every plan is
-validated on the full flat problem with unified-planning's validator; the median HPWA (rooms) time per task. Then
+builder hierarchy (``groups``): planning time (wall; the totals also in CPU time), expanded states, plan cost
+(metres) and the ratios; every plan is validated on the full flat problem with unified-planning's validator; the
+median HPWA (rooms) time per task. The speed-ups of the RESULT line are ratios of wall times, with the same ratios
+of CPU times beside them (``*_cpu``: steadier on a loaded machine). Then
 the per-call time of each engine on a 10-place problem. The last line is the ``RESULT`` line (see bench/RESULTS.md
 for recorded runs).
 
@@ -62,7 +64,7 @@ def main() -> int:
     for name, h in hierarchies.items():
         print(f"  hierarchy {name}: levels {[lv.graph.number_of_nodes() for lv in h.levels]}")
     methods = (["naive"] if not args.skip_naive else []) + ["flat", "hpwa-rooms", "hpwa-groups"]
-    totals = {m: {"time": 0.0, "cost": 0.0, "expanded": 0, "failed": 0} for m in methods}
+    totals = {m: {"time": 0.0, "cpu": 0.0, "cost": 0.0, "expanded": 0, "failed": 0} for m in methods}
     hpwa_task_s: list[float] = []
     hpwa_task_cpu_s: list[float] = []
     print(f"{'task':28} {'method':12} {'status':10} {'time_s':>9} {'expanded':>9} {'cost_m':>9} {'calls':>6} "
@@ -85,6 +87,7 @@ def main() -> int:
                     hpwa_task_cpu_s.append(r.cpu_time_s if r.cpu_time_s is not None else math.nan)
                 t = totals[m]
                 t["time"] += r.planning_time_s
+                t["cpu"] += r.cpu_time_s if r.cpu_time_s is not None else math.nan
                 t["expanded"] += int(r.stats.get("expanded", 0))
                 t["cost"] += r.cost if r.cost is not None else math.nan
                 t["failed"] += int(not r.solved)
@@ -101,16 +104,19 @@ def main() -> int:
         bar.finish()
     print("totals:")
     for m, t in totals.items():
-        print(f"  {m:12} time {t['time']:9.3f} s  expanded {t['expanded']:9d}  cost {t['cost']:10.2f} m  "
+        print(f"  {m:12} time {t['time']:9.3f} s  cpu {t['cpu']:9.3f} s  expanded {t['expanded']:9d}  cost {t['cost']:10.2f} m  "
               f"failed {t['failed']}")
     flat_t, hpwa_t = totals["flat"]["time"], totals["hpwa-rooms"]["time"]
     hpwa_speedup = flat_t / hpwa_t
+    cpu_speedup = totals["flat"]["cpu"] / totals["hpwa-rooms"]["cpu"]
+    deep_cpu_speedup = totals["flat"]["cpu"] / totals["hpwa-groups"]["cpu"]
     deep_speedup = flat_t / totals["hpwa-groups"]["time"]
     naive_speedup = totals["naive"]["time"] / hpwa_t if "naive" in totals else math.nan
     cost_ratio = totals["hpwa-rooms"]["cost"] / totals["flat"]["cost"]
     deep_cost_ratio = totals["hpwa-groups"]["cost"] / totals["flat"]["cost"]
-    print(f"HPWA rooms: {hpwa_speedup:.2f}x faster than pruned flat, cost ratio {cost_ratio:.3f}; "
-          f"HPWA groups: {deep_speedup:.2f}x, cost ratio {deep_cost_ratio:.3f}")
+    print(f"HPWA rooms: {hpwa_speedup:.2f}x faster than pruned flat ({cpu_speedup:.2f}x in CPU time), cost ratio "
+          f"{cost_ratio:.3f}; HPWA groups: {deep_speedup:.2f}x ({deep_cpu_speedup:.2f}x CPU), cost ratio "
+          f"{deep_cost_ratio:.3f}")
     task_ms, task_cpu_ms = statistics.median(hpwa_task_s) * 1000, statistics.median(hpwa_task_cpu_s) * 1000
     print(f"HPWA rooms per task: median {task_ms:.2f} ms wall, {task_cpu_ms:.2f} ms CPU")
     problem = ten_place_problem()
@@ -122,7 +128,8 @@ def main() -> int:
     print(f"RESULT hpwa_speedup={hpwa_speedup:.3f} naive_speedup={naive_speedup:.3f} cost_ratio={cost_ratio:.4f} "
           f"engine_overhead_ratio={up_ms / fast_ms:.2f} fast_call_ms={fast_ms:.2f} inprocess_call_ms={in_ms:.2f} "
           f"hpwa_task_ms={task_ms:.2f} hpwa_task_cpu_ms={task_cpu_ms:.2f} deep_speedup={deep_speedup:.3f} "
-          f"deep_cost_ratio={deep_cost_ratio:.4f} engine={engine.name}")
+          f"deep_cost_ratio={deep_cost_ratio:.4f} hpwa_speedup_cpu={cpu_speedup:.3f} "
+          f"deep_speedup_cpu={deep_cpu_speedup:.3f} engine={engine.name}")
     return 0
 
 
