@@ -19,7 +19,7 @@ from elvira_pddl.domains.problem import PlanningProblem
 from elvira_pddl.domains.semantics import plan_cost, simulate
 from elvira_pddl.domains.validate import validate_with_up
 from elvira_pddl.errors import BadInput, UsageError
-from elvira_pddl.planner import native
+from elvira_pddl.planner import native, sas
 from elvira_pddl.planner.base import Fallback, PlanStatus
 from elvira_pddl.planner.fast_engine import FastEngine
 from elvira_pddl.planner.inprocess_engine import InProcessEngine
@@ -199,6 +199,28 @@ def test_fast_downwards_text_is_the_text_of_the_shared_task(problem, use_costs):
     task.check()
     assert sas_text(problem) == sas_task_text(task)
     assert sas_task(problem).operators is task.operators  # the cached tuple: compiled once per component
+
+
+@settings(max_examples=80, deadline=None, derandomize=True)
+@given(problem=box_problems())
+def test_a_map_cached_for_other_boxes_gives_the_same_task(problem):
+    """The map's share of a task (numbering, value names, move operators) is cached by the map's content and
+    shared by every box set on it: a task built on a map that another box set cached is the task built cold,
+    and its move operators are the other task's objects."""
+    other = dataclasses.replace(problem, boxes=(), on_floor=(), on=(), holding=None,
+                                goal=(("robot-at", problem.robot),), sites=None, stack_pairs=None)
+    sas.clear_caches()
+    try:
+        cold = sas_task(problem)
+    except BadInput:
+        return
+    sas.clear_caches()
+    moves = sas_task(other).operators
+    warm = sas_task(problem)
+    assert warm.operators is not cold.operators
+    assert warm == cold
+    assert sas_task_text(warm) == sas_task_text(cold)
+    assert all(a is b for a, b in zip(warm.operators, moves)) and all(op.name.startswith("move ") for op in moves)
 
 
 @settings(max_examples=80, deadline=None, derandomize=True)

@@ -19,6 +19,11 @@ only for locations in the robot's connected component and boxes it can reach; op
 actions (``move a b``), so ``sas_plan`` lines are the plan. The variables, mutexes and their text depend only on
 the map and box set, the operators (and their text) on the component, boxes and sites: both are cached, and a
 cached operator set is the same tuple object on every hit (engines may cache their compiled form by identity).
+What depends on the map alone (the location numbering, components, move costs, the robot's and each box's
+location value names, each component's move operators) is cached a level below, keyed by the map's content
+(locations, edges, costs flag), so every box set on one map shares it: HPWA's abstract level is one map across a
+world's tasks, flat planning's ground level too. The mutex groups depend only on the numbers of locations and
+boxes and are cached by those.
 """
 
 from __future__ import annotations
