@@ -8,7 +8,7 @@ unified-planning's validator as well.
 
 from __future__ import annotations
 
-from collections import Counter
+from dataclasses import replace
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -71,6 +71,25 @@ def test_a_stopover_is_dropped_and_the_box_carried_straight_on() -> None:
     assert metric_cost(problem, better) == 404 < metric_cost(problem, detour)
 
 
+def test_a_tower_is_built_where_most_of_its_boxes_are() -> None:
+    # the goal stacks y and z (both at l1) onto x (at l5) and does not say where: carrying x to l1 once beats
+    # carrying y and z to l5 one by one
+    problem = _line(6, boxes=("x", "y", "z"), robot="l0", on_floor=(("x", "l5"), ("y", "l1"), ("z", "l1")), on=(),
+                    goal=(("on", "y", "x"), ("on", "z", "y")))
+    to_x = _with_moves(problem, [("pick-up", "y", "l1"), ("stack", "y", "x", "l5"), ("pick-up", "z", "l1"),
+                                 ("stack", "z", "y", "l5")])
+    simulate(problem, to_x)
+    better = reorder_manipulations(problem, to_x, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l5"), ("put-down", "x", "l1"),
+                                                      ("pick-up", "y", "l1"), ("stack", "y", "x", "l1"),
+                                                      ("pick-up", "z", "l1"), ("stack", "z", "y", "l1")]
+    assert metric_cost(problem, better) == 906 < metric_cost(problem, to_x) == 1304
+    # where the goal fixes the tower's place, it stays
+    fixed = replace(problem, goal=problem.goal + (("box-at", "x", "l5"),))
+    assert reorder_manipulations(fixed, to_x, edge_costs(fixed)) == to_x
+
+
 def test_a_plan_without_a_better_order_comes_back_unchanged() -> None:
     problem = _line(4, boxes=("x",), robot="l0", on_floor=(("x", "l1"),), on=(), goal=(("box-at", "x", "l3"),))
     plan = _with_moves(problem, [("pick-up", "x", "l1"), ("put-down", "x", "l3")])
@@ -124,5 +143,5 @@ def test_reordering_keeps_a_plan_and_never_makes_it_dearer(problem: PlanningProb
     simulate(problem, improved)
     assert metric_cost(problem, reordered) <= metric_cost(problem, found.plan)
     assert metric_cost(problem, improved) <= metric_cost(problem, found.plan)
-    # the same manipulations, or fewer (a dropped stopover takes two away), never new ones
-    assert not Counter(s for s in reordered if s[0] != "move") - Counter(s for s in found.plan if s[0] != "move")
+    # only the boxes the plan moved are moved
+    assert {s[1] for s in reordered if s[0] != "move"} <= {s[1] for s in found.plan if s[0] != "move"}

@@ -1,13 +1,14 @@
-"""Reordering a plan's manipulations: or-opt over blocks of manipulations and dropped stopovers, reconnected by
-shortest routes.
+"""Reordering a plan's manipulations: or-opt over blocks of manipulations, dropped stopovers and stacks built
+elsewhere, reconnected by shortest routes.
 
 A boxnav plan is its sequence of manipulations (pick-up, put-down, stack, unstack, each at a location) joined by
 runs of moves; with the moves recomputed as shortest routes, its cost is the manipulations' cost plus the length
 of the tour through their places, from the robot's start (and on to the goal's robot place when the goal names
 one). Greedy searches solve multi-box tasks fast but visit the boxes in a poor order (box A carried across the
 building, then box B fetched from next to A's start) and make stopovers (a box set down on the way to free the
-hand, and taken again later from the same place). ``reorder_manipulations`` repeats two local-search moves until
-neither helps (at most ``MAX_PASSES`` rounds):
+hand, and taken again later from the same place), and build a stack where its bottom box stands, however far
+the others are. ``reorder_manipulations`` repeats three local-search moves until none helps (at most
+``MAX_PASSES`` rounds):
 
 * **or-opt** (the local search of vehicle routing, Or 1976): a block of up to ``MAX_BLOCK`` consecutive
   manipulations is moved to the position where it shortens the tour most. The robot has one hand and every
@@ -16,10 +17,13 @@ neither helps (at most ``MAX_PASSES`` rounds):
 * **dropping a stopover**: a box released at a place and taken again there by its next manipulation is carried
   straight on instead; the manipulations in between (which needed the hand) move to where the hand is empty, and
   the order is then or-opted; kept when the tour is shorter.
+* **moving a stack's base**: the bottom box of a stack the plan builds is carried, once clear, to the place of
+  another manipulation, and every later manipulation of the stack's boxes follows it there; the order is then
+  or-opted; kept when the tour is shorter and the goal still holds (a goal that fixes the stack's place keeps it).
 
 Every candidate is simulated from the state before its first change (the states before each manipulation are
-kept) and must reach the goal; the result is a valid plan, never dearer than its input, with the same
-manipulations or fewer. Distances come from one Dijkstra per place the manipulations use, never all pairs of the
+kept) and must reach the goal; the result is a valid plan, never dearer than its input, that moves no box the
+input does not move. Distances come from one Dijkstra per place the manipulations use, never all pairs of the
 graph.
 """
 
@@ -86,8 +90,8 @@ def _goal_place(problem: PlanningProblem) -> str | None:
 
 def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action],
                           costs: dict[tuple[str, str], int]) -> list[Action]:
-    """``plan`` (valid) with its manipulations reordered (or-opt, stopovers dropped) and its moves made shortest
-    routes when that shortened the manipulations' tour; else ``plan`` unchanged. ``costs`` holds both directions
+    """``plan`` (valid) with its manipulations reordered (or-opt, stopovers dropped, stacks built elsewhere) and
+    its moves made shortest routes when that shortened the manipulations' tour; else ``plan`` unchanged. ``costs`` holds both directions
     of every edge (``improve.edge_costs``)."""
     order = [step for step in plan if step[0] != "move"]
     if len(order) < 2:
@@ -97,6 +101,7 @@ def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action],
     for _ in range(MAX_PASSES):
         changed = search.or_opt()
         changed = search.drop_stopover() or changed
+        changed = search.move_base() or changed
         improved = improved or changed
         if not changed:
             break
@@ -217,6 +222,53 @@ class _Reordering:
         self._set(best)
         return True
 
+    def move_base(self) -> bool:
+        """Build a stack elsewhere, if that pays: the box at the bottom of a stack the plan builds (a box that a
+        later manipulation stacks onto for the first time) is carried, once clear and before the first box is
+        stacked on it, to the place of another manipulation and set on the floor there; every later manipulation of the stack's boxes follows it there
+        (``_follow``), and the order is then or-opted; kept when the tour is shorter and the goal (which may fix
+        the stack's place) still holds. Whether one was moved."""
+        order, states, empty = self.order, self.states, self.empty
+        best_cost, best = self.tour(order), None
+        targets = sorted({_place(m) for m in order})
+        for k, step in enumerate(order):
+            if step[0] != "stack":
+                continue
+            base, here = step[2], step[3]
+            if any(m[0] == "stack" and m[2] == base for m in order[:k]):
+                continue  # not the first box stacked on it
+            # the last point before k where the hand is empty and the base is clear at its place
+            j = next((j for j in range(k, -1, -1) if empty[j] and ("clear", base) in states[j][0]
+                      and ("box-at", base, here) in states[j][0]), None)
+            if j is None:
+                continue
+            atoms = states[j][0]
+            under = next((a[2] for a in atoms if a[0] == "on" and a[1] == base), None)
+            take = ("pick-up", base, here) if under is None else ("unstack", base, under, here)
+            ranked = []
+            for there in targets:
+                if there == here:
+                    continue
+                moved = _follow(self.problem, states[j], [take, ("put-down", base, there)] + order[j:], here, there,
+                                self.edges)
+                if moved is not None:
+                    ranked.append((self.tour(order[:j] + moved), there, order[:j] + moved))
+            ranked.sort(key=lambda r: r[0])
+            first = next((c for _, _, c in ranked if self.valid(c, j)), None)
+            if first is None:
+                continue
+            trial = _Reordering(self.problem, first, self.routes, self.edges, like=self)
+            for _ in range(MAX_PASSES):
+                if not trial.or_opt():
+                    break
+            cost = trial.tour(trial.order)
+            if cost < best_cost:
+                best_cost, best = cost, trial.order
+        if best is None:
+            return False
+        self._set(best)
+        return True
+
     def _placed(self, block: list[Action], rest: list[Action], slots: list[int], i: int) -> list[Action] | None:
         """``block`` inserted into ``rest`` at the slot (an index of ``rest``) where the tour is shortest among those
         where the result is valid; ``rest`` equals the current order before index ``i``."""
@@ -230,6 +282,30 @@ class _Reordering:
             if self.valid(candidate, min(i, j)):
                 return candidate
         return None
+
+
+def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequence[Action], old: str, new: str,
+            edges: set[tuple[str, str]]) -> list[Action] | None:
+    """``steps`` from the state ``prefix`` with every manipulation at ``old`` of a box that is now at ``new`` (a box
+    taken, or the box stacked onto) made there; None when a step does not apply."""
+    atoms, here = set(prefix[0]), prefix[1]
+    out: list[Action] = []
+    for step in steps:
+        if _place(step) == old and step[0] != "put-down":
+            touched = step[2] if step[0] == "stack" else step[1]
+            if ("box-at", touched, new) in atoms:
+                step = (*step[:-1], new)
+        place = _place(step)
+        if place != here:
+            atoms.discard(("robot-at", here))
+            atoms.add(("robot-at", place))
+            here = place
+        try:
+            apply_step(edges, atoms, step)
+        except InvalidPlan:
+            return None
+        out.append(step)
+    return out
 
 
 def _manipulation(problem: PlanningProblem) -> int:
