@@ -30,7 +30,7 @@ graph.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Action, Atom, PlanningProblem
 from elvira_pddl.domains.routes import Routes
@@ -52,20 +52,23 @@ def _valid(problem: PlanningProblem, prefix: tuple[set[Atom], str], order: Seque
     state ``prefix`` (atoms and the robot's place) and reach the goal."""
     atoms, here = set(prefix[0]), prefix[1]
     for step in order:
-        place = _place(step)
-        if place != here:
-            atoms.discard(("robot-at", here))
-            atoms.add(("robot-at", place))
-            here = place
+        here = _drive(atoms, here, _place(step))
         try:
             apply_step(edges, atoms, step)
         except InvalidPlan:
             return False
     end = _goal_place(problem)
     if end is not None:
-        atoms.discard(("robot-at", here))
-        atoms.add(("robot-at", end))
+        _drive(atoms, here, end)
     return all(a in atoms for a in problem.goal)
+
+
+def _drive(atoms: set[Atom], here: str, place: str) -> str:
+    """The robot taken from ``here`` to ``place`` in ``atoms`` (the moves between left out); ``place``."""
+    if place != here:
+        atoms.discard(("robot-at", here))
+        atoms.add(("robot-at", place))
+    return place
 
 
 def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tuple[str, str]]
@@ -75,10 +78,7 @@ def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tupl
     here = problem.robot
     states = [(set(atoms), here)]
     for step in order:
-        if _place(step) != here:
-            atoms.discard(("robot-at", here))
-            here = _place(step)
-            atoms.add(("robot-at", here))
+        here = _drive(atoms, here, _place(step))
         apply_step(edges, atoms, step)
         states.append((set(atoms), here))
     return states, [("hand-empty",) in a for a, _ in states]
@@ -193,8 +193,11 @@ class _Reordering:
         and the box carried straight on. The rest of the order then often wants to change too (what came before
         the box was taken may now fit better elsewhere), so each candidate is judged after or-opt on it; whether
         one was dropped."""
+        return self._adopt_best(self._without_stopovers())
+
+    def _without_stopovers(self) -> Iterator[list[Action]]:
+        """For each stopover, the order without it (the manipulations in between placed best), when valid."""
         order, empty = self.order, self.empty
-        best_cost, best = self.tour(order), None
         for i, step in enumerate(order):
             if step[0] not in ("put-down", "stack"):
                 continue
@@ -208,28 +211,20 @@ class _Reordering:
                                                      if empty[j if j < i else j + shift]], i)
             else:
                 first = rest if self.valid(rest, i) else None
-            if first is None:
-                continue
-            trial = _Reordering(self.problem, first, self.routes, self.edges, like=self)
-            for _ in range(MAX_PASSES):
-                if not trial.or_opt():
-                    break
-            cost = trial.tour(trial.order)
-            if cost < best_cost:
-                best_cost, best = cost, trial.order
-        if best is None:
-            return False
-        self._set(best)
-        return True
+            if first is not None:
+                yield first
 
     def move_base(self) -> bool:
         """Build a stack elsewhere, if that pays: the box at the bottom of a stack the plan builds (a box that a
         later manipulation stacks onto for the first time) is carried, once clear and before the first box is
-        stacked on it, to the place of another manipulation and set on the floor there; every later manipulation of the stack's boxes follows it there
-        (``_follow``), and the order is then or-opted; kept when the tour is shorter and the goal (which may fix
-        the stack's place) still holds. Whether one was moved."""
+        stacked on it, to the place of another manipulation and set on the floor there; every later manipulation
+        of the stack's boxes follows it there (``_follow``), and the order is then or-opted; kept when the tour is
+        shorter and the goal (which may fix the stack's place) still holds. Whether one was moved."""
+        return self._adopt_best(self._with_bases_moved())
+
+    def _with_bases_moved(self) -> Iterator[list[Action]]:
+        """For each stack the plan builds, the order with its base moved where the tour is shortest, when valid."""
         order, states, empty = self.order, self.states, self.empty
-        best_cost, best = self.tour(order), None
         targets = sorted({_place(m) for m in order})
         for k, step in enumerate(order):
             if step[0] != "stack":
@@ -255,8 +250,14 @@ class _Reordering:
                     ranked.append((self.tour(order[:j] + moved), there, order[:j] + moved))
             ranked.sort(key=lambda r: r[0])
             first = next((c for _, _, c in ranked if self.valid(c, j)), None)
-            if first is None:
-                continue
+            if first is not None:
+                yield first
+
+    def _adopt_best(self, candidates: Iterable[list[Action]]) -> bool:
+        """Each of ``candidates`` (valid orders) or-opted until no block moves; the one with the shortest tour
+        becomes the current order when it is shorter than the current one. Whether it did."""
+        best_cost, best = self.tour(self.order), None
+        for first in candidates:
             trial = _Reordering(self.problem, first, self.routes, self.edges, like=self)
             for _ in range(MAX_PASSES):
                 if not trial.or_opt():
@@ -295,11 +296,7 @@ def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequ
             touched = step[2] if step[0] == "stack" else step[1]
             if ("box-at", touched, new) in atoms:
                 step = (*step[:-1], new)
-        place = _place(step)
-        if place != here:
-            atoms.discard(("robot-at", here))
-            atoms.add(("robot-at", place))
-            here = place
+        here = _drive(atoms, here, _place(step))
         try:
             apply_step(edges, atoms, step)
         except InvalidPlan:
