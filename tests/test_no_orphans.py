@@ -51,8 +51,9 @@ def _commands(out: Path) -> dict[str, list[str]]:
         "plan-fast": ["plan", str(PROBLEMS / "elvira-xl.json"), *HARD_GOAL, "--engine", "fast", "--search",
                       "optimal", "--method", "flat"],
         "plan-inprocess": ["plan", str(PROBLEMS / "elvira-xl.json"), *HARD_GOAL, "--method", "flat"],
+        # 1000 generations take minutes (50 took about 5 s, within the latest kill)
         "optimize": ["optimize", str(PROBLEMS / "elvira-end.json"), "--history",
-                     str(PROBLEMS / "elvira-end-history.jsonl"), "--workers", "2", "--generations", "50",
+                     str(PROBLEMS / "elvira-end-history.jsonl"), "--workers", "2", "--generations", "1000",
                      "--out", str(out / "best.json"), "--quiet"],
         "simulate": ["simulate", "--scenario", "small", "--hours", "2", "--workers", "2", "--quiet",
                      "--out", str(out / "sim")],
