@@ -13,8 +13,8 @@ weighted A* cannot, within ``GREEDY_BUDGET_S``, its plan made cheaper by ``domai
 action elimination, the manipulations reordered); when it does not finish in time, lama-first (greedy search can
 stray into a plateau that lama-first's landmarks avoid, and the other way round) within the same budget, improved
 the same way; when neither finishes, both again, sharing the time left. Lama-first used to run beside greedy
-search, the cheaper plan kept; with the reordering its plans were cheaper on 6 of 30 multi-box tasks by 1-3% and
-dearer on 10 by up to 25%, for up to 2 s of CPU a task (bench/RESULTS.md), so it now runs only when greedy
+search, the cheaper plan kept; with the reordering its plans were cheaper on 6 of 30 multi-box tasks by 0.3-3.4%
+and dearer on 10 by up to 25%, for up to 2 s of CPU a task (bench/RESULTS.md), so it now runs only when greedy
 search fails.
 
 On an engine with a memory cap (the in-process engine) the first two stages are bounded by the memory their
@@ -45,7 +45,8 @@ WASTAR_BUDGET_S = 0.25
 #: On engines with a memory cap that hand a problem to a search they cannot cap (``PortfolioEngine._limit``), a
 #: memory-budgeted stage's time budget is this many times ``budget_s``: only a safety net.
 MEMORY_SAFETY = 8.0
-#: The seconds each greedy search of the second stage may take; the third stage shares what is left.
+#: The seconds greedy search (second stage) and lama-first (third stage) may take each; the last stage shares
+#: what is left.
 GREEDY_BUDGET_S = 2.0
 #: The memory (MB) each greedy search of the second stage may fill on engines with a memory cap: what the
 #: in-process greedy search fills in about ``GREEDY_BUDGET_S`` (measured on the campus-s history's multi-box

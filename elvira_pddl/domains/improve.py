@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from elvira_pddl.domains.problem import MANIPULATION_COST, Action, Atom, PlanningProblem
+from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.reorder import reorder_manipulations
 from elvira_pddl.domains.routes import Routes
 from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
@@ -41,15 +41,16 @@ def metric_cost(problem: PlanningProblem, plan: Sequence[Action], costs: dict[tu
               ) -> int:
     """The plan's cost under the problem's metric."""
     costs = edge_costs(problem) if costs is None else costs
-    manipulation = MANIPULATION_COST if problem.use_costs else 1
+    manipulation = problem.manipulation_cost
     return sum(costs[(s[1], s[2])] if s[0] == "move" else manipulation for s in plan)
 
 
 def shorten_routes(problem: PlanningProblem, plan: Sequence[Action],
-                   costs: dict[tuple[str, str], int] | None = None) -> list[Action]:
-    """``plan`` with each run of moves replaced by a shortest path between its ends (when that is cheaper)."""
+                   costs: dict[tuple[str, str], int] | None = None, routes: Routes | None = None) -> list[Action]:
+    """``plan`` with each run of moves replaced by a shortest path between its ends (when that is cheaper);
+    ``routes``: the shortest routes over ``costs``, when the caller has them already."""
     costs = edge_costs(problem) if costs is None else costs
-    routes = Routes(costs)
+    routes = Routes(costs) if routes is None else routes
     result: list[Action] = []
     i = 0
     while i < len(plan):
@@ -108,12 +109,13 @@ def improve_plan(problem: PlanningProblem, plan: Sequence[Action], reorder: bool
     """A plan for ``problem`` at most as costly as ``plan`` (a valid plan), by routes, elimination and (unless not
     ``reorder``) reordering."""
     costs = edge_costs(problem)
+    routes = Routes(costs)  # one set of shortest-route trees for every round and step
     current = list(plan)
     cost = metric_cost(problem, current, costs)
     for _ in range(MAX_ROUNDS):
-        better = eliminate_actions(problem, shorten_routes(problem, current, costs), costs)
+        better = eliminate_actions(problem, shorten_routes(problem, current, costs, routes), costs)
         if reorder:
-            reordered = reorder_manipulations(problem, better, costs)
+            reordered = reorder_manipulations(problem, better, costs, routes)
             if metric_cost(problem, reordered, costs) < metric_cost(problem, better, costs):
                 better = reordered
         new = metric_cost(problem, better, costs)

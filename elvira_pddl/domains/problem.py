@@ -63,6 +63,11 @@ class PlanningProblem:
             object.__setattr__(self, "_key", k)
         return self._key  # type: ignore[return-value]
 
+    @property
+    def manipulation_cost(self) -> int:
+        """The cost of one pick-up, put-down, stack or unstack under the problem's metric."""
+        return MANIPULATION_COST if self.use_costs else 1
+
     def ground_action_count(self) -> int:
         """How many ground actions the task has (moves both ways, and manipulation at every location)."""
         n_loc = len(self.locations) if self.sites is None else len(self.sites)

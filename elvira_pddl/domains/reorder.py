@@ -32,7 +32,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable, Iterator, Sequence
 
-from elvira_pddl.domains.problem import MANIPULATION_COST, Action, Atom, PlanningProblem
+from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.routes import Routes
 from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
 
@@ -88,15 +88,16 @@ def _goal_place(problem: PlanningProblem) -> str | None:
     return next((a[1] for a in problem.goal if a[0] == "robot-at"), None)
 
 
-def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action],
-                          costs: dict[tuple[str, str], int]) -> list[Action]:
+def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action], costs: dict[tuple[str, str], int],
+                          routes: Routes | None = None) -> list[Action]:
     """``plan`` (valid) with its manipulations reordered (or-opt, stopovers dropped, stacks built elsewhere) and
-    its moves made shortest routes when that shortened the manipulations' tour; else ``plan`` unchanged. ``costs`` holds both directions
-    of every edge (``improve.edge_costs``)."""
+    its moves made shortest routes when that shortened the manipulations' tour; else ``plan`` unchanged.
+    ``costs`` holds both directions of every edge (``improve.edge_costs``); ``routes``: the shortest routes over
+    them, when the caller has them already."""
     order = [step for step in plan if step[0] != "move"]
     if len(order) < 2:
         return list(plan)
-    search = _Reordering(problem, order, Routes(costs), set(costs))
+    search = _Reordering(problem, order, Routes(costs) if routes is None else routes, set(costs))
     improved = False
     for _ in range(MAX_PASSES):
         changed = search.or_opt()
@@ -125,7 +126,7 @@ class _Reordering:
             names = [self.start, self.end] + sorted({_place(m) for m in order} - {self.start, self.end})
             self.index = {name: k for k, name in enumerate(names) if name is not None}
             self.dist = [[0.0 if a is None or b is None else routes.distance(a, b) for b in names] for a in names]
-        self.manipulation = _manipulation(problem)
+        self.manipulation = problem.manipulation_cost
         self._set(order)
 
     def _set(self, order: list[Action]) -> None:
@@ -303,10 +304,6 @@ def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequ
             return None
         out.append(step)
     return out
-
-
-def _manipulation(problem: PlanningProblem) -> int:
-    return MANIPULATION_COST if problem.use_costs else 1
 
 
 def _with_routes(order: Sequence[Action], start: str, end: str | None, routes: Routes) -> list[Action]:

@@ -34,6 +34,7 @@ from functools import cached_property
 
 from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
+from elvira_pddl.graphs import component_labels
 from elvira_pddl.planner.sastask import SasOperator, SasTask, operator_text
 
 #: variable index of the robot; box ``i`` has ``loc`` at ``1 + 3 i``, ``floor`` at ``2 + 3 i``, ``top`` at ``3 + 3 i``
@@ -135,27 +136,13 @@ def _variable(name: str, values: tuple[str, ...]) -> str:
 _IMPOSSIBLE_TEXT = _variable(*IMPOSSIBLE_VARIABLE)
 
 
-def _components(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...]) -> dict[str, int]:
+def _components(locations: tuple[str, ...], loc_index: dict[str, int],
+                edges: tuple[tuple[str, str, int], ...]) -> dict[str, int]:
     """Location -> id of its connected component over the undirected edges; ids numbered in the order of each
     component's first location."""
-    neighbours: dict[str, list[str]] = {loc: [] for loc in locations}
-    for a, b, _ in edges:
-        neighbours[a].append(b)
-        neighbours[b].append(a)
-    component: dict[str, int] = {}
-    label = -1
-    for loc in locations:
-        if loc in component:
-            continue
-        label += 1
-        component[loc] = label
-        frontier = [loc]
-        while frontier:
-            for nxt in neighbours[frontier.pop()]:
-                if nxt not in component:
-                    component[nxt] = label
-                    frontier.append(nxt)
-    return component
+    labels = component_labels(len(locations), ((loc_index[a], loc_index[b]) for a, b, _ in edges))
+    ids: dict[int, int] = {}
+    return {loc: ids.setdefault(label, len(ids)) for loc, label in zip(locations, labels)}
 
 
 _MUTEX_CACHE: dict[tuple[int, int], tuple[tuple[tuple[int, int], ...], ...]] = {}
@@ -234,7 +221,7 @@ def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...
         if a != b:
             move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
     _check(deadline)
-    component = _components(locations, edges)
+    component = _components(locations, loc_index, edges)
     robot_values = tuple([f"Atom robot-at({loc})" for loc in locations])
     _check(deadline)
     return _MapPart(locations, loc_index, component, move_costs, robot_values)
