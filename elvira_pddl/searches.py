@@ -30,8 +30,8 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
-from elvira_pddl.domains.improve import improve_plan, metric_cost
-from elvira_pddl.domains.problem import PlanningProblem
+from elvira_pddl.domains.improve import edge_costs, improve_plan, metric_cost
+from elvira_pddl.domains.problem import Action, PlanningProblem
 from elvira_pddl.errors import UsageError
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planner.registry import get_engine
@@ -147,6 +147,16 @@ class PortfolioEngine:
             if solved:
                 return self._best(problem, solved, stage, tally, index)
         return self._answer(last, tally, len(self.stages) - 1, 0.0)
+
+    def improve(self, problem: PlanningProblem, plan: list[Action]) -> tuple[list[Action], float]:
+        """``plan`` (valid for ``problem``) improved as this portfolio's improving stages improve their plans, and
+        the cost saved; unchanged (saved 0) when no stage improves. HPWA improves its stitched plan with it."""
+        improving = [s for s in self.stages if s.improve]
+        if not improving:
+            return list(plan), 0.0
+        costs = edge_costs(problem)
+        better = improve_plan(problem, plan, any(s.reorder for s in improving))
+        return better, float(metric_cost(problem, plan, costs) - metric_cost(problem, better, costs))
 
     @staticmethod
     def _limit(stage: Stage, engine: Engine, problem: PlanningProblem, left: float | None,

@@ -23,6 +23,7 @@ from elvira_pddl.domains.compile import (
     compile_ground,
     compile_level,
     relevant_boxes,
+    stack_hubs,
     stacking_pairs,
 )
 from elvira_pddl.domains.improve import eliminate_actions, improve_plan, metric_cost, shorten_routes
@@ -31,6 +32,7 @@ from elvira_pddl.domains.semantics import simulate
 from elvira_pddl.domains.validate import validate_with_up
 from elvira_pddl.errors import BadInput, UsageError
 from elvira_pddl.generator import generate_world
+from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
 from elvira_pddl.history import read_history
 from elvira_pddl.methods import plan_task
@@ -271,6 +273,42 @@ def test_stacking_pairs_are_the_stacks_and_the_goal() -> None:
 
 
 # --------------------------------------------------------------------- HPWA on multi-box tasks
+def test_a_tower_from_far_apart_gets_a_manipulation_site_between_its_boxes() -> None:
+    # a star: three arms of 10, 10 and 30 m from the centre c; the tower's boxes stand at the arms' ends
+    graph = Graph()
+    for leaf, length in (("a", 10.0), ("b", 10.0), ("d", 30.0)):
+        graph.add_edge("c", leaf, length=length)
+    nodes = {"a", "b", "c", "d"}
+    state = LevelState(0, "a", {"x": "a", "y": "b", "z": "d"}, {})
+    tower = (("on", "y", "x"), ("on", "z", "y"))
+    assert stack_hubs(graph, nodes, state, tower) == {"c"}
+    # the goal fixes the tower's place, the boxes come from two nodes, or the centre is outside the problem
+    assert stack_hubs(graph, nodes, state, tower + (("box-at", "x", "a"),)) == set()
+    assert stack_hubs(graph, nodes, LevelState(0, "a", {"x": "a", "y": "b", "z": "b"}, {}), tower) == set()
+    assert stack_hubs(graph, nodes - {"c"}, state, tower) == set()
+    # the robot's node stands for the box in its hand
+    assert stack_hubs(graph, nodes, LevelState(0, "d", {"x": "a", "y": "b"}, {}, holding="z"), tower) == {"c"}
+
+
+def test_hpwa_improves_the_plan_it_stitched_and_says_by_how_much() -> None:
+    world = World.from_dict(json.loads((Path(__file__).parents[1] / "problems" / "elvira-end.json").read_text()))
+    hierarchy = rooms_hierarchy(world)
+    tasks = random_tasks(world, 3, np.random.default_rng(3), max_boxes=5, min_boxes=5, kinds=[TaskKind.TOWER])
+    engine = make_engine("inprocess")
+    plain = PortfolioEngine(engine.engines, tuple(replace(s, improve=False) for s in engine.stages), "plain")
+    gained = 0.0
+    for task in tasks:
+        result = plan_task(world, task.goal, engine, hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
+        assert result.solved and result.stats["validated"] == 1.0
+        ind.simulate_world_plan(world.to_dict(), result.plan, task.goal)
+        gained += result.stats["improved"]
+        assert result.stats["improved"] >= 0.0
+        unimproved = plan_task(world, task.goal, plain, hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
+        assert unimproved.stats["improved"] == 0.0  # no stage improves: neither does HPWA
+        assert result.cost is not None and unimproved.cost is not None and result.cost <= unimproved.cost + 1e-6
+    assert gained > 0.0
+
+
 @pytest.mark.parametrize("kind", [TaskKind.MOVE, TaskKind.TOWER, TaskKind.CLEAR])
 def test_hpwa_solves_multi_box_tasks_with_the_default_search(kind: TaskKind, tmp_path: Path) -> None:
     world = generate_campus(2, 2, 6, seed=8, n_boxes=24)

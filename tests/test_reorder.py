@@ -90,6 +90,96 @@ def test_a_tower_is_built_where_most_of_its_boxes_are() -> None:
     assert reorder_manipulations(fixed, to_x, edge_costs(fixed)) == to_x
 
 
+def test_a_base_move_is_judged_with_its_stopovers_dropped() -> None:
+    # found by a search over drawn problems: the bases of both goal stacks are carried to l0 and the boxes on them
+    # fetched one by one; that pays only once the stopovers the base moves leave behind are dropped as well
+    edges = (("l0", "l1", 1), ("l0", "l2", 1))
+    problem = PlanningProblem(name="drawn", locations=("l0", "l1", "l2"), edges=edges,
+                              boxes=("b0", "b1", "b2", "b3", "b4", "b5"), robot="l0",
+                              on_floor=(("b0", "l1"), ("b2", "l1"), ("b4", "l0")), on=(("b1", "b0"), ("b5", "b1")),
+                              goal=(("box-at", "b0", "l0"), ("on", "b3", "b0"), ("on", "b1", "b3"),
+                                    ("box-at", "b2", "l0"), ("on", "b5", "b2")), holding="b3")
+    plan = [("move", "l0", "l1"), ("put-down", "b3", "l1"), ("unstack", "b5", "b1", "l1"), ("stack", "b5", "b2", "l1"),
+            ("unstack", "b1", "b0", "l1"), ("stack", "b1", "b3", "l1"), ("pick-up", "b0", "l1"), ("move", "l1", "l0"),
+            ("put-down", "b0", "l0"), ("move", "l0", "l1"), ("unstack", "b5", "b2", "l1"), ("put-down", "b5", "l1"),
+            ("pick-up", "b2", "l1"), ("move", "l1", "l0"), ("put-down", "b2", "l0"), ("move", "l0", "l1"),
+            ("pick-up", "b5", "l1"), ("move", "l1", "l0"), ("stack", "b5", "b2", "l0"), ("move", "l0", "l1"),
+            ("unstack", "b1", "b3", "l1"), ("put-down", "b1", "l1"), ("pick-up", "b3", "l1"), ("move", "l1", "l0"),
+            ("stack", "b3", "b0", "l0"), ("move", "l0", "l1"), ("pick-up", "b1", "l1"), ("move", "l1", "l0"),
+            ("stack", "b1", "b3", "l0")]
+    simulate(problem, plan)
+    better = reorder_manipulations(problem, plan, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert metric_cost(problem, better) == 21 < metric_cost(problem, plan) == 29
+
+
+def test_a_stopover_is_moved_to_where_the_robot_comes_back() -> None:
+    # holding z, the robot drives to l0 to set it down and dig out x, which goes to l1, then fetches z back from
+    # l0: z set down at l1 from the start saves the second round trip
+    problem = _line(2, boxes=("x", "y", "z"), robot="l1", on_floor=(("x", "l0"),), on=(("y", "x"),), holding="z",
+                    goal=(("box-at", "x", "l1"), ("on", "z", "x")))
+    plan = _with_moves(problem, [("put-down", "z", "l0"), ("unstack", "y", "x", "l0"), ("put-down", "y", "l0"),
+                                 ("pick-up", "x", "l0"), ("put-down", "x", "l1"), ("pick-up", "z", "l0"),
+                                 ("stack", "z", "x", "l1")])
+    simulate(problem, plan)
+    better = reorder_manipulations(problem, plan, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert [s for s in better if s[0] != "move"] == [("put-down", "z", "l1"), ("unstack", "y", "x", "l0"),
+                                                      ("put-down", "y", "l0"), ("pick-up", "x", "l0"),
+                                                      ("put-down", "x", "l1"), ("pick-up", "z", "l1"),
+                                                      ("stack", "z", "x", "l1")]
+    assert metric_cost(problem, better) == 207 < metric_cost(problem, plan) == 407
+
+
+def test_a_tower_of_boxes_from_far_apart_is_built_between_them() -> None:
+    # x, y and z stand at the ends of a star's three arms; building the tower at its centre c, where no box
+    # stands, saves the robot a trip along an arm
+    edges = (("c", "a", 100), ("c", "b", 100), ("c", "d", 100))
+    problem = PlanningProblem(name="star", locations=("a", "b", "c", "d"), edges=edges, boxes=("x", "y", "z"),
+                              robot="c", on_floor=(("x", "a"), ("y", "b"), ("z", "d")), on=(),
+                              goal=(("on", "y", "x"), ("on", "z", "y")))
+    moves = {("c", "b"): [("move", "c", "b")], ("b", "a"): [("move", "b", "c"), ("move", "c", "a")],
+             ("a", "d"): [("move", "a", "c"), ("move", "c", "d")], ("d", "a"): [("move", "d", "c"), ("move", "c", "a")]}
+    at_x = [*moves["c", "b"], ("pick-up", "y", "b"), *moves["b", "a"], ("stack", "y", "x", "a"), *moves["a", "d"],
+            ("pick-up", "z", "d"), *moves["d", "a"], ("stack", "z", "y", "a")]
+    simulate(problem, at_x)
+    better = reorder_manipulations(problem, at_x, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert {s[-1] for s in better if s[0] == "stack"} == {"c"}
+    assert metric_cost(problem, better) == 606 < metric_cost(problem, at_x) == 704
+
+
+def test_a_box_is_taken_along_and_set_down_until_its_turn() -> None:
+    # y, at the robot's start, goes on top of z, which goes onto x at l2; the plan fetches z first and comes back
+    # for y. Carried along on the first trip and set down at l2 until z is stacked, y needs no trip of its own
+    problem = _line(3, boxes=("x", "y", "z"), robot="l0", on_floor=(("x", "l2"), ("y", "l0"), ("z", "l2")), on=(),
+                    goal=(("box-at", "x", "l2"), ("on", "z", "x"), ("on", "y", "z")))
+    plan = _with_moves(problem, [("pick-up", "z", "l2"), ("stack", "z", "x", "l2"), ("pick-up", "y", "l0"),
+                                 ("stack", "y", "z", "l2")])
+    simulate(problem, plan)
+    better = reorder_manipulations(problem, plan, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert [s for s in better if s[0] != "move"] == [("pick-up", "y", "l0"), ("put-down", "y", "l2"),
+                                                      ("pick-up", "z", "l2"), ("stack", "z", "x", "l2"),
+                                                      ("pick-up", "y", "l2"), ("stack", "y", "z", "l2")]
+    assert metric_cost(problem, better) == 206 < metric_cost(problem, plan) == 604
+
+
+def test_a_base_the_plan_carries_is_set_down_where_the_tower_is_best() -> None:
+    # the plan carries x to l2 and builds there from boxes at l4: x set down at l4 in the first place
+    problem = _line(5, boxes=("x", "y", "z"), robot="l0", on_floor=(("x", "l0"), ("y", "l4"), ("z", "l4")), on=(),
+                    goal=(("on", "y", "x"), ("on", "z", "y")))
+    plan = _with_moves(problem, [("pick-up", "x", "l0"), ("put-down", "x", "l2"), ("pick-up", "y", "l4"),
+                                 ("stack", "y", "x", "l2"), ("pick-up", "z", "l4"), ("stack", "z", "y", "l2")])
+    simulate(problem, plan)
+    better = reorder_manipulations(problem, plan, edge_costs(problem))
+    validate_with_up(problem, better)
+    assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l0"), ("put-down", "x", "l4"),
+                                                      ("pick-up", "y", "l4"), ("stack", "y", "x", "l4"),
+                                                      ("pick-up", "z", "l4"), ("stack", "z", "y", "l4")]
+    assert metric_cost(problem, better) == 406 < metric_cost(problem, plan) == 1006
+
+
 def test_a_plan_without_a_better_order_comes_back_unchanged() -> None:
     problem = _line(4, boxes=("x",), robot="l0", on_floor=(("x", "l1"),), on=(), goal=(("box-at", "x", "l3"),))
     plan = _with_moves(problem, [("pick-up", "x", "l1"), ("put-down", "x", "l3")])

@@ -8,6 +8,8 @@ subset and a box subset into a problem; ``compile_level`` does it from the world
 
 from __future__ import annotations
 
+import heapq
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -122,6 +124,60 @@ def manipulation_sites(state: LevelState, goal: Iterable[Atom], boxes: Iterable[
     if state.holding is not None:
         sites.add(state.robot)
     return sites
+
+
+def stack_hubs(graph: Graph, nodes: set[str], state: LevelState, goal: Iterable[Atom]) -> set[str]:
+    """For each stack the goal builds without fixing its place (no ``box-at`` atom on its boxes) from boxes at
+    three or more nodes: the node of ``nodes`` nearest in sum to its boxes' nodes (over ``graph``'s edge
+    ``length``, within ``nodes``; ties by name). A stack of boxes from far apart is built best between them, at
+    a node where none of them may stand: adding it to the manipulation sites keeps such plans possible."""
+    goal = tuple(goal)
+    under = {atom[1]: atom[2] for atom in goal if atom[0] == "on"}
+    if len(under) < 2:
+        return set()
+    placed = {atom[1] for atom in goal if atom[0] == "box-at"}
+    bottom: dict[str, str] = {}
+    for box in set(under) | set(under.values()):
+        b = box
+        while b in under:
+            b = under[b]
+        bottom[box] = b
+    towers: dict[str, list[str]] = {}
+    for box, base in bottom.items():
+        towers.setdefault(base, []).append(box)
+    hubs: set[str] = set()
+    for boxes in towers.values():
+        if placed & set(boxes):
+            continue
+        where = [state.robot if b == state.holding else state.box_node(b) for b in sorted(boxes)]
+        starts = [n for n in where if n is not None and n in nodes]
+        if len(set(starts)) < 3:
+            continue
+        total: dict[str, float] | None = None
+        for start in starts:
+            dist = _distances(graph, nodes, start)
+            total = dict(dist) if total is None else {n: t + dist[n] for n, t in total.items() if n in dist}
+        if total:
+            hubs.add(min(total, key=lambda n: (total[n], n)))
+    return hubs
+
+
+def _distances(graph: Graph, nodes: set[str], source: str) -> dict[str, float]:
+    """Shortest distances (edge ``length``) from ``source`` to the nodes of ``nodes`` it reaches within them."""
+    dist = {source: 0.0}
+    heap = [(0.0, source)]
+    adjacency = graph.adj
+    while heap:
+        d, u = heapq.heappop(heap)
+        if d > dist[u]:
+            continue
+        for v, data in adjacency[u].items():
+            if v in nodes:
+                nd = d + data.get("length", 0.0)
+                if nd < dist.get(v, math.inf):
+                    dist[v] = nd
+                    heapq.heappush(heap, (nd, v))
+    return dist
 
 
 def stacking_pairs(state: LevelState, goal: Iterable[Atom], boxes: Iterable[str]) -> set[tuple[str, str]]:
@@ -241,7 +297,9 @@ def compile_state(
                 raise BadInput(f"goal object {x!r} is not in the problem")
         goal_atoms.append((atom[0], *args))
     holding = box_names.get(state.holding) if state.holding is not None else None
-    sites = manipulation_sites(state, goal, box_list) & node_set if prune_sites else None
+    goal = tuple(goal)
+    sites = (manipulation_sites(state, goal, box_list) & node_set) | stack_hubs(graph, node_set, state, goal) \
+        if prune_sites else None
     pairs = sorted((box_names[b], box_names[u]) for b, u in stacking_pairs(state, goal, box_list)) if prune_sites \
         else None
     problem = PlanningProblem(

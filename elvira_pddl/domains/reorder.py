@@ -41,6 +41,12 @@ from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
 MAX_BLOCK = 6
 #: Passes over every (block, position) pair at most.
 MAX_PASSES = 8
+#: Places tried for a stack's base: the valid ones where the tour, before or-opt, is shortest.
+BASE_TARGETS = 3
+#: Base moves whose stopovers are dropped before they are judged: the shortest after or-opt.
+SETTLED = 2
+#: Places considered for each stack besides the manipulations' own: those nearest in sum to its boxes.
+HUBS = 2
 
 def _place(action: Action) -> str:
     return action[-1]
@@ -97,12 +103,15 @@ def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action], cost
     order = [step for step in plan if step[0] != "move"]
     if len(order) < 2:
         return list(plan)
-    search = _Reordering(problem, order, Routes(costs) if routes is None else routes, set(costs))
+    routes = Routes(costs) if routes is None else routes
+    search = _Reordering(problem, order, routes, set(costs), hubs=_hubs(problem, order, routes))
     improved = False
     for _ in range(MAX_PASSES):
         changed = search.or_opt()
         changed = search.drop_stopover() or changed
         changed = search.move_base() or changed
+        changed = search.move_stopover() or changed
+        changed = search.split_carry() or changed
         improved = improved or changed
         if not changed:
             break
@@ -113,17 +122,21 @@ class _Reordering:
     """The current order of the manipulations, the places of its tour, the state before each manipulation."""
 
     def __init__(self, problem: PlanningProblem, order: list[Action], routes: Routes,
-                 edges: set[tuple[str, str]], like: _Reordering | None = None) -> None:
-        """The reordering of ``order``; ``like``: one of the same manipulations whose distance table to share."""
+                 edges: set[tuple[str, str]], like: _Reordering | None = None, hubs: Sequence[str] = ()) -> None:
+        """The reordering of ``order``; ``like``: one of the same manipulations whose distance table (and hubs) to
+        share; ``hubs``: places where a stack may be built besides those of the manipulations."""
         self.problem = problem
         self.routes, self.edges = routes, edges
         self.start, self.end = problem.robot, _goal_place(problem)
         self.index: dict[str, int]
         self.dist: list[list[float]]
+        self.hubs: tuple[str, ...]
         if like is not None:
-            self.index, self.dist = like.index, like.dist
+            self.index, self.dist, self.hubs = like.index, like.dist, like.hubs
         else:  # places as indices into a distance table: 0 the start, 1 the end (none: 0 from and to everywhere)
-            names = [self.start, self.end] + sorted({_place(m) for m in order} - {self.start, self.end})
+            self.hubs = tuple(hubs)
+            names = [self.start, self.end] + sorted(({_place(m) for m in order} | set(hubs))
+                                                    - {self.start, self.end})
             self.index = {name: k for k, name in enumerate(names) if name is not None}
             self.dist = [[0.0 if a is None or b is None else routes.distance(a, b) for b in names] for a in names]
         self.manipulation = problem.manipulation_cost
@@ -215,18 +228,66 @@ class _Reordering:
             if first is not None:
                 yield first
 
+    def move_stopover(self) -> bool:
+        """Set a stopover's box down elsewhere, if that pays: a box put down at a place and picked up there again
+        by its next manipulation is put down and picked up at another place of the tour (a manipulation's place or
+        a stack's hub) instead, best where the robot passes between the two; the order is then or-opted; kept when
+        the tour is shorter. Whether one was moved."""
+        return self._adopt_best(self._with_stopovers_moved())
+
+    def _with_stopovers_moved(self) -> Iterator[list[Action]]:
+        """For each stopover, the order with its place moved where the tour is shortest, when valid."""
+        order = self.order
+        targets = sorted({_place(m) for m in order} | set(self.hubs))
+        for i, step in enumerate(order):
+            if step[0] != "put-down":
+                continue
+            box, here = step[1], step[2]
+            k = next((m for m in range(i + 1, len(order)) if order[m][1] == box), None)
+            if k is None or order[k] != ("pick-up", box, here):
+                continue
+            ranked = []
+            for there in targets:
+                if there != here:
+                    candidate = list(order)
+                    candidate[i], candidate[k] = ("put-down", box, there), ("pick-up", box, there)
+                    ranked.append((self.tour(candidate), candidate))
+            ranked.sort(key=lambda r: r[0])
+            yield from itertools.islice((c for cost, c in ranked
+                                         if cost < self.tour(order) and self.valid(c, i)), 1)
+
+    def split_carry(self) -> bool:
+        """Carry a box in two legs, if that pays: a box taken at one place and stacked or set down at another is
+        set down at its destination on an earlier pass instead (a new stopover there), and taken the last few
+        metres when its turn comes; the earlier leg is placed by or-opt. Whether one was split."""
+        return self._adopt_best(self._with_carries_split())
+
+    def _with_carries_split(self) -> Iterator[list[Action]]:
+        """For each carry between two places, the order with it split at its destination, when valid."""
+        order = self.order
+        for i, step in enumerate(order):
+            if step[0] not in ("pick-up", "unstack") or i + 1 >= len(order):
+                continue
+            box, here, end = step[1], _place(step), order[i + 1]
+            there = _place(end)
+            if end[1] != box or there == here:
+                continue
+            candidate = order[:i + 1] + [("put-down", box, there), ("pick-up", box, there)] + order[i + 1:]
+            if self.valid(candidate, i):
+                yield candidate
+
     def move_base(self) -> bool:
         """Build a stack elsewhere, if that pays: the box at the bottom of a stack the plan builds (a box that a
         later manipulation stacks onto for the first time) is carried, once clear and before the first box is
         stacked on it, to the place of another manipulation and set on the floor there; every later manipulation
         of the stack's boxes follows it there (``_follow``), and the order is then or-opted; kept when the tour is
         shorter and the goal (which may fix the stack's place) still holds. Whether one was moved."""
-        return self._adopt_best(self._with_bases_moved())
+        return self._adopt_best(self._with_bases_moved(), settle_stopovers=True)
 
     def _with_bases_moved(self) -> Iterator[list[Action]]:
         """For each stack the plan builds, the order with its base moved where the tour is shortest, when valid."""
         order, states, empty = self.order, self.states, self.empty
-        targets = sorted({_place(m) for m in order})
+        targets = sorted({_place(m) for m in order} | set(self.hubs))
         for k, step in enumerate(order):
             if step[0] != "stack":
                 continue
@@ -241,35 +302,49 @@ class _Reordering:
             atoms = states[j][0]
             under = next((a[2] for a in atoms if a[0] == "on" and a[1] == base), None)
             take = ("pick-up", base, here) if under is None else ("unstack", base, under, here)
+            # a base the plan carried here is set down at the new place in the first place
+            p = next((p for p in range(k - 1, -1, -1) if order[p][1] == base), None)
+            carried = p is not None and order[p] == ("put-down", base, here)
             ranked = []
             for there in targets:
                 if there == here:
                     continue
-                moved = _follow(self.problem, states[j], [take, ("put-down", base, there)] + order[j:], here, there,
-                                self.edges)
+                if carried:
+                    assert p is not None
+                    start, steps = p, [("put-down", base, there)] + order[p + 1:]
+                else:
+                    start, steps = j, [take, ("put-down", base, there)] + order[j:]
+                moved = _follow(self.problem, states[start], steps, here, there, self.edges)
                 if moved is not None:
-                    ranked.append((self.tour(order[:j] + moved), there, order[:j] + moved))
+                    ranked.append((self.tour(order[:start] + moved), there, order[:start] + moved))
             ranked.sort(key=lambda r: r[0])
-            first = next((c for _, _, c in ranked if self.valid(c, j)), None)
-            if first is not None:
-                yield first
+            low = p if carried and p is not None else j
+            yield from itertools.islice((c for _, _, c in ranked if self.valid(c, low)), BASE_TARGETS)
 
-    def _adopt_best(self, candidates: Iterable[list[Action]]) -> bool:
-        """Each of ``candidates`` (valid orders) or-opted until no block moves; the one with the shortest tour
-        becomes the current order when it is shorter than the current one. Whether it did."""
-        best_cost, best = self.tour(self.order), None
+    def _adopt_best(self, candidates: Iterable[list[Action]], settle_stopovers: bool = False) -> bool:
+        """Each of ``candidates`` (valid orders) or-opted until no block moves; with ``settle_stopovers`` the
+        ``SETTLED`` shortest of them then have their stopovers dropped in turn, or-opting after each. The one with
+        the shortest tour becomes the current order when it is shorter than the current one. Whether it did."""
+        trials = []
         for first in candidates:
             trial = _Reordering(self.problem, first, self.routes, self.edges, like=self)
-            for _ in range(MAX_PASSES):
-                if not trial.or_opt():
-                    break
-            cost = trial.tour(trial.order)
-            if cost < best_cost:
-                best_cost, best = cost, trial.order
-        if best is None:
+            trial.settle(False)
+            trials.append((trial.tour(trial.order), len(trials), trial))
+        trials.sort(key=lambda t: t[:2])
+        if settle_stopovers:
+            for _, _, trial in trials[:SETTLED]:
+                trial.settle(True)
+            trials = sorted(((t.tour(t.order), k, t) for _, k, t in trials), key=lambda t: t[:2])
+        if not trials or trials[0][0] >= self.tour(self.order):
             return False
-        self._set(best)
+        self._set(trials[0][2].order)
         return True
+
+    def settle(self, stopovers: bool) -> None:
+        """Or-opt until no block moves (with ``stopovers``, dropping a stopover whenever or-opt is done)."""
+        for _ in range(MAX_PASSES):
+            if not self.or_opt() and not (stopovers and self.drop_stopover()):
+                break
 
     def _placed(self, block: list[Action], rest: list[Action], slots: list[int], i: int) -> list[Action] | None:
         """``block`` inserted into ``rest`` at the slot (an index of ``rest``) where the tour is shortest among those
@@ -284,6 +359,44 @@ class _Reordering:
             if self.valid(candidate, min(i, j)):
                 return candidate
         return None
+
+
+def _hubs(problem: PlanningProblem, order: Sequence[Action], routes: Routes) -> list[str]:
+    """For each stack ``order`` builds, the ``HUBS`` places (where the problem allows manipulation) nearest in
+    sum to the places its boxes come from: a stack of boxes from far apart is built best between them, in a
+    place none of them stands at. Computed from the shortest-route trees of the boxes' places, which the tour
+    needs anyway."""
+    onto: dict[str, list[str]] = {}
+    source: dict[str, str] = {}
+    for step in order:
+        source.setdefault(step[1], _place(step))
+        if step[0] == "stack":
+            onto.setdefault(step[2], []).append(step[1])
+            source.setdefault(step[2], _place(step))
+    stacked = {b for boxes in onto.values() for b in boxes}
+    allowed = None if problem.sites is None else set(problem.sites)
+    found: list[str] = []
+    for base in sorted(set(onto) - stacked):
+        tower, todo = {base}, [base]
+        while todo:
+            for box in onto.get(todo.pop(), ()):
+                if box not in tower:
+                    tower.add(box)
+                    todo.append(box)
+        places = [source[b] for b in sorted(tower)]
+        if len(set(places)) < 3:  # two places: building at either is as short as anywhere between
+            continue
+        total: dict[str, float] = {}
+        for k, place in enumerate(places):
+            for node, d in routes.distances(place).items():
+                if k == 0:
+                    if allowed is None or node in allowed:
+                        total[node] = d
+                elif node in total:
+                    total[node] += d
+        reached = [node for node in total if all(node in routes.distances(p) for p in places)]
+        found += sorted(reached, key=lambda node: (total[node], node))[:HUBS]
+    return sorted(set(found))
 
 
 def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequence[Action], old: str, new: str,

@@ -46,6 +46,10 @@ class Routes:
             tree = self._trees[source] = _dijkstra(self._adjacency, source)
         return tree
 
+    def distances(self, a: str) -> dict[str, int]:
+        """The distance from ``a`` to every location reachable from it."""
+        return self._tree(a)[0]
+
     def distance(self, a: str, b: str) -> float:
         return self._tree(a)[0].get(b, float("inf"))
 

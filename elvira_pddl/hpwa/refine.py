@@ -55,6 +55,8 @@ class _Context:
     cached_time: float = 0.0
     process_cpu: float | None = 0.0  # None once a call could not measure its planner process
     cached_cpu: float = 0.0
+    #: every place a level-0 subproblem spanned: the scope of the final improvement (``_improve_whole``)
+    ground_nodes: set[str] = field(default_factory=set)
 
     def remaining(self, nodes: int) -> float | None:
         """Seconds left for the next planner call; ``_Failed`` (a timeout) once the task's deadline has passed."""
@@ -97,6 +99,8 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     if _satisfied(state, goal):
         return []
     in_scope = {b for b in ctx.boxes if b == state.holding or state.box_node(b) in nodes}
+    if state.level == 0:
+        ctx.ground_nodes |= nodes
     compiled = compile_state(ctx.world, ctx.hierarchy.levels[state.level].graph, state, goal, nodes, in_scope,
                              ctx.use_costs,
                              prune_sites=ctx.prune_sites)
@@ -205,6 +209,23 @@ def _refine_level(
     return plan
 
 
+def _improve_whole(ctx: _Context, goal: tuple[Atom, ...], plan: list[Action]) -> tuple[list[Action], float]:
+    """The level-0 plan improved as a whole by the engine (``improve``, when it has one) over every place its
+    subproblems spanned, and the cost saved (problem units). Each subproblem's plan was improved on its own; the
+    plan stitched from them was not: only the whole plan can serve boxes of different chunks in a better order
+    or build a stack where the boxes of several chunks meet."""
+    improve = getattr(ctx.engine, "improve", None)
+    if improve is None or sum(1 for step in plan if step[0] != "move") < 3:
+        return plan, 0.0
+    state = LevelState.ground(ctx.world)
+    boxes = {b for b in ctx.boxes if state.box_node(b) in ctx.ground_nodes}
+    compiled = compile_state(ctx.world, ctx.hierarchy.levels[0].graph, state, goal, ctx.ground_nodes, boxes,
+                             ctx.use_costs)
+    names = compiled.plan_names(plan)
+    better, saved = improve(compiled.problem, names)
+    return (compiled.plan_ids(better), saved) if saved > 0 else (plan, 0.0)
+
+
 def plan_hpwa(
     world: World,
     goal: tuple[Atom, ...],
@@ -228,11 +249,13 @@ def plan_hpwa(
                    None if timeout is None else start + timeout, cache, prune_sites=prune_sites)
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
+    improved = 0.0
     try:
         with paused_gc():  # a task's subproblems are many small acyclic objects: see capacity.paused_gc
             for level in range(hierarchy.top - 1, -1, -1):
                 plan = _refine_level(ctx, level, plan, goal, Refinement(refinement), window)
                 ctx.record(level).plan_length = len(plan)
+            plan, improved = _improve_whole(ctx, goal, plan)
     except _Failed as exc:
         status, message = exc.result.status, exc.result.message
         plan = []
@@ -246,6 +269,7 @@ def plan_hpwa(
         "cached": float(sum(r.cached for r in levels)),
         "cached_time_s": ctx.cached_time,
         "cached_cpu_s": ctx.cached_cpu,
+        "improved": improved,
     }
     cpu = None if ctx.process_cpu is None else time.thread_time() - cpu_start + ctx.process_cpu
     result = TaskPlan(status, plan, None, time.perf_counter() - start, stats, levels, message, PlanMethod.HPWA, cpu,
