@@ -7,7 +7,7 @@ of the tour through their places, from the robot's start (and on to the goal's r
 one). Greedy searches solve multi-box tasks fast but visit the boxes in a poor order (box A carried across the
 building, then box B fetched from next to A's start) and make stopovers (a box set down on the way to free the
 hand, and taken again later from the same place), and build a stack where its bottom box stands, however far
-the others are. ``reorder_manipulations`` repeats three local-search moves until none helps (at most
+the others are. ``reorder_manipulations`` repeats five local-search moves until none helps (at most
 ``MAX_PASSES`` rounds):
 
 * **or-opt** (the local search of vehicle routing, Or 1976): a block of up to ``MAX_BLOCK`` consecutive
@@ -18,8 +18,16 @@ the others are. ``reorder_manipulations`` repeats three local-search moves until
   straight on instead; the manipulations in between (which needed the hand) move to where the hand is empty, and
   the order is then or-opted; kept when the tour is shorter.
 * **moving a stack's base**: the bottom box of a stack the plan builds is carried, once clear, to the place of
-  another manipulation, and every later manipulation of the stack's boxes follows it there; the order is then
-  or-opted; kept when the tour is shorter and the goal still holds (a goal that fixes the stack's place keeps it).
+  another manipulation or to the stack's *hub* (the place, where the problem allows manipulation, nearest in sum
+  to the places its boxes come from: a tower of boxes from far apart is built best between them), and every
+  later manipulation of the stack's boxes follows it there; a base the plan carried to its place is set down at
+  the new one instead. The order is then or-opted and, for the most promising candidates, rid of the stopovers
+  the move leaves behind; kept when the tour is shorter and the goal still holds (a goal that fixes the stack's
+  place keeps it).
+* **moving a stopover**: a box set down and taken again at one place is set down and taken at another place of
+  the tour instead, where the robot passes between the two.
+* **splitting a carry**: a box taken at one place and stacked or set down at another is carried along on an
+  earlier pass and set down at its destination until its turn; or-opt places the earlier leg.
 
 Every candidate is simulated from the state before its first change (the states before each manipulation are
 kept) and must reach the goal; the result is a valid plan, never dearer than its input, that moves no box the
@@ -279,9 +287,11 @@ class _Reordering:
     def move_base(self) -> bool:
         """Build a stack elsewhere, if that pays: the box at the bottom of a stack the plan builds (a box that a
         later manipulation stacks onto for the first time) is carried, once clear and before the first box is
-        stacked on it, to the place of another manipulation and set on the floor there; every later manipulation
-        of the stack's boxes follows it there (``_follow``), and the order is then or-opted; kept when the tour is
-        shorter and the goal (which may fix the stack's place) still holds. Whether one was moved."""
+        stacked on it, to the place of another manipulation or to a stack's hub and set on the floor there (a
+        base the plan carried to its place is set down at the new one instead); every later manipulation of the
+        stack's boxes follows it there (``_follow``). Each candidate is or-opted, and the ``SETTLED`` shortest
+        have the stopovers the move leaves behind dropped; kept when the tour is shorter and the goal (which may
+        fix the stack's place) still holds. Whether one was moved."""
         return self._adopt_best(self._with_bases_moved(), settle_stopovers=True)
 
     def _with_bases_moved(self) -> Iterator[list[Action]]:
@@ -303,29 +313,28 @@ class _Reordering:
             under = next((a[2] for a in atoms if a[0] == "on" and a[1] == base), None)
             take = ("pick-up", base, here) if under is None else ("unstack", base, under, here)
             # a base the plan carried here is set down at the new place in the first place
-            p = next((p for p in range(k - 1, -1, -1) if order[p][1] == base), None)
-            carried = p is not None and order[p] == ("put-down", base, here)
+            last = next((p for p in range(k - 1, -1, -1) if order[p][1] == base), None)
+            carried = last if last is not None and order[last] == ("put-down", base, here) else None
             ranked = []
             for there in targets:
                 if there == here:
                     continue
-                if carried:
-                    assert p is not None
-                    start, steps = p, [("put-down", base, there)] + order[p + 1:]
+                if carried is not None:
+                    start, steps = carried, [("put-down", base, there)] + order[carried + 1:]
                 else:
                     start, steps = j, [take, ("put-down", base, there)] + order[j:]
                 moved = _follow(self.problem, states[start], steps, here, there, self.edges)
                 if moved is not None:
                     ranked.append((self.tour(order[:start] + moved), there, order[:start] + moved))
             ranked.sort(key=lambda r: r[0])
-            low = p if carried and p is not None else j
+            low = j if carried is None else carried
             yield from itertools.islice((c for _, _, c in ranked if self.valid(c, low)), BASE_TARGETS)
 
     def _adopt_best(self, candidates: Iterable[list[Action]], settle_stopovers: bool = False) -> bool:
         """Each of ``candidates`` (valid orders) or-opted until no block moves; with ``settle_stopovers`` the
         ``SETTLED`` shortest of them then have their stopovers dropped in turn, or-opting after each. The one with
         the shortest tour becomes the current order when it is shorter than the current one. Whether it did."""
-        trials = []
+        trials: list[tuple[float, int, _Reordering]] = []
         for first in candidates:
             trial = _Reordering(self.problem, first, self.routes, self.edges, like=self)
             trial.settle(False)
