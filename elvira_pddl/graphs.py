@@ -90,7 +90,7 @@ class Graph:
     """An undirected graph of string nodes with attribute dictionaries on nodes and edges (see the module
     docstring for the orders it keeps)."""
 
-    __slots__ = ("_added", "_adj", "_node", "edges", "nodes")
+    __slots__ = ("__weakref__", "_added", "_adj", "_node", "edges", "nodes")
 
     def __init__(self) -> None:
         self._node: dict[str, Attributes] = {}

@@ -47,5 +47,10 @@ class PerObjectMemo(Generic[K, V]):
             self._values[key] = (weakref.ref(obj, forget), value)
         return value
 
+    def clear(self) -> None:
+        """Forget every value (benchmarks measuring first calls use this)."""
+        with self._lock:
+            self._values.clear()
+
     def __len__(self) -> int:
         return len(self._values)

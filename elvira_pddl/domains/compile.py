@@ -15,6 +15,7 @@ from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, Plannin
 from elvira_pddl.errors import BadInput
 from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
+from elvira_pddl.memo import PerObjectMemo
 from elvira_pddl.names import sanitise
 from elvira_pddl.world import World
 
@@ -74,10 +75,16 @@ class LevelState:
         return cls(0, world.robot, floor, on)
 
     @classmethod
-    def from_world(cls, world: World, hierarchy: Hierarchy, level: int) -> LevelState:
-        floor = {b.id: hierarchy.ancestor(b.at, level) for b in world.boxes.values() if b.at is not None}
-        on = {b.id: b.on for b in world.boxes.values() if b.on is not None}
-        return cls(level, hierarchy.ancestor(world.robot, level), floor, on)
+    def from_world(cls, world: World, hierarchy: Hierarchy, level: int,
+                   boxes: Iterable[str] | None = None) -> LevelState:
+        """The world's state at ``level``; with ``boxes``, only those boxes (the others left out: a planner
+        that uses no other box gets the same answers from it, for less)."""
+        wanted = None if boxes is None else boxes if isinstance(boxes, (set, frozenset)) else set(boxes)
+        chosen = world.boxes.values() if wanted is None else [b for b in world.boxes.values() if b.id in wanted]
+        ancestor = hierarchy.ancestor
+        floor = {b.id: ancestor(b.at, level) for b in chosen if b.at is not None}
+        on = {b.id: b.on for b in chosen if b.on is not None}
+        return cls(level, ancestor(world.robot, level), floor, on)
 
     def lift(self, hierarchy: Hierarchy) -> LevelState:
         """The same state one level up (every node replaced by its parent)."""
@@ -140,11 +147,23 @@ def stacking_pairs(state: LevelState, goal: Iterable[Atom], boxes: Iterable[str]
 
 def relevant_boxes(world: World, goal: Iterable[Atom]) -> set[str]:
     """The boxes that can matter for ``goal``: every box it names, with the whole stack that holds each one."""
-    named = {x for atom in goal for x in atom[1:] if x in world.boxes}
+    boxes = world.boxes
+    named = {x for atom in goal for x in atom[1:] if x in boxes}
     result: set[str] = set()
-    for stack in world.stacks():
-        if named & set(stack):
-            result.update(stack)
+    if not named:
+        return result
+    above = {b.on: b.id for b in boxes.values() if b.on is not None}
+    for box in named:
+        bottom = boxes[box]
+        while bottom.on is not None:
+            bottom = boxes[bottom.on]
+        if bottom.id in result or bottom.at is None:
+            continue
+        top = bottom.id
+        result.add(top)
+        while top in above:
+            top = above[top]
+            result.add(top)
     return result
 
 
@@ -162,6 +181,108 @@ def _location_names(nodes: list[str], taken: set[str], world_names: dict[str, st
         used.add(name)
         names[node] = name
     return names
+
+
+@dataclass(frozen=True, eq=False)
+class _MapPart:
+    """What a problem takes from its level's graph and node set alone: the nodes in order, their PDDL names
+    (``to_id`` the other way), the locations and the edges of the problem."""
+
+    node_set: frozenset[str]
+    node_list: list[str]
+    loc_names: dict[str, str]
+    to_id: dict[str, str]
+    locations: tuple[str, ...]
+    edges: tuple[tuple[str, str, int], ...]
+    #: the name map the names were taken from (level 0), kept so that its identity stays its own
+    world_names: dict[str, str]
+
+
+#: map parts kept per graph (node sets); all are dropped when there are more
+_MAPS_PER_GRAPH = 32
+
+
+class _GraphPart:
+    """What ``compile_state`` derives from one graph, kept for as long as the graph lives: each node's
+    neighbours after it (in the adjacency's order, i.e. the order the edges loop of ``compile_state`` meets
+    them) with the edge's cost in centimetres, and the map parts of the node sets met last.
+
+    A graph is not changed once it is planned on (the world and hierarchy builders finish it first; a changed
+    world is a new world with a new graph); the node and edge counts are checked all the same, and a graph
+    whose counts moved gets a fresh part."""
+
+    __slots__ = ("forward", "maps", "names_unique", "sanitised_names", "shape")
+
+    def __init__(self, graph: Graph) -> None:
+        self.reset(graph)
+
+    def reset(self, graph: Graph) -> None:
+        """Derive everything afresh from ``graph``."""
+        self.shape = (graph.number_of_nodes(), graph.number_of_edges())
+        self.forward: dict[str, tuple[tuple[str, int], ...]] = {
+            a: tuple((b, round(data.get("length", 0.0) * 100)) for b, data in nbrs.items() if a < b)
+            for a, nbrs in graph.adj.items()
+        }
+        self.maps: dict[tuple, _MapPart] = {}
+        #: the nodes' sanitised names (an abstract level's location names) and whether no two nodes share one
+        self.sanitised_names = {sanitise(n) for n in graph.nodes}
+        self.names_unique = len(self.sanitised_names) == graph.number_of_nodes()
+
+
+_GRAPH_PARTS: PerObjectMemo[Graph, _GraphPart] = PerObjectMemo()
+
+
+def clear_caches() -> None:
+    """Forget what was derived from graphs (benchmarks measuring first calls use this)."""
+    _GRAPH_PARTS.clear()
+
+
+def _graph_part(graph: Graph) -> _GraphPart:
+    part = _GRAPH_PARTS.get(graph, _GraphPart)
+    if part.shape != (graph.number_of_nodes(), graph.number_of_edges()):
+        part.reset(graph)
+    return part
+
+
+def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names: dict[str, str],
+              box_names: dict[str, str]) -> _MapPart:
+    """The map part of a problem over ``nodes`` of ``graph`` (all of them: None), cached per graph when the
+    location names do not depend on the problem's boxes.
+
+    They do not at level 0 (a world's PDDL names are unique over places and boxes, so ``_location_names``
+    adds no suffix: the names are the world's), nor at an abstract level whose nodes' sanitised names are
+    unique and name none of the problem's boxes (no suffix either: the names are the sanitised ids). Level 0's
+    entries are tied to the world's name map (by identity, which the entry keeps alive), an abstract level's
+    to nothing but the graph.
+    """
+    part = _graph_part(graph)
+    node_set = frozenset(graph.nodes if nodes is None else nodes)
+    if level == 0:
+        cacheable = True
+    else:
+        cacheable = part.names_unique and part.sanitised_names.isdisjoint(box_names.values())
+    key = (node_set, level, id(world_names) if level == 0 else None)
+    if cacheable:
+        hit = part.maps.get(key)
+        if hit is not None and (level != 0 or hit.world_names is world_names):
+            return hit
+    node_list = sorted(node_set)
+    loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
+    forward = part.forward
+    edge_list: list[tuple[str, str, int]] = []
+    add = edge_list.append
+    for a in node_list:
+        la = loc_names[a]
+        for b, cost in forward[a]:
+            if b in node_set:
+                add((la, loc_names[b], cost))
+    made = _MapPart(node_set, node_list, loc_names, {v: k for k, v in loc_names.items()},
+                    tuple([loc_names[n] for n in node_list]), tuple(edge_list), world_names)
+    if cacheable:
+        if len(part.maps) >= _MAPS_PER_GRAPH:
+            part.maps.clear()
+        part.maps[key] = made
+    return made
 
 
 def goal_at_level(hierarchy: Hierarchy, goal: Iterable[Atom], level: int) -> tuple[Atom, ...]:
@@ -195,29 +316,18 @@ def compile_state(
     (``stacking_pairs``).
     """
     level = state.level
-    node_set = set(graph.nodes if nodes is None else nodes)
-    node_list = sorted(node_set)
     box_list = sorted(world.boxes) if boxes is None else sorted(set(boxes))
     box_set = set(box_list)
     world_names = world.pddl_names()
     box_names = {b: world_names[b] for b in box_list}
-    loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
+    part = _map_part(graph, nodes, level, world_names, box_names)
+    node_set, loc_names = part.node_set, part.loc_names
 
     def loc(node: str) -> str:
         if node not in node_set:
             raise BadInput(f"node {node!r} of level {level} is outside the problem")
         return loc_names[node]
 
-    # edges in a deterministic order (a networkx subgraph view iterates a set: hash order)
-    adjacency = graph.adj
-    edge_list: list[tuple[str, str, int]] = []
-    add = edge_list.append
-    for a in node_list:
-        la = loc_names[a]
-        for b, data in adjacency[a].items():
-            if a < b and b in node_set:
-                add((la, loc_names[b], round(data.get("length", 0.0) * 100)))
-    edges = tuple(edge_list)
     on_floor, on = [], []
     for b in box_list:
         if b in state.on:
@@ -246,8 +356,8 @@ def compile_state(
         else None
     problem = PlanningProblem(
         name=sanitise(name or f"{world.name}-l{level}"),
-        locations=tuple(loc_names[n] for n in node_list),
-        edges=edges,
+        locations=part.locations,
+        edges=part.edges,
         boxes=tuple(box_names[b] for b in box_list),
         robot=loc(state.robot),
         on_floor=tuple(on_floor),
@@ -258,8 +368,8 @@ def compile_state(
         sites=None if sites is None else tuple(loc_names[n] for n in sorted(sites)),
         stack_pairs=None if pairs is None else tuple(pairs),
     )
-    to_id = {v: k for k, v in loc_names.items()} | {v: k for k, v in box_names.items()}
-    return Compiled(problem, level, to_id, loc_names, box_names)
+    to_id = part.to_id | {v: k for k, v in box_names.items()}
+    return Compiled(problem, level, to_id, dict(loc_names), box_names)
 
 
 def compile_level(

@@ -178,8 +178,9 @@ def _refine_level(
 ) -> list[Action]:
     """The plan at ``level`` that refines ``plan_above`` (a plan at ``level + 1``)."""
     h, world = ctx.hierarchy, ctx.world
-    state_above = LevelState.from_world(world, h, level + 1)
-    state = LevelState.from_world(world, h, level)
+    # only the boxes the task may use: the others are in no subproblem and move in no plan
+    state_above = LevelState.from_world(world, h, level + 1, ctx.boxes)
+    state = LevelState.from_world(world, h, level, ctx.boxes)
     goal_k = goal_at_level(h, goal, level)
     goal_above = goal_at_level(h, goal, level + 1)
     task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
