@@ -333,15 +333,16 @@ def component_labels(n: int, edges: Iterable[tuple[int, int]]) -> list[int]:
     """A connected-component label of each of ``n`` nodes joined by ``edges`` (union-find: equal labels, same
     component)."""
     root = list(range(n))
-
-    def find(i: int) -> int:
-        while root[i] != i:
-            root[i] = root[root[i]]
-            i = root[i]
-        return i
-
     for a, b in edges:
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            root[ra] = rb
-    return [find(i) for i in range(n)]
+        while root[a] != a:  # path halving, inlined: this runs for every subproblem's map
+            root[a] = a = root[root[a]]
+        while root[b] != b:
+            root[b] = b = root[root[b]]
+        if a != b:
+            root[a] = b
+    for i in range(n):
+        r = root[i]
+        while root[r] != r:
+            r = root[r]
+        root[i] = r
+    return root

@@ -197,6 +197,8 @@ class _MapPart:
     component: dict[str, int]
     move_costs: dict[tuple[str, str], int]
     robot_values: tuple[str, ...]
+    #: how many components there are
+    components: int = 1
     box_values: dict[str, tuple[str, ...]] = field(default_factory=dict)
     moves: dict[int, tuple[SasOperator, ...]] = field(default_factory=dict)
 
@@ -224,7 +226,8 @@ def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...
     component = _components(locations, loc_index, edges)
     robot_values = tuple([f"Atom robot-at({loc})" for loc in locations])
     _check(deadline)
-    return _MapPart(locations, loc_index, component, move_costs, robot_values)
+    count = 1 + max(component.values(), default=0)
+    return _MapPart(locations, loc_index, component, move_costs, robot_values, count)
 
 
 _MAP_CACHE: dict[tuple, _MapPart] = {}
@@ -344,13 +347,15 @@ def _move_operators(part: _MapPart, component: int, deadline: float | None) -> t
     hit = part.moves.get(component)
     if hit is not None:
         return hit
-    make, op, li = tuple.__new__, SasOperator, part.loc_index
-    moves = [(a, b, cost) for (a, b), cost in part.move_costs.items() if part.component[a] == component]
+    make, op, li, where = tuple.__new__, SasOperator, part.loc_index, part.component
+    moves = list(part.move_costs.items())
+    if part.components > 1:
+        moves = [move for move in moves if where[move[0][0]] == component]
     ops: list[SasOperator] = []
     for start in range(0, len(moves), _CHUNK):
         _check(deadline)
-        ops.extend(make(op, (f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost))
-                   for a, b, cost in moves[start:start + _CHUNK])
+        ops += [make(op, (f"move {a} {b}", (), ((ROBOT_VAR, li[a], li[b]),), cost))
+                for (a, b), cost in moves[start:start + _CHUNK]]
     hit = part.moves[component] = tuple(ops)
     return hit
 
@@ -366,9 +371,11 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     make = tuple.__new__  # SasOperator(...) without the named tuple's Python-level __new__: same object
     li = layout.loc_index
     ops = list(_move_operators(layout.map_part, component, deadline))
-    allowed = None if sites is None else set(sites)
-    places = [loc for loc in layout.locations
-              if layout.component[loc] == component and (allowed is None or loc in allowed)]
+    where = layout.component
+    if sites is None:
+        places = [loc for loc in layout.locations if where[loc] == component]
+    else:  # the sites that are locations of the component, in the locations' order
+        places = sorted((loc for loc in set(sites) if loc in li and where[loc] == component), key=li.__getitem__)
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
     # the effects that do not depend on the location, per box and per pair of boxes
     boxes = []
