@@ -80,7 +80,8 @@ class LevelState:
         """The world's state at ``level``; with ``boxes``, only those boxes (the others left out: a planner
         that uses no other box gets the same answers from it, for less)."""
         wanted = None if boxes is None else boxes if isinstance(boxes, (set, frozenset)) else set(boxes)
-        chosen = world.boxes.values() if wanted is None else [b for b in world.boxes.values() if b.id in wanted]
+        everything = world.boxes.values()
+        chosen = everything if wanted is None else [b for b in everything if b.id in wanted]
         ancestor = hierarchy.ancestor
         floor = {b.id: ancestor(b.at, level) for b in chosen if b.at is not None}
         on = {b.id: b.on for b in chosen if b.on is not None}
@@ -267,7 +268,10 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
         if hit is not None and (level != 0 or hit.world_names is world_names):
             return hit
     node_list = sorted(node_set)
-    loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
+    if level == 0:  # the world's names: unique over places and boxes, so _location_names would add no suffix
+        loc_names = {n: world_names[n] for n in node_list}
+    else:
+        loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
     forward = part.forward
     edge_list: list[tuple[str, str, int]] = []
     add = edge_list.append

@@ -135,11 +135,15 @@ def _solve_widening(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], cl
     """Solve over the children of ``clusters``; on failure add neighbour clusters, then take the whole level."""
     level = state.level
     upper_graph = ctx.hierarchy.levels[level + 1].graph
-    attempts = [clusters, clusters | {n for c in clusters for n in upper_graph.neighbors(c)}, None]
     last: _Failed | None = None
-    for widened, attempt in enumerate(attempts):
-        nodes = set(ctx.hierarchy.levels[level].graph.nodes) if attempt is None else _children(
-            ctx.hierarchy, level, attempt)
+    for widened in range(3):
+        if widened == 0:
+            nodes = _children(ctx.hierarchy, level, clusters)
+        elif widened == 1:  # the neighbour clusters too
+            around = {n for c in clusters for n in upper_graph.neighbors(c)}
+            nodes = _children(ctx.hierarchy, level, clusters | around)
+        else:  # the whole level
+            nodes = set(ctx.hierarchy.levels[level].graph.nodes)
         if widened and last is not None and len(nodes) <= last.nodes:
             continue
         try:

@@ -375,7 +375,8 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     if sites is None:
         places = [loc for loc in layout.locations if where[loc] == component]
     else:  # the sites that are locations of the component, in the locations' order
-        places = sorted((loc for loc in set(sites) if loc in li and where[loc] == component), key=li.__getitem__)
+        places = sorted((loc for loc in set(sites) if loc in li and where[loc] == component),
+                        key=li.__getitem__)
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
     # the effects that do not depend on the location, per box and per pair of boxes
     boxes = []
