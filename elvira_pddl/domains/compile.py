@@ -195,8 +195,6 @@ class _MapPart:
     to_id: dict[str, str]
     locations: tuple[str, ...]
     edges: tuple[tuple[str, str, int], ...]
-    #: the name map the names were taken from (level 0), kept so that its identity stays its own
-    world_names: dict[str, str]
 
 
 #: map parts kept per graph (node sets); all are dropped when there are more
@@ -251,10 +249,10 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
     location names do not depend on the problem's boxes.
 
     They do not at level 0 (a world's PDDL names are unique over places and boxes, so ``_location_names``
-    adds no suffix: the names are the world's), nor at an abstract level whose nodes' sanitised names are
-    unique and name none of the problem's boxes (no suffix either: the names are the sanitised ids). Level 0's
-    entries are tied to the world's name map (by identity, which the entry keeps alive), an abstract level's
-    to nothing but the graph.
+    adds no suffix: the names are the world's, each a function of the place's id alone, see
+    ``names.build_name_map``), nor at an abstract level whose nodes' sanitised names are unique and name none of
+    the problem's boxes (no suffix either: the names are the sanitised ids). So an entry depends on the graph
+    and the node set only, and stays right for every world version that keeps the graph.
     """
     part = _graph_part(graph)
     node_set = frozenset(graph.nodes if nodes is None else nodes)
@@ -262,10 +260,10 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
         cacheable = True
     else:
         cacheable = part.names_unique and part.sanitised_names.isdisjoint(box_names.values())
-    key = (node_set, level, id(world_names) if level == 0 else None)
+    key = (node_set, level)
     if cacheable:
         hit = part.maps.get(key)
-        if hit is not None and (level != 0 or hit.world_names is world_names):
+        if hit is not None:
             return hit
     node_list = sorted(node_set)
     if level == 0:  # the world's names: unique over places and boxes, so _location_names would add no suffix
@@ -281,7 +279,7 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
             if b in node_set:
                 add((la, loc_names[b], cost))
     made = _MapPart(node_set, node_list, loc_names, {v: k for k, v in loc_names.items()},
-                    tuple([loc_names[n] for n in node_list]), tuple(edge_list), world_names)
+                    tuple([loc_names[n] for n in node_list]), tuple(edge_list))
     if cacheable:
         if len(part.maps) >= _MAPS_PER_GRAPH:
             part.maps.clear()

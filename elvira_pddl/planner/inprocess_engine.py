@@ -87,7 +87,7 @@ class InProcessEngine:
         start, cpu_start = time.perf_counter(), time.thread_time()
         deadline = None if timeout is None else start + timeout
         try:
-            task = sas_task(problem, deadline)
+            task = sas_task(problem, deadline, mutexes=False)  # the search does not read them
         except DeadlineReached:
             return PlanResult(PlanStatus.TIMEOUT, planning_time_s=time.perf_counter() - start,
                               message="time limit reached while writing the task",

@@ -140,7 +140,9 @@ def _components(locations: tuple[str, ...], loc_index: dict[str, int],
                 edges: tuple[tuple[str, str, int], ...]) -> dict[str, int]:
     """Location -> id of its connected component over the undirected edges; ids numbered in the order of each
     component's first location."""
-    labels = component_labels(len(locations), ((loc_index[a], loc_index[b]) for a, b, _ in edges))
+    labels = component_labels(len(locations), [(loc_index[a], loc_index[b]) for a, b, _ in edges])
+    if labels and labels.count(labels[0]) == len(labels):  # connected (HPWA's subproblems are)
+        return dict.fromkeys(locations, 0)
     ids: dict[int, int] = {}
     return {loc: ids.setdefault(label, len(ids)) for loc, label in zip(locations, labels)}
 
@@ -483,11 +485,12 @@ def _parts(problem: PlanningProblem, deadline: float | None) -> _Parts:
     return _Parts(layout, tuple(values), tuple(sorted(goal.items())), impossible, operators)
 
 
-def sas_task(problem: PlanningProblem, deadline: float | None = None) -> SasTask:
+def sas_task(problem: PlanningProblem, deadline: float | None = None, mutexes: bool = True) -> SasTask:
     """The SAS+ task for ``problem`` (its operators a cached tuple shared by tasks on the same component).
 
     With a ``deadline`` (a ``time.perf_counter()`` value), raises ``DeadlineReached`` when it passes; a malformed
-    problem raises ``BadInput``.
+    problem raises ``BadInput``. Without ``mutexes`` the task has no mutex groups (a search that does not read
+    them, as the in-process one, is spared computing them for every new number of locations and boxes).
     """
     parts = _parts(problem, deadline)
     layout = parts.layout
@@ -497,7 +500,7 @@ def sas_task(problem: PlanningProblem, deadline: float | None = None) -> SasTask
         initial=parts.values,
         goal=parts.goal,
         operators=parts.operators.operators,
-        mutexes=layout.mutex_groups,
+        mutexes=layout.mutex_groups if mutexes else (),
         use_costs=problem.use_costs,
         variable_names=layout.variable_names + extra_names,
     )
