@@ -223,9 +223,17 @@ class _GraphPart:
             for a, nbrs in graph.adj.items()
         }
         self.maps: dict[tuple, _MapPart] = {}
-        #: the nodes' sanitised names (an abstract level's location names) and whether no two nodes share one
-        self.sanitised_names = {sanitise(n) for n in graph.nodes}
-        self.names_unique = len(self.sanitised_names) == graph.number_of_nodes()
+        #: the nodes' sanitised names (an abstract level's location names; found on first use: level 0 names
+        #: its nodes otherwise) and whether no two nodes share one
+        self.sanitised_names: set[str] | None = None
+        self.names_unique = False
+
+    def abstract_names(self, graph: Graph) -> set[str] | None:
+        """The sanitised names of the graph's nodes when no two nodes share one (else None)."""
+        if self.sanitised_names is None:
+            self.sanitised_names = {sanitise(n) for n in graph.nodes}
+            self.names_unique = len(self.sanitised_names) == graph.number_of_nodes()
+        return self.sanitised_names if self.names_unique else None
 
 
 _GRAPH_PARTS: PerObjectMemo[Graph, _GraphPart] = PerObjectMemo()
@@ -259,7 +267,8 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
     if level == 0:
         cacheable = True
     else:
-        cacheable = part.names_unique and part.sanitised_names.isdisjoint(box_names.values())
+        names = part.abstract_names(graph)
+        cacheable = names is not None and names.isdisjoint(box_names.values())
     key = (node_set, level)
     if cacheable:
         hit = part.maps.get(key)
