@@ -139,11 +139,15 @@ def _solve_widening(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], cl
     """Solve over the children of ``clusters``; on failure add neighbour clusters, then take the whole level."""
     level = state.level
     upper_graph = ctx.hierarchy.levels[level + 1].graph
-    attempts = [clusters, clusters | {n for c in clusters for n in upper_graph.neighbors(c)}, None]
     last: _Failed | None = None
-    for widened, attempt in enumerate(attempts):
-        nodes = set(ctx.hierarchy.levels[level].graph.nodes) if attempt is None else _children(
-            ctx.hierarchy, level, attempt)
+    for widened in range(3):
+        if widened == 0:
+            nodes = _children(ctx.hierarchy, level, clusters)
+        elif widened == 1:  # the neighbour clusters too
+            around = {n for c in clusters for n in upper_graph.neighbors(c)}
+            nodes = _children(ctx.hierarchy, level, clusters | around)
+        else:  # the whole level
+            nodes = set(ctx.hierarchy.levels[level].graph.nodes)
         if widened and last is not None and len(nodes) <= last.nodes:
             continue
         try:
@@ -182,8 +186,9 @@ def _refine_level(
 ) -> list[Action]:
     """The plan at ``level`` that refines ``plan_above`` (a plan at ``level + 1``)."""
     h, world = ctx.hierarchy, ctx.world
-    state_above = LevelState.from_world(world, h, level + 1)
-    state = LevelState.from_world(world, h, level)
+    # only the boxes the task may use: the others are in no subproblem and move in no plan
+    state_above = LevelState.from_world(world, h, level + 1, ctx.boxes)
+    state = LevelState.from_world(world, h, level, ctx.boxes)
     goal_k = goal_at_level(h, goal, level)
     goal_above = goal_at_level(h, goal, level + 1)
     task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
