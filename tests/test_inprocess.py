@@ -20,7 +20,7 @@ from elvira_pddl.domains.semantics import plan_cost, simulate
 from elvira_pddl.domains.validate import validate_with_up
 from elvira_pddl.errors import BadInput, UsageError
 from elvira_pddl.planner import native, sas
-from elvira_pddl.planner.base import Fallback, PlanStatus
+from elvira_pddl.planner.base import Fallback, PlanResult, PlanStatus
 from elvira_pddl.planner.fast_engine import FastEngine
 from elvira_pddl.planner.inprocess_engine import InProcessEngine
 from elvira_pddl.planner.registry import DEFAULT_ENGINE, ENGINE_NAMES, get_engine
@@ -70,7 +70,7 @@ def box_problems(draw: st.DrawFn) -> PlanningProblem:
 
 
 def _same_as_fast_downward(problem: PlanningProblem, search: str) -> None:
-    mine = InProcessEngine(search).solve(problem, timeout=60)
+    mine = InProcessEngine(search, exact=True).solve(problem, timeout=60)
     reference = FastEngine(search).solve(problem, timeout=60)
     assert mine.fallback is None
     assert mine.status is reference.status, mine.message
@@ -98,6 +98,53 @@ def test_random_problems_are_solved_as_fast_downward_solves_them(problem):
 @given(problem=box_problems())
 def test_random_problems_greedy_as_fast_downward_greedy(problem):
     _same_as_fast_downward(problem, "greedy")
+
+
+def _raced_against_fast_downward(problem: PlanningProblem) -> PlanResult:
+    """The default "wastar" (raced against a blind search): Fast Downward's plan and counters, or an optimal
+    plan when the blind search ended first, never a dearer one; plans checked by both validators."""
+    mine = InProcessEngine("wastar").solve(problem, timeout=60)
+    reference = FastEngine("wastar").solve(problem, timeout=60)
+    assert mine.fallback is None and mine.status is reference.status, mine.message
+    if not mine.solved:
+        return mine
+    simulate(problem, mine.plan)
+    validate_with_up(problem, mine.plan)
+    assert mine.planner_cost == (plan_cost(problem, mine.plan) if problem.use_costs else len(mine.plan))
+    if mine.stats["optimal"]:
+        assert mine.planner_cost <= reference.planner_cost
+    else:
+        assert mine.plan == reference.plan
+        assert [mine.stats[k] for k in ("expanded", "evaluated", "generated")] == [
+            reference.stats[k] for k in ("expanded", "evaluated", "generated")]
+    return mine
+
+
+@needs_native
+@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(problem=box_problems())
+def test_random_problems_raced_are_never_dearer_than_fast_downward(problem):
+    _raced_against_fast_downward(problem)
+
+
+def ten_places() -> PlanningProblem:
+    """A corridor of ten places with a loop; b2 sits on b1 at p4 and b1 must end on b2 at p8, the robot back at
+    p0: about 1,400 reachable states, on which FF guides the weighted A* poorly (789 evaluations)."""
+    locations = tuple(f"p{i}" for i in range(10))
+    edges = tuple((locations[i], locations[i + 1], 100 + 10 * i) for i in range(9)) + (("p0", "p9", 400),)
+    return PlanningProblem("ten-places", locations, edges, ("b1", "b2"), "p0", (("b1", "p4"),), (("b2", "b1"),),
+                           (("on", "b1", "b2"), ("box-at", "b2", "p8"), ("robot-at", "p0")))
+
+
+@needs_native
+def test_on_a_small_state_space_the_blind_search_ends_the_race_with_an_optimal_plan():
+    problem = ten_places()
+    mine = _raced_against_fast_downward(problem)
+    assert mine.stats["optimal"] == 1.0 and mine.stats["evaluated"] < 789
+    optimal = FastEngine("astar(blind())").solve(problem, timeout=60)
+    assert mine.planner_cost == optimal.planner_cost < FastEngine("wastar").solve(problem, timeout=60).planner_cost
+    exact = InProcessEngine(exact=True).solve(problem, timeout=60)
+    assert exact.stats["optimal"] == 0.0 and exact.stats["blind_expanded"] == 0 and exact.stats["evaluated"] == 789
 
 
 @needs_native

@@ -81,7 +81,7 @@ def sas_tasks(draw: st.DrawFn) -> SasTask:
 @given(task=sas_tasks(), algorithm=st.sampled_from(list(Algorithm)))
 def test_random_tasks_are_solved_as_fast_downward_solves_them(task, algorithm):
     """Same verdict, the same plan step for step, and the same expanded/evaluated/generated counts."""
-    result = native.search(task, algorithm)
+    result = native.search(task, algorithm, exact=True)
     status, fd_plan, fd_stats = fast_downward(task, algorithm)
     assert result.status.value == status
     if status == "solved":
@@ -290,7 +290,7 @@ def larger_task(seed: int) -> SasTask:
 @pytest.mark.parametrize("seed", range(12))
 def test_larger_random_tasks_are_solved_as_fast_downward_solves_them(seed, algorithm):
     task = larger_task(seed)
-    result = native.search(task, algorithm)
+    result = native.search(task, algorithm, exact=True)
     status, fd_plan, fd_stats = fast_downward(task, algorithm)
     assert result.status.value == status
     assert (result.expanded, result.evaluated, result.generated) == (
@@ -298,6 +298,53 @@ def test_larger_random_tasks_are_solved_as_fast_downward_solves_them(seed, algor
     if status == "solved":
         run_plan(task, result.plan)
         assert [task.operators[i].name for i in result.plan] == fd_plan
+
+
+def optimal_cost(task: SasTask) -> int | None:
+    """The optimal plan cost by Fast Downward's A* with the blind heuristic (None: unsolvable)."""
+    run = run_downward(sas_task_text(task), "astar(blind())", 60.0)
+    log = fdlog.parse_search_log(run.stdout, run.exit_code)
+    if run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:
+        return int(log.stats()["plan_cost"])
+    assert log.unsolvable
+    return None
+
+
+def _check_race(task: SasTask) -> native.SearchResult:
+    """The raced search gives Fast Downward's weighted A* plan and counters, or (when the blind search ended
+    first) an optimal plan: never a dearer one than Fast Downward's."""
+    result = native.search(task)
+    status, fd_plan, fd_stats = fast_downward(task, Algorithm.WASTAR)
+    assert result.status.value == status
+    if result.optimal:
+        assert result.cost == optimal_cost(task)
+        if status == "solved":
+            run_plan(task, result.plan)
+            assert result.cost == plan_cost(task, result.plan) <= fd_stats["plan_cost"]
+    else:
+        assert [task.operators[i].name for i in result.plan] == fd_plan
+        assert (result.expanded, result.evaluated, result.generated) == (
+            fd_stats["expanded"], fd_stats["evaluated"], fd_stats["generated"])
+    return result
+
+
+@settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(task=sas_tasks())
+def test_the_race_gives_fast_downwards_plan_or_an_optimal_one(task):
+    _check_race(task)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_race_on_larger_tasks(seed):
+    result = _check_race(larger_task(seed))
+    assert result.blind_expanded > 0 or result.evaluated == 1  # a dead end at once ends the race first
+
+
+def test_the_blind_search_gives_up_on_large_state_spaces():
+    """2^40 states: the blind search stops at its cap and the weighted A* searches on alone."""
+    result = native.search(hard_task(), timeout=1.0)
+    assert result.status is SearchStatus.TIMEOUT and not result.optimal
+    assert 0 < result.blind_expanded < 65_536 < result.states
 
 
 def test_the_deadline_also_bounds_compiling_a_large_task():

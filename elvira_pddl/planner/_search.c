@@ -7,7 +7,8 @@
  * of all successors and a queue of preferred successors (boosted by 1000 on progress), successors queued with
  * their parent's heuristic value, a successor generator that lists applicable operators in the order of their
  * sorted preconditions, and FF's best supporters from h^add with the same queue discipline, so that the plans
- * found are those Fast Downward finds on the same task.
+ * found are those Fast Downward finds on the same task. Unless asked for Fast Downward's search alone (``exact``),
+ * the weighted A* races a blind uniform-cost search (see blind_step): the first to end gives the plan.
  *
  * Bounds: a wall-clock deadline checked inside the search loop, a cap on registered states and on the bytes
  * the search allocates; each ends the search with its own status. Signals (Ctrl-C) are checked every 50 ms.
@@ -814,10 +815,12 @@ static OEntry oheap_pop(OHeap *h) {
 enum { NODE_NEW = 0, NODE_CLOSED = 1, NODE_DEAD = 2 };
 
 typedef struct { int32_t cost, unsat; } UnaryState;
+/* an offer of a group: unary operator u makes fact e */
+typedef struct { int32_t u, e; } Offer;
 /* a fact in the relaxation: h^add cost (-1: not reached) and best supporter (a unary operator, or NO_OP) */
 typedef struct { int32_t cost, reached_by; } Prop;
 
-typedef struct {
+typedef struct Search {
     const TaskObject *t;
     const Relaxation *r;
     int alg, weight, search_cost, heur_cost;
@@ -839,6 +842,10 @@ typedef struct {
     int32_t *fired;     /* groups completed by one pop */
     QEntry *improved;   /* the facts one pop improved, with their new costs */
     int64_t *plan_cost; /* per operator: its cost for the heuristic */
+    /* the exploration's view of the relaxation: per fact the groups it is a precondition of, per group its
+     * offers */
+    int32_t *vprec_start, *vprec, *voff_start;
+    Offer *voff;
     PropQueue q;
     /* state registry */
     uint64_t *states; int64_t nstates, ncap;
@@ -851,6 +858,14 @@ typedef struct {
     IVec succ;
     int32_t *vals;
     uint64_t *packed;
+    /* the blind uniform-cost search raced against this one (NULL: none); see blind_step */
+    struct Search *blind;
+    uint64_t *bheap; int64_t bn, bcap; /* the blind search's open list: (g << 16) | state, a binary min-heap */
+    int blind_state;          /* BLIND_RUNNING, or how it ended */
+    int32_t blind_goal;
+    int64_t ff_work, blind_work; /* work units spent by each search, in the ratio given by BLIND_SHARE */
+    int64_t ff_eval_work;     /* work units of one FF evaluation: the size of the exploration's view */
+    int64_t blind_expanded;   /* the blind search's expansions (kept when it is freed) */
     /* statistics */
     int64_t expanded, generated, evaluated, reopened, dead_ends;
     const char *error;
@@ -992,11 +1007,12 @@ static inline int enqueue_if_necessary(Search *s, Prop *props, int32_t prop, int
  * of the groups it completed, in the order of its precondition list. The facts improved go to ``improved``
  * (new cost, fact) in the order of the offers; returns their number. Queueing them after the loop pushes the
  * same entries in the same order as queueing each at its offer: offers read and write costs, never the queue. */
-static inline int32_t relax_fact(const Relaxation *restrict r, UnaryState *restrict un, Prop *restrict props,
+static inline int32_t relax_fact(const Search *restrict s, UnaryState *restrict un, Prop *restrict props,
                                  int32_t *restrict fired, QEntry *restrict improved, int32_t prop, int32_t pc) {
-    const int32_t *restrict prec_of = r->prec_of, *restrict first = r->group_first, *restrict eff = r->eff;
+    const int32_t *restrict prec_of = s->vprec, *restrict first = s->voff_start;
+    const Offer *restrict off = s->voff;
     int32_t nfired = 0;
-    for (int32_t k = r->prec_of_start[prop], end = r->prec_of_start[prop + 1]; k < end; k++) {
+    for (int32_t k = s->vprec_start[prop], end = s->vprec_start[prop + 1]; k < end; k++) {
         int32_t gi = prec_of[k];
         UnaryState *o = &un[gi];
         int32_t c = o->cost + pc;
@@ -1009,14 +1025,14 @@ static inline int32_t relax_fact(const Relaxation *restrict r, UnaryState *restr
     int32_t nimproved = 0;
     for (int32_t k = 0; k < nfired; k++) {
         int32_t gi = fired[k], c = un[gi].cost;
-        for (int32_t u = first[gi], end = first[gi + 1]; u < end; u++) {
-            int32_t e = eff[u];
-            Prop *p = &props[e];
+        for (int32_t j = first[gi], end = first[gi + 1]; j < end; j++) {
+            Offer o = off[j];
+            Prop *p = &props[o.e];
             if ((uint32_t)p->cost > (uint32_t)c) {
                 p->cost = c;
-                p->reached_by = u;
+                p->reached_by = o.u;
                 improved[nimproved].key = c;
-                improved[nimproved].val = e;
+                improved[nimproved].val = o.e;
                 nimproved++;
             }
         }
@@ -1037,11 +1053,10 @@ static int64_t explore(Search *s, const int32_t *vals) {
     Prop *restrict props = s->prop;
     memset(props, 0xff, sizeof(Prop) * (size_t)t->nfacts); /* cost -1: not reached */
     memcpy(s->un, s->un_init, sizeof(UnaryState) * (size_t)r->ngroups);
-    const int32_t *restrict first = r->group_first;
     for (int32_t k = 0; k < s->n_no_pre; k++) {
         int32_t gi = s->no_pre[k];
-        for (int32_t u = first[gi]; u < first[gi + 1]; u++)
-            if (enqueue_if_necessary(s, props, r->eff[u], s->un_init[gi].cost, u) < 0) return -1;
+        for (int32_t j = s->voff_start[gi]; j < s->voff_start[gi + 1]; j++)
+            if (enqueue_if_necessary(s, props, s->voff[j].e, s->un_init[gi].cost, s->voff[j].u) < 0) return -1;
     }
     for (int32_t v = 0; v < t->nvars; v++)
         if (enqueue_if_necessary(s, props, t->offset[v] + vals[v], 0, NO_OP) < 0) return -1;
@@ -1056,7 +1071,7 @@ static int64_t explore(Search *s, const int32_t *vals) {
         int32_t prop = top.val, pc = props[prop].cost;
         if (pc < top.key) continue;
         if (is_goal[prop] && --unsolved == 0) return 0;
-        int32_t n = relax_fact(r, un, props, fired, improved, prop, pc);
+        int32_t n = relax_fact(s, un, props, fired, improved, prop, pc);
         for (int32_t k = 0; k < n; k++)
             if (pq_push(q, improved[k].key, improved[k].val) < 0) return -1;
     }
@@ -1070,7 +1085,7 @@ static int64_t explore(Search *s, const int32_t *vals) {
         int32_t prop = top.val, pc = props[prop].cost;
         if (pc < top.key) continue;
         if (is_goal[prop] && --unsolved == 0) break;
-        int32_t n = relax_fact(r, un, props, fired, improved, prop, pc);
+        int32_t n = relax_fact(s, un, props, fired, improved, prop, pc);
         for (int32_t k = 0; k < n; k++) /* push_heap; the room is reserved */
             heap_sift_up(h, hn++, 0, improved[k]);
     }
@@ -1137,11 +1152,30 @@ static void search_free(Search *s) {
     free(s->un); free(s->un_init); free(s->no_pre);
     free(s->in_plan); free(s->plan_ops); free(s->preferred); free(s->pref_list); free(s->stack);
     free(s->fired); free(s->plan_cost); free(s->improved);
+    free(s->vprec_start); free(s->vprec); free(s->voff_start); free(s->voff);
     pq_free(&s->q);
     free(s->states); free(s->table);
     free(s->g); free(s->h); free(s->parent); free(s->creator); free(s->status);
     free(s->open[0].a); free(s->open[1].a);
-    free(s->succ.a); free(s->vals); free(s->packed);
+    free(s->succ.a); free(s->vals); free(s->packed); free(s->bheap);
+}
+
+/* The exploration's view of the relaxation (see Search): per fact the groups it is a precondition of, per group
+ * its offers (unary operator, fact) side by side. 0 ok, -1 out of memory. */
+static int build_view(Search *s) {
+    const TaskObject *t = s->t;
+    const Relaxation *r = s->r;
+    int32_t nf = t->nfacts, ng = r->ngroups;
+    s->vprec_start = malloc(sizeof(int32_t) * (size_t)(nf + 1));
+    s->voff_start = malloc(sizeof(int32_t) * (size_t)(ng + 1));
+    s->vprec = malloc(sizeof(int32_t) * (size_t)(r->prec_of_start[nf] ? r->prec_of_start[nf] : 1));
+    s->voff = malloc(sizeof(Offer) * (size_t)(r->n ? r->n : 1));
+    if (!s->vprec_start || !s->voff_start || !s->vprec || !s->voff) return -1;
+    memcpy(s->vprec_start, r->prec_of_start, sizeof(int32_t) * (size_t)(nf + 1));
+    memcpy(s->vprec, r->prec_of, sizeof(int32_t) * (size_t)r->prec_of_start[nf]);
+    memcpy(s->voff_start, r->group_first, sizeof(int32_t) * (size_t)(ng + 1));
+    for (int32_t u = 0; u < r->n; u++) { s->voff[u].u = u; s->voff[u].e = r->eff[u]; }
+    return 0;
 }
 
 static int search_alloc(Search *s) {
@@ -1184,6 +1218,8 @@ static int search_alloc(Search *s) {
         s->un_init[gi].unsat = s->r->pre_start[u + 1] - s->r->pre_start[u];
         if (s->un_init[gi].unsat == 0) s->no_pre[s->n_no_pre++] = gi;
     }
+    if (build_view(s) < 0) return -1;
+    s->ff_eval_work = (int64_t)s->vprec_start[t->nfacts] + s->voff_start[s->r->ngroups] + t->nfacts + s->r->ngroups;
     for (int32_t k = 0; k < s->ngoal; k++) {
         s->goal_props[k] = t->offset[s->goal[k].var] + s->goal[k].val;
         s->is_goal[s->goal_props[k]] = 1;
@@ -1203,6 +1239,156 @@ static int out_of_time(Search *s) {
         int rc = PyErr_CheckSignals();
         s->tstate = PyEval_SaveThread();
         if (rc < 0) { s->interrupted = 1; return 1; }
+    }
+    return 0;
+}
+
+/* ---- the blind uniform-cost search raced against the weighted A* ----
+ *
+ * Dijkstra's algorithm on the real operator costs (no heuristic): a state's successors are generated when it is
+ * expanded, the goal test is made when a state is expanded, so the first goal state expanded has an optimal
+ * plan, and an exhausted open list proves the task unsolvable. Its expansions cost a small fraction of an FF
+ * evaluation, so on small state spaces it ends first; on large ones it is abandoned at its state cap, having
+ * spent at most BLIND_SHARE of the weighted A*'s work. Work is counted, not timed, so that which search ends
+ * first, and so the plan, does not depend on the machine's load. */
+#define BLIND_RUNNING (-1)
+#define BLIND_SHARE_NUM 1   /* the blind search's work may reach BLIND_SHARE_NUM / BLIND_SHARE_DEN of the FF's: equal shares */
+#define BLIND_SHARE_DEN 1
+/* Work units: an FF evaluation counts one unit per entry of the exploration's view (precondition links, offers,
+ * facts, groups: what one exploration may touch), a blind expansion BLIND_UNIT_BASE plus BLIND_UNIT_SUCC per
+ * successor generated. Measured on random box-domain tasks (bench/RESULTS.md, issue 12): 1.5-2.6 ns per FF unit,
+ * 35-50 ns per blind successor, so that the share is one of CPU time. */
+#define BLIND_UNIT_BASE 18
+#define BLIND_UNIT_SUCC 36
+#define BLIND_MAX_STATES (1 << 16) /* state ids fit the open list's 16 low bits */
+
+static int bheap_push(Search *b, uint64_t x) {
+    if (b->bn == b->bcap) {
+        int rc = grow(b, (void **)&b->bheap, &b->bcap, b->bn + 1, sizeof(uint64_t));
+        if (rc) return rc;
+    }
+    uint64_t *h = b->bheap;
+    int64_t i = b->bn++;
+    while (i > 0) {
+        int64_t p = (i - 1) / 2;
+        if (h[p] <= x) break;
+        h[i] = h[p];
+        i = p;
+    }
+    h[i] = x;
+    return 0;
+}
+
+static uint64_t bheap_pop(Search *b) {
+    uint64_t *h = b->bheap, top = h[0], last = h[--b->bn];
+    int64_t i = 0, n = b->bn;
+    for (;;) {
+        int64_t c = 2 * i + 1;
+        if (c >= n) break;
+        c += c + 1 < n && h[c + 1] < h[c];
+        if (h[c] >= last) break;
+        h[i] = h[c];
+        i = c;
+    }
+    if (n > 0) h[i] = last;
+    return top;
+}
+
+static int blind_start(Search *s, const int32_t *initial) {
+    Search *b = calloc(1, sizeof(Search));
+    if (!b) return -1;
+    s->blind = b;
+    const TaskObject *t = s->t;
+    size_t no = (size_t)(t->nops ? t->nops : 1), nv = (size_t)(t->nvars ? t->nvars : 1);
+    b->t = t;
+    b->goal = s->goal; b->ngoal = s->ngoal; /* shared, freed with s */
+    b->max_states = BLIND_MAX_STATES;
+    if (s->max_states > 0 && s->max_states < b->max_states) b->max_states = s->max_states;
+    b->max_bytes = s->max_bytes > 0 ? s->max_bytes / 4 : 0;
+    b->vals = malloc(sizeof(int32_t) * nv);
+    b->succ.a = malloc(sizeof(int32_t) * no);
+    b->succ.cap = (int64_t)no;
+    b->packed = malloc(sizeof(uint64_t) * (size_t)t->nwords);
+    b->tmask = 1023;
+    b->table = malloc(sizeof(int32_t) * (b->tmask + 1));
+    if (!b->vals || !b->succ.a || !b->packed || !b->table) return -1;
+    memset(b->table, 0xff, sizeof(int32_t) * (b->tmask + 1));
+    memcpy(b->vals, initial, sizeof(int32_t) * nv);
+    pack(t, b->vals, b->packed);
+    int32_t id;
+    int rc = register_state(b, b->packed, &id);
+    if (rc) return rc;
+    if ((rc = bheap_push(b, (uint64_t)id))) return rc;
+    s->blind_state = BLIND_RUNNING;
+    return 0;
+}
+
+static void blind_free(Search *s) {
+    if (!s->blind) return;
+    s->blind_expanded = s->blind->expanded;
+    s->blind->goal = NULL;
+    search_free(s->blind);
+    free(s->blind);
+    s->blind = NULL;
+}
+
+/* One expansion of the blind search (stale entries skipped); its work units in *work. BLIND_RUNNING to go on, or
+ * ST_SOLVED (goal state in s->blind_goal), ST_UNSOLVABLE, ST_LIMIT (state or memory cap), ST_ERROR. */
+static int blind_step(Search *s, int64_t *work) {
+    Search *b = s->blind;
+    const TaskObject *t = b->t;
+    int32_t nw = t->nwords;
+    int rc;
+    for (;;) {
+        if (b->bn == 0) return ST_UNSOLVABLE;
+        uint64_t e = bheap_pop(b);
+        int32_t id = (int32_t)(e & 0xffff);
+        if (b->status[id] == NODE_CLOSED || (int64_t)(e >> 16) > b->g[id]) continue;
+        b->status[id] = NODE_CLOSED;
+        unpack(t, b->states + (int64_t)id * nw, b->vals);
+        if (is_goal_state(b, b->vals)) { s->blind_goal = id; return ST_SOLVED; }
+        b->succ.n = 0;
+        if (t->n_gen_nodes > 0) generate(t, 0, b->vals, b->succ.a, &b->succ.n);
+        b->generated += b->succ.n;
+        b->expanded++;
+        *work = BLIND_UNIT_BASE + BLIND_UNIT_SUCC * b->succ.n;
+        int64_t g = b->g[id];
+        for (int64_t k = 0; k < b->succ.n; k++) {
+            int32_t op = b->succ.a[k];
+            if (nw == 1) b->packed[0] = b->states[id];
+            else memcpy(b->packed, b->states + (int64_t)id * nw, sizeof(uint64_t) * (size_t)nw);
+            for (int32_t q = t->eff_start[op]; q < t->eff_start[op + 1]; q++) {
+                int32_t var = t->eff[q].var;
+                uint64_t *w = &b->packed[t->word[var]];
+                *w = (*w & ~t->mask[var]) | ((uint64_t)(uint32_t)t->eff[q].val << t->shift[var]);
+            }
+            int64_t before = b->nstates;
+            int32_t sid;
+            if ((rc = register_state(b, b->packed, &sid))) return rc > 0 ? ST_LIMIT : ST_ERROR;
+            int64_t ng = g + t->cost[op];
+            if (b->nstates > before || (b->status[sid] != NODE_CLOSED && ng < b->g[sid])) {
+                b->g[sid] = ng; b->parent[sid] = id; b->creator[sid] = op;
+                if (ng >= ((int64_t)1 << 47)) return ST_LIMIT;
+                if ((rc = bheap_push(b, ((uint64_t)ng << 16) | (uint64_t)sid))) return rc > 0 ? ST_LIMIT : ST_ERROR;
+            }
+        }
+        return BLIND_RUNNING;
+    }
+}
+
+/* Runs the blind search while its work stays within its share of the FF's; 1 when it has solved the task or
+ * proved it unsolvable (s->blind_state says which), 0 otherwise (it is freed once it gives up). */
+static int blind_catch_up(Search *s) {
+    if (!s->blind) return 0;
+    while (s->blind_work * BLIND_SHARE_DEN < s->ff_work * BLIND_SHARE_NUM) {
+        int64_t work = 0;
+        int st = blind_step(s, &work);
+        s->blind_work += work;
+        if (st == BLIND_RUNNING) continue;
+        s->blind_state = st;
+        if (st == ST_SOLVED || st == ST_UNSOLVABLE) return 1;
+        blind_free(s); /* cap reached (or out of memory): the weighted A* goes on alone */
+        return 0;
     }
     return 0;
 }
@@ -1237,6 +1423,10 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
                 h = ff(s, s->vals);
                 if (h == -2) return ST_ERROR;
                 s->h[cur] = h;
+                if (s->blind) {
+                    s->ff_work += s->ff_eval_work;
+                    if (blind_catch_up(s)) return s->blind_state;
+                }
             }
             if (h >= 0) {
                 if (pred < 0) {
@@ -1295,13 +1485,14 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
 }
 
 static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
-    static char *kwlist[] = {"initial", "goal", "algorithm", "weight", "timeout", "max_states", "max_bytes", NULL};
+    static char *kwlist[] = {"initial", "goal", "algorithm", "weight", "timeout", "max_states", "max_bytes",
+                             "exact", NULL};
     PyObject *initial, *goal;
-    int alg = ALG_WASTAR, weight = 3;
+    int alg = ALG_WASTAR, weight = 3, exact = 0;
     double timeout = -1.0;
     long long max_states = 0, max_bytes = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OO|iidLL", kwlist, &initial, &goal, &alg, &weight, &timeout,
-                                     &max_states, &max_bytes))
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OO|iidLLp", kwlist, &initial, &goal, &alg, &weight, &timeout,
+                                     &max_states, &max_bytes, &exact))
         return NULL;
     if (alg != ALG_WASTAR && alg != ALG_GREEDY) { PyErr_SetString(PyExc_ValueError, "unknown algorithm"); return NULL; }
     if (weight < 0) { PyErr_SetString(PyExc_ValueError, "weight must be >= 0"); return NULL; }
@@ -1316,6 +1507,8 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
     s.deadline = timeout >= 0 ? start + timeout : -1.0;
     s.max_states = max_states;
     s.max_bytes = max_bytes;
+    /* exact: Fast Downward's search alone; otherwise weighted A* races the blind search */
+    int race = alg == ALG_WASTAR && !exact;
     s.next_signal_check = start + SIGNAL_CHECK_S;
     /* a state of a task this small takes well under 0.1 ms: reading the clock every CLOCK_STRIDE states keeps the
      * deadline within a few ms; larger tasks read it at every state */
@@ -1358,12 +1551,18 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
         int built = build_relaxation(self, unit_view, s.deadline);
         if (built == -1) { PyErr_NoMemory(); goto out; }
         if (built == -2) { /* out of time before the search could start: nothing kept */
-            result = Py_BuildValue("(i[]LLLLLLLd)", ST_TIMEOUT, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, now_s() - start);
+            result = Py_BuildValue("(i[]LLLLLLLdiL)", ST_TIMEOUT, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, now_s() - start,
+                                   0, 0LL);
             goto out;
         }
     }
     s.r = &self->relax[unit_view];
     if (search_alloc(&s) < 0) { PyErr_NoMemory(); goto out; }
+    if (race) {
+        int rc = blind_start(&s, init);
+        if (rc < 0) { PyErr_NoMemory(); goto out; }
+        if (rc > 0) blind_free(&s); /* a cap of one state: no race */
+    }
 
     int32_t goal_id = -1;
     int status;
@@ -1375,21 +1574,27 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
     PyObject *plan = PyList_New(0);
     if (!plan) goto out;
     int64_t cost = 0;
+    int optimal = s.blind && (s.blind_state == ST_SOLVED || s.blind_state == ST_UNSOLVABLE);
+    const Search *found = &s;
+    if (s.blind && s.blind_state == ST_SOLVED) { found = s.blind; goal_id = s.blind_goal; }
+    int64_t blind_expanded = s.blind ? s.blind->expanded : s.blind_expanded;
     if (status == ST_SOLVED) {
-        for (int32_t id = goal_id; s.parent[id] >= 0; id = s.parent[id]) {
-            cost += self->cost[s.creator[id]];
-            PyObject *o = PyLong_FromLong(s.creator[id]);
+        for (int32_t id = goal_id; found->parent[id] >= 0; id = found->parent[id]) {
+            cost += self->cost[found->creator[id]];
+            PyObject *o = PyLong_FromLong(found->creator[id]);
             if (!o || PyList_Append(plan, o) < 0) { Py_XDECREF(o); Py_DECREF(plan); goto out; }
             Py_DECREF(o);
         }
         if (PyList_Reverse(plan) < 0) { Py_DECREF(plan); goto out; }
     }
-    result = Py_BuildValue("(iNLLLLLLLd)", status, plan, (long long)cost, (long long)s.expanded,
+    result = Py_BuildValue("(iNLLLLLLLdiL)", status, plan, (long long)cost, (long long)s.expanded,
                            (long long)s.generated, (long long)s.evaluated, (long long)s.reopened,
-                           (long long)s.dead_ends, (long long)s.nstates, now_s() - start);
+                           (long long)s.dead_ends, (long long)s.nstates, now_s() - start, optimal,
+                           (long long)blind_expanded);
 out:
     Py_XDECREF(ifast);
     free(init); free(gv.a);
+    blind_free(&s);
     search_free(&s);
     return result;
 }
@@ -1411,8 +1616,9 @@ static PyGetSetDef task_getset[] = {
 
 static PyMethodDef task_methods[] = {
     {"search", (PyCFunction)(void (*)(void))task_search, METH_VARARGS | METH_KEYWORDS,
-     "search(initial, goal, algorithm=0, weight=3, timeout=-1.0, max_states=0, max_bytes=0)\n"
-     "-> (status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds)"},
+     "search(initial, goal, algorithm=0, weight=3, timeout=-1.0, max_states=0, max_bytes=0, exact=False)\n"
+     "-> (status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds, optimal,\n"
+     "    blind_expanded)"},
     {NULL, NULL, 0, NULL},
 };
 

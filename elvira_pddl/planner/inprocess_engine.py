@@ -1,9 +1,12 @@
 """The in-process engine: the box domain's SAS+ task (``planner.sas``) solved by the compiled search
 (``planner.native``) in the calling thread, with no process per call.
 
-Its "wastar" is Fast Downward's lazy weighted A* with FF and preferred operators step for step, so its plans are
-those of ``FastEngine("wastar")``; "greedy" is lazy greedy best-first search on FF with unit costs. A problem it
-does not take is handed to ``FastEngine`` with the reason in ``PlanResult.fallback``:
+Its "wastar" is Fast Downward's lazy weighted A* with FF and preferred operators, raced against a blind
+uniform-cost search (``planner.native``): its plan is ``FastEngine("wastar")``'s or, when the blind search ends
+first (small state spaces), an optimal one, never a dearer one; with ``exact=True`` it is Fast Downward's search
+step for step, the same plans and counters as ``FastEngine("wastar")``. "greedy" is lazy greedy best-first search
+on FF with unit costs. A problem it does not take is handed to ``FastEngine`` with the reason in
+``PlanResult.fallback``:
 
 * ``Fallback.SIZE``: more ground actions than ``max_actions`` (``MAX_ACTIONS`` by default, see there);
 * ``Fallback.SEARCH``: a search it does not implement ("optimal", "lama-first", a Fast Downward search string);
@@ -47,12 +50,14 @@ _STATUS = {
 @dataclass
 class InProcessEngine:
     """``Engine`` on the compiled in-process search; ``search`` is "wastar", "greedy", or a search for Fast
-    Downward (a name of ``fast_engine.SEARCHES`` or a search string), which it then hands on."""
+    Downward (a name of ``fast_engine.SEARCHES`` or a search string), which it then hands on. ``exact``: Fast
+    Downward's search step for step (``native.search``'s ``exact``)."""
 
     search: str = "wastar"
     name: str = "inprocess"
     max_actions: int = MAX_ACTIONS
     max_memory_mb: float = MAX_MEMORY_MB
+    exact: bool = False
 
     def __post_init__(self) -> None:
         if self.search not in IN_PROCESS_SEARCHES and self.search not in SEARCHES and "(" not in self.search:
@@ -94,13 +99,15 @@ class InProcessEngine:
                               cpu_time_s=time.thread_time() - cpu_start)
         remaining = None if deadline is None else max(0.0, deadline - time.perf_counter())
         found = native.search(task, IN_PROCESS_SEARCHES[self.search], timeout=remaining,
-                              max_memory_mb=self.max_memory_mb)
+                              max_memory_mb=self.max_memory_mb, exact=self.exact)
         status = _STATUS[found.status]
         plan = [tuple(task.operators[i].name.split()) for i in found.plan] if status is PlanStatus.SOLVED else []
         stats: dict[str, float] = {
             "expanded": found.expanded, "generated": found.generated, "evaluated": found.evaluated,
             "reopened": found.reopened, "states": found.states, "search_time_s": found.search_time_s,
             "operators": len(task.operators),
+            # the raced blind search: its expansions, and 1 when it ended first (the plan is optimal)
+            "blind_expanded": found.blind_expanded, "optimal": float(found.optimal),
             # no planner process: the whole CPU time is this thread's, which callers measure around the call
             "process_cpu_s": 0.0,
         }

@@ -8,10 +8,18 @@ Two searches, both Fast Downward's lazy best-first search with the FF heuristic 
 * ``Algorithm.GREEDY``: lazy greedy best-first search on FF with unit costs, no reopening (lama-first without
   its landmark heuristic): coverage first, plan cost second.
 
-The plans, and the expanded/evaluated/generated counts, are those Fast Downward's ``downward`` binary reports on
-the same task text (tests compare them). The search runs without the GIL, stops at its deadline (read every 16
-states on small tasks, at every state on large ones) and at its state or memory cap with a status of its own,
-and answers Ctrl-C within 50 ms.
+``WASTAR`` races a blind uniform-cost search (Dijkstra on the real costs, goal test on expansion) against the
+weighted A*, interleaved by counted work in equal shares (the blind search gives up at 65,536 states): when the
+weighted A* ends first, its plan and counters are those Fast Downward's ``downward`` binary reports on the same
+task text (tests compare them); when the blind search ends first, its plan is optimal (``SearchResult.optimal``),
+so never dearer than Fast Downward's. On small state spaces, where FF guides the weighted A* poorly (the
+benchmarks' 10-place problem: 789 FF evaluations against 1,341 blind expansions, each about a tenth of an FF
+evaluation's work), the blind search ends first; on HPWA's subproblems the weighted A* mostly does, having spent
+at most as much again on the blind search. The work is counted, not timed, so the result does not depend on the
+machine's load. ``exact=True`` runs Fast Downward's search alone (``GREEDY`` always runs alone).
+
+The search runs without the GIL, stops at its deadline (read every 16 states on small tasks, at every state on
+large ones) and at its state or memory cap with a status of its own, and answers Ctrl-C within 50 ms.
 
 >>> from elvira_pddl.planner.sastask import SasOperator, SasTask
 >>> task = SasTask(variables=(("a", "b", "c"),), initial=(0,), goal=((0, 2),),
@@ -65,7 +73,9 @@ class SearchResult:
     """A search's status, plan (operator indices into ``task.operators``), its cost and the search's counters.
 
     ``cost`` is the sum of the plan's operator costs (1 each when the task does not use costs), None unless
-    solved; ``states`` counts the states registered; ``search_time_s`` is the search's wall time.
+    solved; ``states`` counts the states registered; ``search_time_s`` is the search's wall time. The counters
+    are the weighted A*'s (or greedy search's); ``blind_expanded`` counts the raced blind search's expansions and
+    ``optimal`` says that the blind search ended the race: the plan is optimal (or unsolvability proved).
     """
 
     status: SearchStatus
@@ -78,6 +88,8 @@ class SearchResult:
     dead_ends: int
     states: int
     search_time_s: float
+    optimal: bool = False
+    blind_expanded: int = 0
 
     @property
     def message(self) -> str:
@@ -125,14 +137,15 @@ def compiled(task: SasTask, timeout: float | None = None) -> object:
 
 def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: int = 3,
            timeout: float | None = None, max_states: int | None = None,
-           max_memory_mb: float | None = None) -> SearchResult:
+           max_memory_mb: float | None = None, exact: bool = False) -> SearchResult:
     """Search ``task`` from its initial state for its goal.
 
     ``timeout`` (seconds, None: none) covers compiling the task (when not cached) and the search, and is checked
     every 16 states (at every state on tasks above 2,048 operators); ``max_states`` caps the registered states and
     ``max_memory_mb`` the memory the search allocates (states, nodes, open lists): either ends the search with
-    ``SearchStatus.LIMIT``. ``weight`` is A*'s heuristic weight (``WASTAR`` only). ``BadInput`` for a malformed
-    task; ``KeyboardInterrupt`` propagates within 50 ms.
+    ``SearchStatus.LIMIT``. ``weight`` is A*'s heuristic weight (``WASTAR`` only). ``exact``: Fast Downward's
+    search alone, without the race (see the module docstring). ``BadInput`` for a malformed task;
+    ``KeyboardInterrupt`` propagates within 50 ms.
     """
     if weight < 0:
         raise BadInput(f"weight must be >= 0, not {weight}")
@@ -147,10 +160,10 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
             task.initial, task.goal, _ALGORITHM_CODE[Algorithm(algorithm)], weight,
             -1.0 if remaining is None else remaining,
             0 if max_states is None else max(1, int(max_states)),
-            0 if max_memory_mb is None else max(1, int(max_memory_mb * 2**20)))
+            0 if max_memory_mb is None else max(1, int(max_memory_mb * 2**20)), exact)
     except (ValueError, TypeError) as exc:
         raise BadInput(f"SAS+ task: {exc}") from None
-    status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds = raw
+    status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds, optimal, blind = raw
     status = _STATUS[status]
     return SearchResult(status, tuple(plan), cost if status is SearchStatus.SOLVED else None, expanded, generated,
-                        evaluated, reopened, dead_ends, states, seconds)
+                        evaluated, reopened, dead_ends, states, seconds, bool(optimal), blind)
