@@ -56,7 +56,7 @@ def subproblems(args: argparse.Namespace) -> dict[str, float]:
     """Replay HPWA's subproblems on both engines; the figures of the RESULT line."""
     world = load_world(args.world)
     tasks = (load_tasks(args.tasks, world) if args.random_tasks is None
-             else random_tasks(world, args.random_tasks, np.random.default_rng(args.seed)))
+             else random_tasks(world, args.random_tasks, np.random.default_rng(args.seed), max_boxes=args.max_boxes))
     inprocess, fast = get_engine("inprocess", args.search), get_engine("fast", args.search)
     hierarchies = {"rooms": rooms_hierarchy(world), "groups": groups_hierarchy(world)}
     problems = hpwa_subproblems(world, tasks, inprocess, hierarchies)
@@ -64,7 +64,7 @@ def subproblems(args: argparse.Namespace) -> dict[str, float]:
           f"{args.replays} cold replays each, rotating order")
     print(f"{'call':>4} {'places':>6} {'boxes':>5} {'actions':>7} {'expanded':>8} {'in_cpu_ms':>9} {'fd_cpu_ms':>9} "
           f"{'in_cost':>8} {'fd_cost':>8} {'ratio':>6}")
-    actions, in_cpu, fd_cpu, ratios, fallbacks = [], [], [], [], 0
+    actions, in_cpu, fd_cpu, ratios, fallbacks, optimal = [], [], [], [], 0, 0
     for i, problem in enumerate(problems):
         cpu: dict[str, list[float]] = {"in": [], "fd": []}
         results = {}
@@ -75,6 +75,7 @@ def subproblems(args: argparse.Namespace) -> dict[str, float]:
                 results[key] = result
         mine, ref = results["in"], results["fd"]
         fallbacks += mine.fallback is not None
+        optimal += bool(mine.stats.get("optimal"))
         if mine.status is not ref.status:
             print(f"  call {i}: status {mine.status.value} in process, {ref.status.value} on Fast Downward")
             ratios.append(math.inf)
@@ -92,12 +93,13 @@ def subproblems(args: argparse.Namespace) -> dict[str, float]:
     corr = pearson([float(a) for a in actions], in_cpu)
     print(f"subproblems: median CPU per call in process {statistics.median(in_cpu):.3f} ms, Fast Downward "
           f"{statistics.median(fd_cpu):.3f} ms; total {sum(in_cpu):.1f} ms vs {sum(fd_cpu):.1f} ms")
-    print(f"cost ratio (in process / Fast Downward): max {max(ratios):.4f}, calls above 1.02: "
-          f"{sum(r > 1.02 for r in ratios)} of {len(ratios)}; fallbacks to Fast Downward: {fallbacks}")
+    print(f"cost ratio (in process / Fast Downward): max {max(ratios):.4f}, min {min(ratios):.4f}, calls above 1.02: "
+          f"{sum(r > 1.02 for r in ratios)} of {len(ratios)}; fallbacks to Fast Downward: {fallbacks}; "
+          f"ended by the blind search (optimal plans): {optimal}")
     print(f"CPU against ground actions: Pearson {corr:.3f}, Spearman {spearman([float(a) for a in actions], in_cpu):.3f} "
           f"(Fast Downward: Pearson {pearson([float(a) for a in actions], fd_cpu):.3f})")
     return {"cost_ratio_max": max(ratios), "cpu_actions_corr": corr, "sub_in_ms": statistics.median(in_cpu),
-            "sub_fd_ms": statistics.median(fd_cpu), "subproblems": len(problems)}
+            "sub_fd_ms": statistics.median(fd_cpu), "subproblems": len(problems), "optimal": optimal}
 
 
 def command_seconds(runs: int) -> float:
@@ -121,6 +123,7 @@ def main() -> int:
     ap.add_argument("--tasks", default=str(ROOT / "problems" / "elvira-end-tasks.json"))
     ap.add_argument("--random-tasks", type=int, help="random tasks instead of --tasks")
     ap.add_argument("--seed", type=int, default=0, help="seed of --random-tasks")
+    ap.add_argument("--max-boxes", type=int, default=1, help="boxes of --random-tasks' multi-box tasks (>= 2: some)")
     ap.add_argument("--replays", type=int, default=5, help="replays of each subproblem per engine")
     ap.add_argument("--command-runs", type=int, default=5)
     ap.add_argument("--skip-up", action="store_true")
@@ -134,7 +137,7 @@ def main() -> int:
           f"cost_ratio_max={subs['cost_ratio_max']:.4f} cpu_actions_corr={subs['cpu_actions_corr']:.3f} "
           f"inprocess_call_cpu_ms={calls['inprocess_cpu']:.3f} fast_call_cpu_ms={calls['fast_cpu']:.3f} "
           f"subproblem_inprocess_ms={subs['sub_in_ms']:.3f} subproblem_fast_ms={subs['sub_fd_ms']:.3f} "
-          f"subproblems={subs['subproblems']}")
+          f"subproblems={subs['subproblems']} subproblems_optimal={subs['optimal']}")
     return 0
 
 

@@ -1,10 +1,13 @@
 """Where the in-process engine's size threshold lies: its CPU time per call against Fast Downward's on box-domain
 problems of growing size (random connected maps of 10 to 20,000 places, 2 to 6 boxes, a stacking goal).
 
-Both engines run the same search step for step (same plans, same expanded states), so the ratio is the cost of a
-call's work in each: building the task, Fast Downward's process start and reading of the task, and the search per
-state. Every call starts from empty SAS+ caches (the work of a first call); rounds alternate the order. The in-process
-engine runs without its size threshold here.
+The in-process engine runs twice: as the default (its weighted A* raced against a blind uniform-cost search,
+``planner.native``) and with ``exact=True`` (Fast Downward's search alone, the same plans and expanded states as
+Fast Downward), so that ``fd/in`` is the cost of a call's work in each (building the task, Fast Downward's process
+start and reading of the task, the search per state) and ``race`` the default's CPU time over the exact one's
+(what the race costs, or saves when the blind search ends first with an optimal plan). Every call starts from
+empty SAS+ caches (the work of a first call); rounds rotate the order. The in-process engine runs without its
+size threshold here.
 
     python bench/engine_sizes.py [--rounds 3] [--seed 5] [--sizes 10x2,100x4,...]
 """
@@ -55,28 +58,38 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=120.0)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    engines: dict[str, Engine] = {"in": InProcessEngine(max_actions=10**9), "fd": FastEngine()}
-    print(f"{'places':>6} {'boxes':>5} {'actions':>7} {'expanded':>8} {'in_cpu_ms':>10} {'fd_cpu_ms':>10} "
-          f"{'fd/in':>6} same-plan")
+    engines: dict[str, Engine] = {"in": InProcessEngine(max_actions=10**9),
+                                  "exact": InProcessEngine(max_actions=10**9, exact=True), "fd": FastEngine()}
+    print(f"{'places':>6} {'boxes':>5} {'actions':>7} {'expanded':>8} {'in_cpu_ms':>10} {'exact_ms':>10} "
+          f"{'fd_cpu_ms':>10} {'fd/in':>6} {'race':>5} plan")
     rows = []
     for size in args.sizes.split(","):
         places, boxes = (int(x) for x in size.split("x"))
         problem = random_problem(places, boxes, rng)
-        cpu: dict[str, list[float]] = {"in": [], "fd": []}
+        cpu: dict[str, list[float]] = {key: [] for key in engines}
         results = {}
+        keys = list(engines)
         for r in range(args.rounds):
-            for key in (["in", "fd"] if r % 2 == 0 else ["fd", "in"]):
+            for key in keys[r % len(keys):] + keys[:r % len(keys)]:
                 results[key], _, ms = timed_call(engines[key], problem, args.timeout, cold=True)
                 cpu[key].append(ms)
-        mine, ref = results["in"], results["fd"]
-        in_ms, fd_ms = statistics.median(cpu["in"]), statistics.median(cpu["fd"])
-        same = mine.status is ref.status and mine.plan == ref.plan
-        rows.append((problem.ground_action_count(), fd_ms / in_ms, same, mine.solved))
+        mine, exact, ref = results["in"], results["exact"], results["fd"]
+        in_ms, exact_ms, fd_ms = (statistics.median(cpu[k]) for k in ("in", "exact", "fd"))
+        same = exact.status is ref.status and exact.plan == ref.plan
+        optimal = bool(mine.stats.get("optimal"))
+        cost_ratio = (mine.planner_cost / ref.planner_cost if mine.planner_cost is not None and ref.planner_cost
+                      else 1.0)
+        plan = "optimal" if optimal else ("same" if mine.plan == ref.plan else "other")
+        rows.append((problem.ground_action_count(), fd_ms / in_ms, same, in_ms / exact_ms, optimal, cost_ratio))
         print(f"{places:6d} {boxes:5d} {rows[-1][0]:7d} {int(mine.stats.get('expanded', 0)):8d} {in_ms:10.2f} "
-              f"{fd_ms:10.2f} {fd_ms / in_ms:6.2f} {same} ({mine.status.value})", flush=True)
-    ratios = [r for _, r, _, _ in rows]
-    print(f"RESULT largest_actions={max(a for a, *_ in rows)} min_ratio={min(ratios):.2f} "
-          f"median_ratio={statistics.median(ratios):.2f} same_plans={sum(s for *_, s, _ in rows)}/{len(rows)}")
+              f"{exact_ms:10.2f} {fd_ms:10.2f} {fd_ms / in_ms:6.2f} {in_ms / exact_ms:5.2f} {plan} "
+              f"({mine.status.value}, cost ratio {cost_ratio:.4f})", flush=True)
+    ratios = [r[1] for r in rows]
+    race = [r[3] for r in rows]
+    print(f"RESULT largest_actions={max(r[0] for r in rows)} min_ratio={min(ratios):.2f} "
+          f"median_ratio={statistics.median(ratios):.2f} same_plans={sum(r[2] for r in rows)}/{len(rows)} "
+          f"race_median={statistics.median(race):.2f} race_max={max(race):.2f} "
+          f"optimal_plans={sum(r[4] for r in rows)} cost_ratio_max={max(r[5] for r in rows):.4f}")
     return 0
 
 

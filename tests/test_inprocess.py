@@ -112,7 +112,7 @@ def _raced_against_fast_downward(problem: PlanningProblem) -> PlanResult:
     validate_with_up(problem, mine.plan)
     assert mine.planner_cost == (plan_cost(problem, mine.plan) if problem.use_costs else len(mine.plan))
     if mine.stats["optimal"]:
-        assert mine.planner_cost <= reference.planner_cost
+        assert reference.planner_cost is not None and mine.planner_cost <= reference.planner_cost
     else:
         assert mine.plan == reference.plan
         assert [mine.stats[k] for k in ("expanded", "evaluated", "generated")] == [

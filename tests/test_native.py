@@ -344,7 +344,7 @@ def test_the_blind_search_gives_up_on_large_state_spaces():
     """2^40 states: the blind search stops at its cap and the weighted A* searches on alone."""
     result = native.search(hard_task(), timeout=1.0)
     assert result.status is SearchStatus.TIMEOUT and not result.optimal
-    assert 0 < result.blind_expanded < 65_536 < result.states
+    assert 0 < result.blind_expanded < 4096 < result.states
 
 
 def test_the_deadline_also_bounds_compiling_a_large_task():

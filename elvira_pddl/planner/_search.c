@@ -1260,7 +1260,10 @@ static int out_of_time(Search *s) {
  * 35-50 ns per blind successor, so that the share is one of CPU time. */
 #define BLIND_UNIT_BASE 18
 #define BLIND_UNIT_SUCC 36
-#define BLIND_MAX_STATES (1 << 16) /* state ids fit the open list's 16 low bits */
+/* The blind search is for small state spaces: it gives up at BLIND_MAX_STATES registered states, which bounds what
+ * the race costs where it does not end it, at about 0.6 ms (a blind state costs about a tenth of an FF evaluation,
+ * bench/RESULTS.md, issue 12). State ids must fit the open list's 16 low bits. */
+#define BLIND_MAX_STATES 4096
 
 static int bheap_push(Search *b, uint64_t x) {
     if (b->bn == b->bcap) {

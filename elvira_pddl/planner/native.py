@@ -9,14 +9,16 @@ Two searches, both Fast Downward's lazy best-first search with the FF heuristic 
   its landmark heuristic): coverage first, plan cost second.
 
 ``WASTAR`` races a blind uniform-cost search (Dijkstra on the real costs, goal test on expansion) against the
-weighted A*, interleaved by counted work in equal shares (the blind search gives up at 65,536 states): when the
-weighted A* ends first, its plan and counters are those Fast Downward's ``downward`` binary reports on the same
-task text (tests compare them); when the blind search ends first, its plan is optimal (``SearchResult.optimal``),
-so never dearer than Fast Downward's. On small state spaces, where FF guides the weighted A* poorly (the
-benchmarks' 10-place problem: 789 FF evaluations against 1,341 blind expansions, each about a tenth of an FF
-evaluation's work), the blind search ends first; on HPWA's subproblems the weighted A* mostly does, having spent
-at most as much again on the blind search. The work is counted, not timed, so the result does not depend on the
-machine's load. ``exact=True`` runs Fast Downward's search alone (``GREEDY`` always runs alone).
+weighted A*, interleaved by counted work in equal shares; the blind search gives up at 4,096 states, which
+bounds the race's cost at about 0.6 ms a call. When the weighted A* ends first, its plan and counters are those
+Fast Downward's ``downward`` binary reports on the same task text (tests compare them); when the blind search
+ends first, its plan is optimal (``SearchResult.optimal``), so never dearer than Fast Downward's. On small state
+spaces where FF guides the weighted A* poorly (the benchmarks' 10-place problem: 789 FF evaluations against
+1,341 blind expansions, each about a tenth of an FF evaluation's work) the blind search ends first; on HPWA's
+subproblems it ends about a quarter of the races, within a few hundred expansions. Elsewhere the weighted A*
+pays up to as much again (at most the blind search's 4,096 states). The work is counted, not timed, so the
+result does not depend on the machine's load. ``exact=True`` runs Fast Downward's search alone (``GREEDY``
+always runs alone).
 
 The search runs without the GIL, stops at its deadline (read every 16 states on small tasks, at every state on
 large ones) and at its state or memory cap with a status of its own, and answers Ctrl-C within 50 ms.
