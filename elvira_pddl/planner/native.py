@@ -144,7 +144,8 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
 
     ``timeout`` (seconds, None: none) covers compiling the task (when not cached) and the search, and is checked
     every 16 states (at every state on tasks above 2,048 operators); ``max_states`` caps the registered states and
-    ``max_memory_mb`` the memory the search allocates (states, nodes, open lists): either ends the search with
+    ``max_memory_mb`` the memory the search allocates (states, nodes, open lists; the raced blind search has its
+    own quarter of it besides, and gives up when that is full): either ends the search with
     ``SearchStatus.LIMIT``. ``weight`` is A*'s heuristic weight (``WASTAR`` only). ``exact``: Fast Downward's
     search alone, without the race (see the module docstring). ``BadInput`` for a malformed task;
     ``KeyboardInterrupt`` propagates within 50 ms.
