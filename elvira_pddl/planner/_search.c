@@ -62,6 +62,9 @@ typedef struct {
     int32_t count;       /* dense: domain size; sparse: number of pairs */
 } GenSwitch;
 
+/* an offer of a group: unary operator u makes fact e */
+typedef struct { int32_t u, e; } Offer;
+
 /* Unary operators of the relaxation for one cost view (by cost, or unit). The unary operators left of one
  * operator share its preconditions and have consecutive ids: they form a group, whose preconditions are counted
  * once (the exploration then enqueues the group's effects in id order, as it would one by one). */
@@ -76,6 +79,7 @@ typedef struct {
     int32_t *group_first;   /* ngroups + 1: unary ops group_first[g] .. group_first[g + 1] - 1 */
     int32_t *prec_of_start; /* nfacts + 1 */
     int32_t *prec_of;       /* group ids */
+    Offer *offers;          /* n: (u, eff[u]) side by side, as the exploration reads them */
 } Relaxation;
 
 typedef struct {
@@ -112,7 +116,7 @@ static int ivec_push(IVec *v, int32_t x) {
 
 static void relaxation_free(Relaxation *r) {
     free(r->pre_start); free(r->pre); free(r->eff); free(r->opno); free(r->prec_of_start); free(r->prec_of);
-    free(r->group_first);
+    free(r->group_first); free(r->offers);
     memset(r, 0, sizeof(*r));
 }
 
@@ -451,6 +455,9 @@ static int build_relaxation(TaskObject *t, int unit, double deadline) {
         }
         free(fill);
     }
+    r->offers = malloc(sizeof(Offer) * (size_t)(kept ? kept : 1));
+    if (!r->offers) goto done;
+    for (int32_t k = 0; k < kept; k++) { r->offers[k].u = k; r->offers[k].e = r->eff[k]; }
     r->built = 1;
     rc = 0;
 done:
@@ -815,8 +822,6 @@ static OEntry oheap_pop(OHeap *h) {
 enum { NODE_NEW = 0, NODE_CLOSED = 1, NODE_DEAD = 2 };
 
 typedef struct { int32_t cost, unsat; } UnaryState;
-/* an offer of a group: unary operator u makes fact e */
-typedef struct { int32_t u, e; } Offer;
 /* a fact in the relaxation: h^add cost (-1: not reached) and best supporter (a unary operator, or NO_OP) */
 typedef struct { int32_t cost, reached_by; } Prop;
 
@@ -842,10 +847,6 @@ typedef struct Search {
     int32_t *fired;     /* groups completed by one pop */
     QEntry *improved;   /* the facts one pop improved, with their new costs */
     int64_t *plan_cost; /* per operator: its cost for the heuristic */
-    /* the exploration's view of the relaxation: per fact the groups it is a precondition of, per group its
-     * offers */
-    int32_t *vprec_start, *vprec, *voff_start;
-    Offer *voff;
     PropQueue q;
     /* state registry */
     uint64_t *states; int64_t nstates, ncap;
@@ -1007,12 +1008,12 @@ static inline int enqueue_if_necessary(Search *s, Prop *props, int32_t prop, int
  * of the groups it completed, in the order of its precondition list. The facts improved go to ``improved``
  * (new cost, fact) in the order of the offers; returns their number. Queueing them after the loop pushes the
  * same entries in the same order as queueing each at its offer: offers read and write costs, never the queue. */
-static inline int32_t relax_fact(const Search *restrict s, UnaryState *restrict un, Prop *restrict props,
+static inline int32_t relax_fact(const Relaxation *restrict r, UnaryState *restrict un, Prop *restrict props,
                                  int32_t *restrict fired, QEntry *restrict improved, int32_t prop, int32_t pc) {
-    const int32_t *restrict prec_of = s->vprec, *restrict first = s->voff_start;
-    const Offer *restrict off = s->voff;
+    const int32_t *restrict prec_of = r->prec_of, *restrict first = r->group_first;
+    const Offer *restrict off = r->offers;
     int32_t nfired = 0;
-    for (int32_t k = s->vprec_start[prop], end = s->vprec_start[prop + 1]; k < end; k++) {
+    for (int32_t k = r->prec_of_start[prop], end = r->prec_of_start[prop + 1]; k < end; k++) {
         int32_t gi = prec_of[k];
         UnaryState *o = &un[gi];
         int32_t c = o->cost + pc;
@@ -1055,8 +1056,8 @@ static int64_t explore(Search *s, const int32_t *vals) {
     memcpy(s->un, s->un_init, sizeof(UnaryState) * (size_t)r->ngroups);
     for (int32_t k = 0; k < s->n_no_pre; k++) {
         int32_t gi = s->no_pre[k];
-        for (int32_t j = s->voff_start[gi]; j < s->voff_start[gi + 1]; j++)
-            if (enqueue_if_necessary(s, props, s->voff[j].e, s->un_init[gi].cost, s->voff[j].u) < 0) return -1;
+        for (int32_t u = r->group_first[gi]; u < r->group_first[gi + 1]; u++)
+            if (enqueue_if_necessary(s, props, r->eff[u], s->un_init[gi].cost, u) < 0) return -1;
     }
     for (int32_t v = 0; v < t->nvars; v++)
         if (enqueue_if_necessary(s, props, t->offset[v] + vals[v], 0, NO_OP) < 0) return -1;
@@ -1071,7 +1072,7 @@ static int64_t explore(Search *s, const int32_t *vals) {
         int32_t prop = top.val, pc = props[prop].cost;
         if (pc < top.key) continue;
         if (is_goal[prop] && --unsolved == 0) return 0;
-        int32_t n = relax_fact(s, un, props, fired, improved, prop, pc);
+        int32_t n = relax_fact(r, un, props, fired, improved, prop, pc);
         for (int32_t k = 0; k < n; k++)
             if (pq_push(q, improved[k].key, improved[k].val) < 0) return -1;
     }
@@ -1085,7 +1086,7 @@ static int64_t explore(Search *s, const int32_t *vals) {
         int32_t prop = top.val, pc = props[prop].cost;
         if (pc < top.key) continue;
         if (is_goal[prop] && --unsolved == 0) break;
-        int32_t n = relax_fact(s, un, props, fired, improved, prop, pc);
+        int32_t n = relax_fact(r, un, props, fired, improved, prop, pc);
         for (int32_t k = 0; k < n; k++) /* push_heap; the room is reserved */
             heap_sift_up(h, hn++, 0, improved[k]);
     }
@@ -1152,30 +1153,11 @@ static void search_free(Search *s) {
     free(s->un); free(s->un_init); free(s->no_pre);
     free(s->in_plan); free(s->plan_ops); free(s->preferred); free(s->pref_list); free(s->stack);
     free(s->fired); free(s->plan_cost); free(s->improved);
-    free(s->vprec_start); free(s->vprec); free(s->voff_start); free(s->voff);
     pq_free(&s->q);
     free(s->states); free(s->table);
     free(s->g); free(s->h); free(s->parent); free(s->creator); free(s->status);
     free(s->open[0].a); free(s->open[1].a);
     free(s->succ.a); free(s->vals); free(s->packed); free(s->bheap);
-}
-
-/* The exploration's view of the relaxation (see Search): per fact the groups it is a precondition of, per group
- * its offers (unary operator, fact) side by side. 0 ok, -1 out of memory. */
-static int build_view(Search *s) {
-    const TaskObject *t = s->t;
-    const Relaxation *r = s->r;
-    int32_t nf = t->nfacts, ng = r->ngroups;
-    s->vprec_start = malloc(sizeof(int32_t) * (size_t)(nf + 1));
-    s->voff_start = malloc(sizeof(int32_t) * (size_t)(ng + 1));
-    s->vprec = malloc(sizeof(int32_t) * (size_t)(r->prec_of_start[nf] ? r->prec_of_start[nf] : 1));
-    s->voff = malloc(sizeof(Offer) * (size_t)(r->n ? r->n : 1));
-    if (!s->vprec_start || !s->voff_start || !s->vprec || !s->voff) return -1;
-    memcpy(s->vprec_start, r->prec_of_start, sizeof(int32_t) * (size_t)(nf + 1));
-    memcpy(s->vprec, r->prec_of, sizeof(int32_t) * (size_t)r->prec_of_start[nf]);
-    memcpy(s->voff_start, r->group_first, sizeof(int32_t) * (size_t)(ng + 1));
-    for (int32_t u = 0; u < r->n; u++) { s->voff[u].u = u; s->voff[u].e = r->eff[u]; }
-    return 0;
 }
 
 static int search_alloc(Search *s) {
@@ -1218,8 +1200,7 @@ static int search_alloc(Search *s) {
         s->un_init[gi].unsat = s->r->pre_start[u + 1] - s->r->pre_start[u];
         if (s->un_init[gi].unsat == 0) s->no_pre[s->n_no_pre++] = gi;
     }
-    if (build_view(s) < 0) return -1;
-    s->ff_eval_work = (int64_t)s->vprec_start[t->nfacts] + s->voff_start[s->r->ngroups] + t->nfacts + s->r->ngroups;
+    s->ff_eval_work = (int64_t)s->r->prec_of_start[t->nfacts] + s->r->n + t->nfacts + s->r->ngroups;
     for (int32_t k = 0; k < s->ngoal; k++) {
         s->goal_props[k] = t->offset[s->goal[k].var] + s->goal[k].val;
         s->is_goal[s->goal_props[k]] = 1;
@@ -1254,10 +1235,10 @@ static int out_of_time(Search *s) {
 #define BLIND_RUNNING (-1)
 #define BLIND_SHARE_NUM 1   /* the blind search's work may reach BLIND_SHARE_NUM / BLIND_SHARE_DEN of the FF's: equal shares */
 #define BLIND_SHARE_DEN 1
-/* Work units: an FF evaluation counts one unit per entry of the exploration's view (precondition links, offers,
- * facts, groups: what one exploration may touch), a blind expansion BLIND_UNIT_BASE plus BLIND_UNIT_SUCC per
- * successor generated. Measured on random box-domain tasks (bench/RESULTS.md, issue 12): 1.5-2.6 ns per FF unit,
- * 35-50 ns per blind successor, so that the share is one of CPU time. */
+/* Work units: an FF evaluation counts one unit per entry of the relaxation (precondition links, offers, facts,
+ * groups: what one exploration may touch), a blind expansion BLIND_UNIT_BASE plus BLIND_UNIT_SUCC per successor
+ * generated. Measured on random box-domain tasks (bench/RESULTS.md, issue 12): 1.5-2.6 ns per FF unit, 7-11 ns per
+ * unit of a blind count of 4 + 8 per successor, hence 18 + 36: the shares are about equal in CPU time. */
 #define BLIND_UNIT_BASE 18
 #define BLIND_UNIT_SUCC 36
 /* The blind search is for small state spaces: it gives up at BLIND_MAX_STATES registered states, which bounds what
