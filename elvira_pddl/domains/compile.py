@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Set
 from dataclasses import dataclass, field
 
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, PlanningProblem
@@ -134,7 +134,7 @@ def manipulation_sites(state: LevelState, goal: Iterable[Atom], boxes: Iterable[
     return sites
 
 
-def stack_hubs(graph: Graph, nodes: set[str], state: LevelState, goal: Iterable[Atom]) -> set[str]:
+def stack_hubs(graph: Graph, nodes: Set[str], state: LevelState, goal: Iterable[Atom]) -> set[str]:
     """For each stack the goal builds without fixing its place (no ``box-at`` atom on its boxes) from boxes at
     three or more nodes: the node of ``nodes`` nearest in sum to its boxes' nodes (over ``graph``'s edge
     ``length``, within ``nodes``; ties by name). A stack of boxes from far apart is built best between them, at
@@ -170,7 +170,7 @@ def stack_hubs(graph: Graph, nodes: set[str], state: LevelState, goal: Iterable[
     return hubs
 
 
-def _distances(graph: Graph, nodes: set[str], source: str) -> dict[str, float]:
+def _distances(graph: Graph, nodes: Set[str], source: str) -> dict[str, float]:
     """Shortest distances (edge ``length``) from ``source`` to the nodes of ``nodes`` it reaches within them."""
     dist = {source: 0.0}
     heap = [(0.0, source)]
