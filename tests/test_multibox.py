@@ -286,6 +286,8 @@ def test_a_tower_from_far_apart_gets_a_manipulation_site_between_its_boxes() -> 
     assert stack_hubs(graph, nodes, state, tower + (("box-at", "x", "a"),)) == set()
     assert stack_hubs(graph, nodes, LevelState(0, "a", {"x": "a", "y": "b", "z": "b"}, {}), tower) == set()
     assert stack_hubs(graph, nodes - {"c"}, state, tower) == set()
+    # a goal with a cycle of on atoms (unsolvable) has no tower to place
+    assert stack_hubs(graph, nodes, state, tower + (("on", "x", "z"),)) == set()
     # the robot's node stands for the box in its hand
     assert stack_hubs(graph, nodes, LevelState(0, "d", {"x": "a", "y": "b"}, {}, holding="z"), tower) == {"c"}
 

@@ -146,10 +146,12 @@ def stack_hubs(graph: Graph, nodes: Set[str], state: LevelState, goal: Iterable[
     placed = {atom[1] for atom in goal if atom[0] == "box-at"}
     bottom: dict[str, str] = {}
     for box in set(under) | set(under.values()):
-        b = box
-        while b in under:
+        b, seen = box, {box}
+        while b in under and under[b] not in seen:  # a goal with a cycle of ``on`` atoms has no bottom
             b = under[b]
-        bottom[box] = b
+            seen.add(b)
+        if b not in under:
+            bottom[box] = b
     towers: dict[str, list[str]] = {}
     for box, base in bottom.items():
         towers.setdefault(base, []).append(box)
