@@ -19,6 +19,7 @@ from elvira_pddl.methods import plan_task
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effort_seconds
 from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
 from elvira_pddl.planner.registry import get_engine
+from elvira_pddl.searches import make_engine
 
 
 @pytest.fixture(scope="module")
@@ -57,14 +58,16 @@ def test_fitness_parts_and_cost_kinds(setting):
     assert by_kind["planning"].cost == pytest.approx(by_kind["planning"].planning_s)
     # h is the cost model's estimate of the produced plans, weighted by frequency; the planner minimises the
     # estimated driving time (it plans on the learned world: same ids, effective lengths)
-    engine = get_engine("fast")
+    config = evaluator.config  # the evaluator's engine and search, on a fresh engine without its cache
+    engine = make_engine(config.engine, config.search)
     learned = model.learned_world()
     assert [c.a for c in learned.connections] == [c.a for c in world.connections]
     rooms = evaluator.hierarchy(maps)
     expected_h = 0.0
     expected_effort = 0.0
     for t in tasks:
-        plan = plan_task(learned, t.goal, engine, rooms, "hpwa", refinement="whole", validate=False)
+        plan = plan_task(learned, t.goal, engine, rooms, "hpwa", refinement=config.refinement, window=config.window,
+                         validate=False)
         expected_h += t.frequency * model.estimate(plan.plan)
         expected_effort += t.frequency * effort_seconds(plan)
     assert by_kind["time"].execution_s == pytest.approx(expected_h)

@@ -261,6 +261,8 @@ def plan_hpwa(
                 plan = _refine_level(ctx, level, plan, goal, Refinement(refinement), window)
                 ctx.record(level).plan_length = len(plan)
             plan, improved = _improve_whole(ctx, goal, plan)
+            if improved:
+                ctx.record(0).plan_length = len(plan)
     except _Failed as exc:
         status, message = exc.result.status, exc.result.message
         plan = []
