@@ -8,12 +8,13 @@ subset and a box subset into a problem; ``compile_level`` does it from the world
 
 from __future__ import annotations
 
-import heapq
-import math
-from collections.abc import Iterable, Set
+from collections.abc import Iterable
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
 from elvira_pddl.domains.problem import ACTION_SIGNATURES, Action, Atom, PlanningProblem
+from elvira_pddl.domains.routes import Routes
+from elvira_pddl.domains.towers import nearest_in_sum, towers
 from elvira_pddl.errors import BadInput
 from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
@@ -134,60 +135,31 @@ def manipulation_sites(state: LevelState, goal: Iterable[Atom], boxes: Iterable[
     return sites
 
 
-def stack_hubs(graph: Graph, nodes: Set[str], state: LevelState, goal: Iterable[Atom]) -> set[str]:
+def stack_hubs(graph: Graph, nodes: AbstractSet[str], state: LevelState, goal: Iterable[Atom]) -> set[str]:
     """For each stack the goal builds without fixing its place (no ``box-at`` atom on its boxes) from boxes at
-    three or more nodes: the node of ``nodes`` nearest in sum to its boxes' nodes (over ``graph``'s edge
-    ``length``, within ``nodes``; ties by name). A stack of boxes from far apart is built best between them, at
+    three or more nodes: the node of ``nodes`` nearest in sum to its boxes' nodes (``towers.nearest_in_sum`` over
+    ``graph``'s edge ``length`` within ``nodes``). A stack of boxes from far apart is built best between them, at
     a node where none of them may stand: adding it to the manipulation sites keeps such plans possible."""
     goal = tuple(goal)
     under = {atom[1]: atom[2] for atom in goal if atom[0] == "on"}
     if len(under) < 2:
         return set()
     placed = {atom[1] for atom in goal if atom[0] == "box-at"}
-    bottom: dict[str, str] = {}
-    for box in set(under) | set(under.values()):
-        b, seen = box, {box}
-        while b in under and under[b] not in seen:  # a goal with a cycle of ``on`` atoms has no bottom
-            b = under[b]
-            seen.add(b)
-        if b not in under:
-            bottom[box] = b
-    towers: dict[str, list[str]] = {}
-    for box, base in bottom.items():
-        towers.setdefault(base, []).append(box)
+    routes: Routes | None = None
     hubs: set[str] = set()
-    for boxes in towers.values():
+    for boxes in towers(under).values():
         if placed & set(boxes):
             continue
-        where = [state.robot if b == state.holding else state.box_node(b) for b in sorted(boxes)]
+        where = [state.robot if b == state.holding else state.box_node(b) for b in boxes]
         starts = [n for n in where if n is not None and n in nodes]
         if len(set(starts)) < 3:
             continue
-        total: dict[str, float] | None = None
-        for start in starts:
-            dist = _distances(graph, nodes, start)
-            total = dict(dist) if total is None else {n: t + dist[n] for n, t in total.items() if n in dist}
-        if total:
-            hubs.add(min(total, key=lambda n: (total[n], n)))
+        if routes is None:
+            adjacency = graph.adj
+            routes = Routes({(u, v): round(data.get("length", 0.0) * 100) for u in nodes
+                             for v, data in adjacency[u].items() if v in nodes})
+        hubs.update(nearest_in_sum(routes, starts))
     return hubs
-
-
-def _distances(graph: Graph, nodes: Set[str], source: str) -> dict[str, float]:
-    """Shortest distances (edge ``length``) from ``source`` to the nodes of ``nodes`` it reaches within them."""
-    dist = {source: 0.0}
-    heap = [(0.0, source)]
-    adjacency = graph.adj
-    while heap:
-        d, u = heapq.heappop(heap)
-        if d > dist[u]:
-            continue
-        for v, data in adjacency[u].items():
-            if v in nodes:
-                nd = d + data.get("length", 0.0)
-                if nd < dist.get(v, math.inf):
-                    dist[v] = nd
-                    heapq.heappush(heap, (nd, v))
-    return dist
 
 
 def stacking_pairs(state: LevelState, goal: Iterable[Atom], boxes: Iterable[str]) -> set[tuple[str, str]]:

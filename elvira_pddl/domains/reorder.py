@@ -43,6 +43,7 @@ from collections.abc import Iterable, Iterator, Sequence
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.routes import Routes
 from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
+from elvira_pddl.domains.towers import nearest_in_sum, towers
 
 #: The longest block of consecutive manipulations moved at once (a box fetched from under two others and carried
 #: away is six: unstack, put-down, unstack, put-down, pick-up, put-down).
@@ -247,6 +248,7 @@ class _Reordering:
         """For each stopover, the order with its place moved where the tour is shortest, when valid."""
         order = self.order
         targets = sorted({_place(m) for m in order} | set(self.hubs))
+        current = self.tour(order)
         for i, step in enumerate(order):
             if step[0] != "put-down":
                 continue
@@ -261,8 +263,7 @@ class _Reordering:
                     candidate[i], candidate[k] = ("put-down", box, there), ("pick-up", box, there)
                     ranked.append((self.tour(candidate), candidate))
             ranked.sort(key=lambda r: r[0])
-            yield from itertools.islice((c for cost, c in ranked
-                                         if cost < self.tour(order) and self.valid(c, i)), 1)
+            yield from itertools.islice((c for cost, c in ranked if cost < current and self.valid(c, i)), 1)
 
     def split_carry(self) -> bool:
         """Carry a box in two legs, if that pays: a box taken at one place and stacked or set down at another is
@@ -372,40 +373,22 @@ class _Reordering:
 
 def _hubs(problem: PlanningProblem, order: Sequence[Action], routes: Routes) -> list[str]:
     """For each stack ``order`` builds, the ``HUBS`` places (where the problem allows manipulation) nearest in
-    sum to the places its boxes come from: a stack of boxes from far apart is built best between them, in a
-    place none of them stands at. Computed from the shortest-route trees of the boxes' places, which the tour
-    needs anyway."""
-    onto: dict[str, list[str]] = {}
+    sum to the places its boxes come from (``towers.nearest_in_sum``), from the shortest-route trees of the
+    boxes' places, which the tour needs anyway."""
+    under: dict[str, str] = {}
     source: dict[str, str] = {}
     for step in order:
         source.setdefault(step[1], _place(step))
         if step[0] == "stack":
-            onto.setdefault(step[2], []).append(step[1])
+            under.setdefault(step[1], step[2])
             source.setdefault(step[2], _place(step))
-    stacked = {b for boxes in onto.values() for b in boxes}
     allowed = None if problem.sites is None else set(problem.sites)
-    found: list[str] = []
-    for base in sorted(set(onto) - stacked):
-        tower, todo = {base}, [base]
-        while todo:
-            for box in onto.get(todo.pop(), ()):
-                if box not in tower:
-                    tower.add(box)
-                    todo.append(box)
-        places = [source[b] for b in sorted(tower)]
-        if len(set(places)) < 3:  # two places: building at either is as short as anywhere between
-            continue
-        total: dict[str, float] = {}
-        for k, place in enumerate(places):
-            for node, d in routes.distances(place).items():
-                if k == 0:
-                    if allowed is None or node in allowed:
-                        total[node] = d
-                elif node in total:
-                    total[node] += d
-        reached = [node for node in total if all(node in routes.distances(p) for p in places)]
-        found += sorted(reached, key=lambda node: (total[node], node))[:HUBS]
-    return sorted(set(found))
+    found: set[str] = set()
+    for boxes in towers(under).values():
+        places = [source[b] for b in boxes]
+        if len(set(places)) >= 3:  # two places: building at either is as short as anywhere between
+            found.update(nearest_in_sum(routes, places, allowed, HUBS))
+    return sorted(found)
 
 
 def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequence[Action], old: str, new: str,
