@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from elvira_pddl.domains.problem import PlanningProblem
 from elvira_pddl.errors import PlannerFailure
 from elvira_pddl.methods import plan_task
-from elvira_pddl.planner import sas
+from elvira_pddl.planner import boxtask, sas
 from elvira_pddl.planner.base import Engine, PlanResult
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
@@ -72,8 +72,10 @@ def side_by_side(engines: dict[str, Engine], problem: PlanningProblem, calls: in
 
 
 def clear_task_caches() -> None:
-    """Forget the cached SAS+ layouts and operator sets (and so their compiled forms)."""
+    """Forget the cached SAS+ layouts and operator sets (and so their compiled forms), and the in-process
+    engine's compiled box tasks."""
     sas.clear_caches()
+    boxtask.clear_caches()
 
 
 class Recorder:

@@ -23,7 +23,7 @@ from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.builders import build_hierarchy, groups_hierarchy, rooms_hierarchy
 from elvira_pddl.methods import plan_task
 from elvira_pddl.names import sanitise
-from elvira_pddl.planner import sas
+from elvira_pddl.planner import boxtask, sas
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.world import Connection, Place, World
@@ -151,6 +151,7 @@ def test_plans_are_those_of_cold_caches_and_valid():
 
     comp.clear_caches()
     sas.clear_caches()
+    boxtask.clear_caches()
     cold = plans()
     warm = plans()
     assert warm == cold

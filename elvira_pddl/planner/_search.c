@@ -517,6 +517,108 @@ static int check_fact(TaskObject *t, int32_t var, int32_t val, int any_ok, const
 }
 
 static PyObject *s_prevail, *s_effects, *s_cost; /* interned attribute names */
+static PyTypeObject *TaskType_ptr; /* the Task type (defined below) */
+
+/* Sets the variables' domain sizes and the state packing; -1 with an exception set on bad sizes or no memory. */
+static int task_set_domains(TaskObject *t, const int64_t *doms, int32_t nvars) {
+    t->nvars = nvars;
+    t->dom = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->offset = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->word = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->shift = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
+    t->mask = malloc(sizeof(uint64_t) * (size_t)(t->nvars + 1));
+    if (!t->dom || !t->offset || !t->word || !t->shift || !t->mask) { PyErr_NoMemory(); return -1; }
+    int64_t nfacts = 0;
+    int32_t w = 0, used = 0;
+    for (int32_t v = 0; v < t->nvars; v++) {
+        int64_t d = doms[v];
+        if (d < 1 || d > INT32_MAX / 2) { PyErr_SetString(PyExc_ValueError, "domain sizes must be >= 1"); return -1; }
+        t->dom[v] = (int32_t)d;
+        t->offset[v] = (int32_t)nfacts;
+        nfacts += d;
+        if (nfacts > INT32_MAX / 2) { PyErr_SetString(PyExc_ValueError, "too many facts"); return -1; }
+        int bits = 1;
+        while (bits < 63 && ((int64_t)1 << bits) < d) bits++;
+        if (used + bits > 64) { w++; used = 0; }
+        t->word[v] = w; t->shift[v] = used; t->mask[v] = (((uint64_t)1 << bits) - 1) << used;
+        used += bits;
+    }
+    t->nfacts = (int32_t)nfacts;
+    t->nwords = t->nvars ? w + 1 : 1;
+    return 0;
+}
+
+/* The operators of a task being built, in the arrays TaskObject keeps (see ops_add, ops_finish). */
+typedef struct { IVec pre, eff, pstart, estart; int unit; } OpsBuilder;
+
+static void ops_free(OpsBuilder *b) { free(b->pre.a); free(b->eff.a); free(b->pstart.a); free(b->estart.a); }
+
+/* Allocates the costs of nops operators; -1 with an exception set. */
+static int ops_start(TaskObject *t, OpsBuilder *b, Py_ssize_t nops) {
+    if (nops > INT32_MAX / 4) { PyErr_SetString(PyExc_ValueError, "too many operators"); return -1; }
+    t->nops = (int32_t)nops;
+    t->cost = malloc(sizeof(int64_t) * (size_t)(nops ? nops : 1));
+    if (!t->cost) { PyErr_NoMemory(); return -1; }
+    b->unit = 1;
+    if (ivec_push(&b->pstart, 0) < 0 || ivec_push(&b->estart, 0) < 0) { PyErr_NoMemory(); return -1; }
+    return 0;
+}
+
+/* Adds operator i: nprev prevail conditions (var, val), neff effects (var, pre, post) with pre -1 for any, cost c;
+ * -1 with an exception set. */
+static int ops_add(TaskObject *t, OpsBuilder *b, Py_ssize_t i, const int32_t *prev, int64_t nprev,
+                   const int32_t *effs, int64_t neff, int64_t c, int use_costs) {
+    if (c < 0) { PyErr_Format(PyExc_ValueError, "operator %zd: negative cost", i); return -1; }
+    if (c > MAX_COST_VALUE) {
+        PyErr_Format(PyExc_ValueError, "operator %zd: cost above %d", i, MAX_COST_VALUE);
+        return -1;
+    }
+    t->cost[i] = use_costs ? c : 1;
+    if (t->cost[i] != 1) b->unit = 0;
+    for (int64_t k = 0; k < nprev; k++) {
+        int32_t var = prev[2 * k], val = prev[2 * k + 1];
+        if (check_fact(t, var, val, 0, "operator", i) < 0) return -1;
+        if (ivec_push(&b->pre, var) < 0 || ivec_push(&b->pre, val) < 0) { PyErr_NoMemory(); return -1; }
+    }
+    for (int64_t k = 0; k < neff; k++) {
+        const int32_t *e = effs + 3 * k;
+        if (check_fact(t, e[0], e[1], 1, "operator", i) < 0 || check_fact(t, e[0], e[2], 0, "operator", i) < 0) {
+            return -1;
+        }
+        if (e[1] >= 0 && (ivec_push(&b->pre, e[0]) < 0 || ivec_push(&b->pre, e[1]) < 0)) {
+            PyErr_NoMemory(); return -1;
+        }
+        if (ivec_push(&b->eff, e[0]) < 0 || ivec_push(&b->eff, e[2]) < 0) { PyErr_NoMemory(); return -1; }
+    }
+    /* sort this operator's preconditions */
+    int64_t start = b->pstart.a[b->pstart.n - 1];
+    qsort(b->pre.a + 2 * start, (size_t)(b->pre.n / 2 - start), sizeof(Fact), fact_qcmp);
+    if (ivec_push(&b->pstart, (int32_t)(b->pre.n / 2)) < 0 || ivec_push(&b->estart, (int32_t)(b->eff.n / 2)) < 0) {
+        PyErr_NoMemory(); return -1;
+    }
+    return 0;
+}
+
+/* Hands the operators to the task and builds its successor generator; -1 with an exception set. */
+static int ops_finish(TaskObject *t, OpsBuilder *b) {
+    t->unit_cost = b->unit;
+    t->pre_start = b->pstart.a; b->pstart.a = NULL;
+    t->eff_start = b->estart.a; b->estart.a = NULL;
+    t->pre = (Fact *)b->pre.a; b->pre.a = NULL;
+    t->eff = (Fact *)b->eff.a; b->eff.a = NULL;
+    if (!t->pre) { t->pre = malloc(sizeof(Fact)); if (!t->pre) { PyErr_NoMemory(); return -1; } }
+    if (!t->eff) { t->eff = malloc(sizeof(Fact)); if (!t->eff) { PyErr_NoMemory(); return -1; } }
+    if (build_successor_generator(t) < 0) { PyErr_NoMemory(); return -1; }
+    return 0;
+}
+
+static int past_deadline(Py_ssize_t i, double deadline) {
+    if ((i & 1023) == 1023 && deadline >= 0 && now_s() >= deadline) {
+        PyErr_SetString(PyExc_TimeoutError, "time limit reached while compiling the task");
+        return 1;
+    }
+    return 0;
+}
 
 static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
     static char *kwlist[] = {"domains", "operators", "use_costs", "timeout", NULL};
@@ -529,51 +631,27 @@ static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
     TaskObject *t = (TaskObject *)type->tp_alloc(type, 0);
     if (!t) return NULL;
     PyObject *dfast = NULL, *ofast = NULL;
-    IVec pre = {0}, eff = {0}, tup = {0};
-    IVec pstart = {0}, estart = {0};
+    IVec tup = {0};
+    OpsBuilder ob = {0};
+    int64_t *doms = NULL;
 
     dfast = PySequence_Fast(domains, "domains must be a sequence");
     if (!dfast) goto fail;
-    t->nvars = (int32_t)PySequence_Fast_GET_SIZE(dfast);
-    t->dom = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
-    t->offset = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
-    t->word = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
-    t->shift = malloc(sizeof(int32_t) * (size_t)(t->nvars + 1));
-    t->mask = malloc(sizeof(uint64_t) * (size_t)(t->nvars + 1));
-    if (!t->dom || !t->offset || !t->word || !t->shift || !t->mask) { PyErr_NoMemory(); goto fail; }
-    int64_t nfacts = 0;
-    int32_t w = 0, used = 0;
-    for (int32_t v = 0; v < t->nvars; v++) {
-        int64_t d;
-        if (get_int(PySequence_Fast_GET_ITEM(dfast, v), &d, "domain size") < 0) goto fail;
-        if (d < 1 || d > INT32_MAX / 2) { PyErr_SetString(PyExc_ValueError, "domain sizes must be >= 1"); goto fail; }
-        t->dom[v] = (int32_t)d;
-        t->offset[v] = (int32_t)nfacts;
-        nfacts += d;
-        if (nfacts > INT32_MAX / 2) { PyErr_SetString(PyExc_ValueError, "too many facts"); goto fail; }
-        int bits = 1;
-        while (bits < 63 && ((int64_t)1 << bits) < d) bits++;
-        if (used + bits > 64) { w++; used = 0; }
-        t->word[v] = w; t->shift[v] = used; t->mask[v] = (((uint64_t)1 << bits) - 1) << used;
-        used += bits;
+    Py_ssize_t nvars = PySequence_Fast_GET_SIZE(dfast);
+    if (nvars > INT32_MAX / 4) { PyErr_SetString(PyExc_ValueError, "too many variables"); goto fail; }
+    doms = malloc(sizeof(int64_t) * (size_t)(nvars + 1));
+    if (!doms) { PyErr_NoMemory(); goto fail; }
+    for (Py_ssize_t v = 0; v < nvars; v++) {
+        if (get_int(PySequence_Fast_GET_ITEM(dfast, v), &doms[v], "domain size") < 0) goto fail;
     }
-    t->nfacts = (int32_t)nfacts;
-    t->nwords = t->nvars ? w + 1 : 1;
+    if (task_set_domains(t, doms, (int32_t)nvars) < 0) goto fail;
 
     ofast = PySequence_Fast(operators, "operators must be a sequence");
     if (!ofast) goto fail;
     Py_ssize_t nops = PySequence_Fast_GET_SIZE(ofast);
-    if (nops > INT32_MAX / 4) { PyErr_SetString(PyExc_ValueError, "too many operators"); goto fail; }
-    t->nops = (int32_t)nops;
-    t->cost = malloc(sizeof(int64_t) * (size_t)(nops ? nops : 1));
-    if (!t->cost) { PyErr_NoMemory(); goto fail; }
-    if (ivec_push(&pstart, 0) < 0 || ivec_push(&estart, 0) < 0) { PyErr_NoMemory(); goto fail; }
-    int unit = 1;
+    if (ops_start(t, &ob, nops) < 0) goto fail;
     for (Py_ssize_t i = 0; i < nops; i++) {
-        if ((i & 1023) == 1023 && deadline >= 0 && now_s() >= deadline) {
-            PyErr_SetString(PyExc_TimeoutError, "time limit reached while compiling the task");
-            goto fail;
-        }
+        if (past_deadline(i, deadline)) goto fail;
         PyObject *op = PySequence_Fast_GET_ITEM(ofast, i);
         PyObject *prevail, *effects, *costobj;
         if (PyTuple_Check(op) && PyTuple_GET_SIZE(op) == 4) { /* a SasOperator (a named tuple): by position */
@@ -588,57 +666,165 @@ static PyObject *task_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
         tup.n = 0;
         int64_t c = 1;
         if (ok) ok = get_int(costobj, &c, "operator cost") == 0;
-        if (ok && c < 0) { PyErr_Format(PyExc_ValueError, "operator %zd: negative cost", i); ok = 0; }
-        if (ok && c > MAX_COST_VALUE) {
-            PyErr_Format(PyExc_ValueError, "operator %zd: cost above %d", i, MAX_COST_VALUE);
-            ok = 0;
-        }
         if (ok) ok = read_tuples(prevail, 2, &tup, "prevail conditions") == 0;
         int64_t nprev = tup.n / 2;
         if (ok) ok = read_tuples(effects, 3, &tup, "effects") == 0;
         Py_XDECREF(prevail); Py_XDECREF(effects); Py_XDECREF(costobj);
         if (!ok) goto fail;
-        t->cost[i] = use_costs ? c : 1;
-        if (t->cost[i] != 1) unit = 0;
         int64_t neff = (tup.n - 2 * nprev) / 3;
-        for (int64_t k = 0; k < nprev; k++) {
-            int32_t var = tup.a[2 * k], val = tup.a[2 * k + 1];
-            if (check_fact(t, var, val, 0, "operator", i) < 0) goto fail;
-            if (ivec_push(&pre, var) < 0 || ivec_push(&pre, val) < 0) { PyErr_NoMemory(); goto fail; }
-        }
-        for (int64_t k = 0; k < neff; k++) {
-            int32_t *e = tup.a + 2 * nprev + 3 * k;
-            if (check_fact(t, e[0], e[1], 1, "operator", i) < 0 || check_fact(t, e[0], e[2], 0, "operator", i) < 0) {
-                goto fail;
-            }
-            if (e[1] >= 0 && (ivec_push(&pre, e[0]) < 0 || ivec_push(&pre, e[1]) < 0)) {
-                PyErr_NoMemory(); goto fail;
-            }
-            if (ivec_push(&eff, e[0]) < 0 || ivec_push(&eff, e[2]) < 0) { PyErr_NoMemory(); goto fail; }
-        }
-        /* sort this operator's preconditions */
-        int64_t start = pstart.a[pstart.n - 1];
-        qsort(pre.a + 2 * start, (size_t)(pre.n / 2 - start), sizeof(Fact), fact_qcmp);
-        if (ivec_push(&pstart, (int32_t)(pre.n / 2)) < 0 || ivec_push(&estart, (int32_t)(eff.n / 2)) < 0) {
-            PyErr_NoMemory(); goto fail;
-        }
+        if (ops_add(t, &ob, i, tup.a, nprev, tup.a + 2 * nprev, neff, c, use_costs) < 0) goto fail;
     }
-    t->unit_cost = unit;
-    t->pre_start = pstart.a; pstart.a = NULL;
-    t->eff_start = estart.a; estart.a = NULL;
-    t->pre = (Fact *)pre.a; pre.a = NULL;
-    t->eff = (Fact *)eff.a; eff.a = NULL;
-    if (!t->pre) { t->pre = malloc(sizeof(Fact)); if (!t->pre) { PyErr_NoMemory(); goto fail; } }
-    if (!t->eff) { t->eff = malloc(sizeof(Fact)); if (!t->eff) { PyErr_NoMemory(); goto fail; } }
-    if (build_successor_generator(t) < 0) { PyErr_NoMemory(); goto fail; }
+    if (ops_finish(t, &ob) < 0) goto fail;
     Py_DECREF(dfast); Py_DECREF(ofast);
-    free(tup.a);
+    free(tup.a); free(doms);
     return (PyObject *)t;
 fail:
     Py_XDECREF(dfast); Py_XDECREF(ofast);
-    free(pre.a); free(eff.a); free(tup.a); free(pstart.a); free(estart.a);
+    ops_free(&ob); free(tup.a); free(doms);
     Py_DECREF(t);
     return NULL;
+}
+
+/* Reads a sequence of ints in [0, bound) into out; -1 with an exception set. */
+static int read_indices(PyObject *seq, IVec *out, int64_t bound, const char *what) {
+    PyObject *fast = PySequence_Fast(seq, what);
+    if (!fast) return -1;
+    Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+    for (Py_ssize_t i = 0; i < n; i++) {
+        int64_t v;
+        if (get_int(PySequence_Fast_GET_ITEM(fast, i), &v, what) < 0) { Py_DECREF(fast); return -1; }
+        if (v < 0 || v >= bound) {
+            Py_DECREF(fast);
+            PyErr_Format(PyExc_ValueError, "%s: index %lld out of range", what, (long long)v);
+            return -1;
+        }
+        if (ivec_push(out, (int32_t)v) < 0) { Py_DECREF(fast); PyErr_NoMemory(); return -1; }
+    }
+    Py_DECREF(fast);
+    return 0;
+}
+
+/* The box domain's task (planner/sas.py's variables and operators, in its operators' order) built from its
+ * numbers, without a Python object per operator. */
+static PyObject *box_task(PyObject *module, PyObject *args, PyObject *kwds) {
+    static char *kwlist[] = {"locations", "boxes", "moves", "places", "movable", "manipulation_cost", "impossible",
+                             "use_costs", "timeout", NULL};
+    long long nloc_ll, nbox_ll, mcost;
+    PyObject *moves, *places, *movable;
+    int impossible = 0, use_costs = 1;
+    double timeout = -1.0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "LLOOOLp|pd", kwlist, &nloc_ll, &nbox_ll, &moves, &places, &movable,
+                                     &mcost, &impossible, &use_costs, &timeout))
+        return NULL;
+    if (nloc_ll < 1 || nbox_ll < 0 || nloc_ll > INT32_MAX / 4 || nbox_ll > 100000) {
+        PyErr_SetString(PyExc_ValueError, "box task: bad numbers of locations or boxes");
+        return NULL;
+    }
+    int32_t nloc = (int32_t)nloc_ll, nbox = (int32_t)nbox_ll;
+    double deadline = timeout >= 0 ? now_s() + timeout : -1.0;
+    TaskObject *t = (TaskObject *)TaskType_ptr->tp_alloc(TaskType_ptr, 0);
+    if (!t) return NULL;
+    IVec mv = {0}, pl = {0}, bx = {0};
+    OpsBuilder ob = {0};
+    int64_t *doms = NULL;
+    int32_t nvars = 2 + 3 * nbox + (impossible ? 1 : 0);
+    doms = malloc(sizeof(int64_t) * (size_t)nvars);
+    if (!doms) { PyErr_NoMemory(); goto fail; }
+    doms[0] = nloc;
+    for (int32_t i = 0; i < nbox; i++) { doms[1 + 3 * i] = nloc + 1; doms[2 + 3 * i] = 2; doms[3 + 3 * i] = nbox + 1; }
+    doms[1 + 3 * nbox] = 2;
+    if (impossible) doms[2 + 3 * nbox] = 2;
+    if (task_set_domains(t, doms, nvars) < 0) goto fail;
+    {
+        PyObject *fast = PySequence_Fast(moves, "moves");
+        if (!fast) goto fail;
+        Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+        if (n % 3) { Py_DECREF(fast); PyErr_SetString(PyExc_ValueError, "moves: (a, b, cost) triples"); goto fail; }
+        for (Py_ssize_t i = 0; i < n; i++) {
+            int64_t v;
+            if (get_int(PySequence_Fast_GET_ITEM(fast, i), &v, "moves") < 0) { Py_DECREF(fast); goto fail; }
+            if (i % 3 != 2 && (v < 0 || v >= nloc)) {
+                Py_DECREF(fast);
+                PyErr_Format(PyExc_ValueError, "moves: location %lld out of range", (long long)v);
+                goto fail;
+            }
+            if (v < INT32_MIN || v > INT32_MAX || ivec_push(&mv, (int32_t)v) < 0) {
+                Py_DECREF(fast);
+                if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "moves: integer out of range");
+                goto fail;
+            }
+        }
+        Py_DECREF(fast);
+    }
+    if (read_indices(places, &pl, nloc, "places") < 0 || read_indices(movable, &bx, nbox, "movable") < 0) goto fail;
+    int64_t nmoves = mv.n / 3, k = bx.n;
+    int64_t nops = nmoves + pl.n * 2 * k * k;
+    if (ops_start(t, &ob, (Py_ssize_t)nops) < 0) goto fail;
+    Py_ssize_t i = 0;
+    for (int64_t m = 0; m < nmoves; m++, i++) {
+        if (past_deadline(i, deadline)) goto fail;
+        int32_t eff[3] = {0, mv.a[3 * m], mv.a[3 * m + 1]};
+        if (ops_add(t, &ob, i, NULL, 0, eff, 1, mv.a[3 * m + 2], use_costs) < 0) goto fail;
+    }
+    const int32_t held = nloc, none = nbox, hand = 1 + 3 * nbox, T = 0, F = 1, CLR = 0;
+    for (int64_t p = 0; p < pl.n; p++) {
+        int32_t il = pl.a[p];
+        int32_t at[2] = {0, il};
+        for (int64_t x = 0; x < k; x++) {
+            int32_t bi = bx.a[x], lv = 1 + 3 * bi, fv = 2 + 3 * bi, tv = 3 + 3 * bi;
+            if (past_deadline(i, deadline)) goto fail;
+            int32_t pick[12] = {lv, il, held, fv, T, F, tv, CLR, none, hand, T, F};
+            if (ops_add(t, &ob, i++, at, 1, pick, 4, mcost, use_costs) < 0) goto fail;
+            int32_t put[12] = {lv, held, il, fv, -1, T, tv, -1, CLR, hand, -1, T};
+            if (ops_add(t, &ob, i++, at, 1, put, 4, mcost, use_costs) < 0) goto fail;
+            for (int64_t y = 0; y < k; y++) {
+                int32_t ui = bx.a[y];
+                if (ui == bi) continue;
+                int32_t lu = 1 + 3 * ui, tu = 3 + 3 * ui, on = 1 + bi - (bi > ui);
+                int32_t both[4] = {0, il, lu, il};
+                int32_t stack[12] = {lv, held, il, tu, CLR, on, tv, -1, CLR, hand, -1, T};
+                if (ops_add(t, &ob, i++, both, 2, stack, 4, mcost, use_costs) < 0) goto fail;
+                int32_t unstack[12] = {lv, il, held, tu, on, CLR, tv, CLR, none, hand, T, F};
+                if (ops_add(t, &ob, i++, at, 1, unstack, 4, mcost, use_costs) < 0) goto fail;
+            }
+        }
+    }
+    if (i != nops) { PyErr_SetString(PyExc_ValueError, "movable boxes must be distinct"); goto fail; }
+    if (ops_finish(t, &ob) < 0) goto fail;
+    free(mv.a); free(pl.a); free(bx.a); free(doms);
+    return (PyObject *)t;
+fail:
+    ops_free(&ob); free(mv.a); free(pl.a); free(bx.a); free(doms);
+    Py_DECREF(t);
+    return NULL;
+}
+
+/* The compiled operators as lists, for tests: (domains, pre_start, pre (var, val) flat, eff_start, eff flat,
+ * costs). */
+static PyObject *task_arrays(TaskObject *t, PyObject *unused) {
+    PyObject *dom = PyList_New(t->nvars), *ps = PyList_New(t->nops + 1), *es = PyList_New(t->nops + 1);
+    PyObject *cost = PyList_New(t->nops);
+    int32_t npre = t->pre_start[t->nops], neff = t->eff_start[t->nops];
+    PyObject *pre = PyList_New(2 * npre), *eff = PyList_New(2 * neff);
+    if (!dom || !ps || !es || !cost || !pre || !eff) goto fail;
+    for (int32_t v = 0; v < t->nvars; v++) PyList_SET_ITEM(dom, v, PyLong_FromLong(t->dom[v]));
+    for (int32_t o = 0; o <= t->nops; o++) {
+        PyList_SET_ITEM(ps, o, PyLong_FromLong(t->pre_start[o]));
+        PyList_SET_ITEM(es, o, PyLong_FromLong(t->eff_start[o]));
+    }
+    for (int32_t o = 0; o < t->nops; o++) PyList_SET_ITEM(cost, o, PyLong_FromLongLong(t->cost[o]));
+    for (int32_t f = 0; f < npre; f++) {
+        PyList_SET_ITEM(pre, 2 * f, PyLong_FromLong(t->pre[f].var));
+        PyList_SET_ITEM(pre, 2 * f + 1, PyLong_FromLong(t->pre[f].val));
+    }
+    for (int32_t f = 0; f < neff; f++) {
+        PyList_SET_ITEM(eff, 2 * f, PyLong_FromLong(t->eff[f].var));
+        PyList_SET_ITEM(eff, 2 * f + 1, PyLong_FromLong(t->eff[f].val));
+    }
+    return Py_BuildValue("(NNNNNN)", dom, ps, pre, es, eff, cost);
+fail:
+    Py_XDECREF(dom); Py_XDECREF(ps); Py_XDECREF(es); Py_XDECREF(cost); Py_XDECREF(pre); Py_XDECREF(eff);
+    return PyErr_NoMemory();
 }
 
 /* ------------------------------------------------------------------------------------------------------------
@@ -1603,6 +1789,8 @@ static PyMethodDef task_methods[] = {
      "search(initial, goal, algorithm=0, weight=3, timeout=-1.0, max_states=0, max_bytes=0, exact=False)\n"
      "-> (status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds, optimal,\n"
      "    blind_expanded)"},
+    {"arrays", (PyCFunction)task_arrays, METH_NOARGS,
+     "arrays() -> (domains, pre_start, pre, eff_start, eff, costs): the compiled operators, for tests"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -1619,9 +1807,18 @@ static PyTypeObject TaskType = {
     .tp_new = task_new,
 };
 
+static PyMethodDef module_methods[] = {
+    {"box_task", (PyCFunction)(void (*)(void))box_task, METH_VARARGS | METH_KEYWORDS,
+     "box_task(locations, boxes, moves, places, movable, manipulation_cost, impossible, use_costs=True,\n"
+     "         timeout=-1.0) -> Task: the box domain's task (planner/sas.py's variables and operators) from its\n"
+     "numbers: moves a flat sequence of (from, to, cost) location indices, places the manipulation locations,\n"
+     "movable the box indices (TimeoutError once timeout seconds have passed)."},
+    {NULL, NULL, 0, NULL},
+};
+
 static struct PyModuleDef search_module = {
     PyModuleDef_HEAD_INIT, "_search", "Lazy best-first search with the FF heuristic over SAS+ tasks.", -1,
-    NULL, NULL, NULL, NULL, NULL,
+    module_methods, NULL, NULL, NULL, NULL,
 };
 
 PyMODINIT_FUNC PyInit__search(void) {
@@ -1630,6 +1827,7 @@ PyMODINIT_FUNC PyInit__search(void) {
     s_cost = PyUnicode_InternFromString("cost");
     if (!s_prevail || !s_effects || !s_cost) return NULL;
     if (PyType_Ready(&TaskType) < 0) return NULL;
+    TaskType_ptr = &TaskType;
     PyObject *m = PyModule_Create(&search_module);
     if (!m) return NULL;
     Py_INCREF(&TaskType);

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 from elvira_pddl.domains.problem import PlanningProblem
 from elvira_pddl.errors import UsageError
-from elvira_pddl.planner import native
+from elvira_pddl.planner import boxtask, native
 from elvira_pddl.planner.base import Fallback, PlanResult, PlanStatus
 from elvira_pddl.planner.fast_engine import SEARCHES, FastEngine
-from elvira_pddl.planner.sas import DeadlineReached, sas_task
+from elvira_pddl.planner.sas import DeadlineReached
 
 #: The searches run in process; any other known search goes to Fast Downward.
 IN_PROCESS_SEARCHES = {"wastar": native.Algorithm.WASTAR, "greedy": native.Algorithm.GREEDY}
@@ -92,20 +92,21 @@ class InProcessEngine:
         start, cpu_start = time.perf_counter(), time.thread_time()
         deadline = None if timeout is None else start + timeout
         try:
-            task = sas_task(problem, deadline, mutexes=False)  # the search does not read them
+            prepared = boxtask.prepare(problem, deadline)  # the task straight into the compiled search
         except DeadlineReached:
             return PlanResult(PlanStatus.TIMEOUT, planning_time_s=time.perf_counter() - start,
                               message="time limit reached while writing the task",
                               cpu_time_s=time.thread_time() - cpu_start)
+        task = prepared.task
         remaining = None if deadline is None else max(0.0, deadline - time.perf_counter())
-        found = native.search(task, IN_PROCESS_SEARCHES[self.search], timeout=remaining,
-                              max_memory_mb=self.max_memory_mb, exact=self.exact)
+        found = native.run(task.compiled, prepared.initial, prepared.goal, IN_PROCESS_SEARCHES[self.search],
+                           timeout=remaining, max_memory_mb=self.max_memory_mb, exact=self.exact)
         status = _STATUS[found.status]
-        plan = [tuple(task.operators[i].name.split()) for i in found.plan] if status is PlanStatus.SOLVED else []
+        plan = task.plan(found.plan) if status is PlanStatus.SOLVED else []
         stats: dict[str, float] = {
             "expanded": found.expanded, "generated": found.generated, "evaluated": found.evaluated,
             "reopened": found.reopened, "states": found.states, "search_time_s": found.search_time_s,
-            "operators": len(task.operators),
+            "operators": task.operator_count,
             # the raced blind search: its expansions, and 1 when it ended first (the plan is optimal)
             "blind_expanded": found.blind_expanded, "optimal": float(found.optimal),
             # no planner process: the whole CPU time is this thread's, which callers measure around the call

@@ -158,10 +158,21 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
     except TimeoutError:
         return SearchResult(SearchStatus.TIMEOUT, (), None, 0, 0, 0, 0, 0, 0, time.perf_counter() - start)
     remaining = None if timeout is None else max(0.0, timeout - (time.perf_counter() - start))
+    return run(native, task.initial, task.goal, algorithm, weight=weight, timeout=remaining, max_states=max_states,
+               max_memory_mb=max_memory_mb, exact=exact)
+
+
+def run(native: object, initial: tuple[int, ...], goal: tuple[tuple[int, int], ...],
+        algorithm: Algorithm = Algorithm.WASTAR, *, weight: int = 3, timeout: float | None = None,
+        max_states: int | None = None, max_memory_mb: float | None = None, exact: bool = False) -> SearchResult:
+    """``search`` on a task already compiled (``compiled``, ``box_task``), from ``initial`` for ``goal``; the
+    ``timeout`` covers the search alone."""
+    if weight < 0:
+        raise BadInput(f"weight must be >= 0, not {weight}")
     try:
         raw = native.search(  # type: ignore[attr-defined]
-            task.initial, task.goal, _ALGORITHM_CODE[Algorithm(algorithm)], weight,
-            -1.0 if remaining is None else remaining,
+            initial, goal, _ALGORITHM_CODE[Algorithm(algorithm)], weight,
+            -1.0 if timeout is None else timeout,
             0 if max_states is None else max(1, int(max_states)),
             0 if max_memory_mb is None else max(1, int(max_memory_mb * 2**20)), exact)
     except (ValueError, TypeError) as exc:
@@ -170,3 +181,13 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
     status = _STATUS[status]
     return SearchResult(status, tuple(plan), cost if status is SearchStatus.SOLVED else None, expanded, generated,
                         evaluated, reopened, dead_ends, states, seconds, bool(optimal), blind)
+
+
+def box_task(locations: int, boxes: int, moves: tuple[int, ...], places: list[int], movable: list[int],
+             manipulation_cost: int, impossible: bool, use_costs: bool = True, timeout: float = -1.0) -> object:
+    """The box domain's task compiled from its numbers (``_search.box_task``; see ``planner.boxtask``):
+    ``ValueError`` for out-of-range numbers, ``TimeoutError`` once ``timeout`` seconds (>= 0) have passed."""
+    if _search is None:
+        raise RuntimeError("the compiled search (elvira_pddl.planner._search) is not built")
+    return _search.box_task(locations, boxes, moves, places, movable, manipulation_cost, impossible, use_costs,
+                            timeout)

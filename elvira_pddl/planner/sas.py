@@ -46,51 +46,15 @@ CLEAR = 0
 
 
 @dataclass(frozen=True, eq=False)
-class SasLayout:
-    """Variable numbering for one map and box set (shared by every task on them), and the text of its variables
-    and mutexes for Fast Downward, rendered on first use (the in-process engine never needs it)."""
+class Numbering:
+    """The variable and value numbering of one map and box set: what a search needs of a layout (the in-process
+    engine's ``boxtask`` builds its task from it alone, without the value names)."""
 
     locations: tuple[str, ...]
     boxes: tuple[str, ...]
     loc_index: dict[str, int]
     box_index: dict[str, int]
     component: dict[str, int]
-    #: directed move -> cost (the edge's cost with action costs, else 1)
-    move_costs: dict[tuple[str, str], int]
-    manipulation_cost: int
-    #: the base variables' value names and names (the impossible-goal variable is added per task)
-    variable_values: tuple[tuple[str, ...], ...]
-    variable_names: tuple[str, ...]
-    use_costs: bool
-    #: the map's share of the layout (its move operators are cached there)
-    map_part: _MapPart
-
-    @cached_property
-    def mutex_groups(self) -> tuple[tuple[tuple[int, int], ...], ...]:
-        # they depend only on how many locations and boxes there are
-        shape = (len(self.locations), len(self.boxes))
-        hit = _MUTEX_CACHE.get(shape)
-        if hit is None:
-            if len(_MUTEX_CACHE) >= _MUTEX_CACHE_SIZE:
-                _MUTEX_CACHE.clear()
-            hit = _MUTEX_CACHE[shape] = _mutex_groups(self)
-        return hit
-
-    @cached_property
-    def header(self) -> str:
-        return f"begin_version\n3\nend_version\nbegin_metric\n{int(self.use_costs)}\nend_metric\n"
-
-    @cached_property
-    def variables(self) -> str:
-        return "".join(_variable(name, vals) for name, vals in zip(self.variable_names, self.variable_values))
-
-    @property
-    def impossible_variable(self) -> str:
-        return _IMPOSSIBLE_TEXT
-
-    @cached_property
-    def mutexes(self) -> str:
-        return _mutex_text(self.mutex_groups)
 
     def loc_var(self, box: str) -> int:
         return 1 + 3 * self.box_index[box]
@@ -123,6 +87,49 @@ class SasLayout:
         """The value of ``top(under)`` meaning ``on(box, under)`` (boxes other than ``under``, in order)."""
         i, j = self.box_index[box], self.box_index[under]
         return 1 + i - (i > j)
+
+
+@dataclass(frozen=True, eq=False)
+class SasLayout(Numbering):
+    """Variable numbering for one map and box set (shared by every task on them), and the text of its variables
+    and mutexes for Fast Downward, rendered on first use (the in-process engine never needs it)."""
+
+    #: directed move -> cost (the edge's cost with action costs, else 1)
+    move_costs: dict[tuple[str, str], int]
+    manipulation_cost: int
+    #: the base variables' value names and names (the impossible-goal variable is added per task)
+    variable_values: tuple[tuple[str, ...], ...]
+    variable_names: tuple[str, ...]
+    use_costs: bool
+    #: the map's share of the layout (its move operators are cached there)
+    map_part: MapPart
+
+    @cached_property
+    def mutex_groups(self) -> tuple[tuple[tuple[int, int], ...], ...]:
+        # they depend only on how many locations and boxes there are
+        shape = (len(self.locations), len(self.boxes))
+        hit = _MUTEX_CACHE.get(shape)
+        if hit is None:
+            if len(_MUTEX_CACHE) >= _MUTEX_CACHE_SIZE:
+                _MUTEX_CACHE.clear()
+            hit = _MUTEX_CACHE[shape] = _mutex_groups(self)
+        return hit
+
+    @cached_property
+    def header(self) -> str:
+        return f"begin_version\n3\nend_version\nbegin_metric\n{int(self.use_costs)}\nend_metric\n"
+
+    @cached_property
+    def variables(self) -> str:
+        return "".join(_variable(name, vals) for name, vals in zip(self.variable_names, self.variable_values))
+
+    @property
+    def impossible_variable(self) -> str:
+        return _IMPOSSIBLE_TEXT
+
+    @cached_property
+    def mutexes(self) -> str:
+        return _mutex_text(self.mutex_groups)
 
 
 #: name and values of the variable added when some goal atom can never hold
@@ -189,7 +196,7 @@ _CHUNK = 4096
 
 
 @dataclass(eq=False)
-class _MapPart:
+class MapPart:
     """What a layout takes from its map alone, shared by the layouts of every box set on that map: location
     numbering, components, move costs, the robot's value names, and (filled on first use) each box's location
     value names and each component's move operators."""
@@ -198,11 +205,33 @@ class _MapPart:
     loc_index: dict[str, int]
     component: dict[str, int]
     move_costs: dict[tuple[str, str], int]
-    robot_values: tuple[str, ...]
     #: how many components there are
     components: int = 1
     box_values: dict[str, tuple[str, ...]] = field(default_factory=dict)
     moves: dict[int, tuple[SasOperator, ...]] = field(default_factory=dict)
+    #: per component, its moves in the order of ``moves``: (from, to, cost) location indices, flat, and the moves
+    move_numbers: dict[int, tuple[tuple[int, ...], tuple[tuple[str, str], ...]]] = field(default_factory=dict)
+    _robot_values: tuple[str, ...] | None = None
+
+    @property
+    def robot_values(self) -> tuple[str, ...]:
+        """The value names of ``robot`` (rendered on first use)."""
+        if self._robot_values is None:
+            self._robot_values = tuple([f"Atom robot-at({loc})" for loc in self.locations])
+        return self._robot_values
+
+    def moves_of(self, component: int) -> tuple[tuple[int, ...], tuple[tuple[str, str], ...]]:
+        """The moves within ``component``, in the order of its move operators (``_move_operators``): their
+        (from, to, cost) location indices, flat, and their (from, to) locations."""
+        hit = self.move_numbers.get(component)
+        if hit is None:
+            li, where = self.loc_index, self.component
+            moves = list(self.move_costs.items())
+            if self.components > 1:
+                moves = [move for move in moves if where[move[0][0]] == component]
+            flat = tuple(x for (a, b), cost in moves for x in (li[a], li[b], cost))
+            hit = self.move_numbers[component] = (flat, tuple(move for move, _ in moves))
+        return hit
 
     def loc_values(self, box: str) -> tuple[str, ...]:
         """The value names of ``loc(box)``: at each location, then held."""
@@ -214,7 +243,7 @@ class _MapPart:
 
 
 def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
-              deadline: float | None = None) -> _MapPart:
+              deadline: float | None = None) -> MapPart:
     if len(set(locations)) != len(locations):
         raise BadInput("duplicate location or box names")
     loc_index = {loc: i for i, loc in enumerate(locations)}
@@ -226,20 +255,26 @@ def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...
             move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
     _check(deadline)
     component = _components(locations, loc_index, edges)
-    robot_values = tuple([f"Atom robot-at({loc})" for loc in locations])
-    _check(deadline)
     count = 1 + max(component.values(), default=0)
-    return _MapPart(locations, loc_index, component, move_costs, robot_values, count)
+    return MapPart(locations, loc_index, component, move_costs, count)
 
 
-_MAP_CACHE: dict[tuple, _MapPart] = {}
+_MAP_CACHE: dict[tuple, MapPart] = {}
 _MAP_CACHE_SIZE = 64
+#: the same cache by the identity of the locations and edges tuples (a problem compiler that reuses its tuples,
+#: as ``domains.compile`` does for the node sets it meets again, is spared hashing them): id pair -> (the tuples,
+#: the part), the tuples kept so that the ids stay theirs
+_MAP_BY_ID: dict[tuple[int, int, bool], tuple[tuple, tuple, MapPart]] = {}
 
 
 def _cached_map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
-                     deadline: float | None) -> _MapPart:
+                     deadline: float | None) -> MapPart:
     """``_map_part`` with a bounded cache (the deadline is not part of the key; nothing is cached when it
     passes)."""
+    id_key = (id(locations), id(edges), use_costs)
+    seen = _MAP_BY_ID.get(id_key)
+    if seen is not None and seen[0] is locations and seen[1] is edges:
+        return seen[2]
     key = (locations, edges, use_costs)
     hit = _MAP_CACHE.get(key)
     if hit is None:
@@ -247,7 +282,17 @@ def _cached_map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, in
         if len(_MAP_CACHE) >= _MAP_CACHE_SIZE:
             _MAP_CACHE.clear()
         _MAP_CACHE[key] = hit
+    if len(_MAP_BY_ID) >= _MAP_CACHE_SIZE:
+        _MAP_BY_ID.clear()
+    _MAP_BY_ID[id_key] = (locations, edges, hit)
     return hit
+
+
+def map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
+             deadline: float | None = None) -> MapPart:
+    """What a task takes from its map alone (cached; ``BadInput`` for duplicate locations or an edge with an
+    unknown location, ``DeadlineReached`` once ``deadline`` passes)."""
+    return _cached_map_part(locations, edges, use_costs, deadline)
 
 
 def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], boxes: tuple[str, ...],
@@ -326,6 +371,7 @@ def clear_caches() -> None:
     """Forget the cached layouts and operator sets (benchmarks measuring first calls use this)."""
     _LAYOUT_CACHE.clear()
     _MAP_CACHE.clear()
+    _MAP_BY_ID.clear()
     _MUTEX_CACHE.clear()
     _OPERATOR_CACHE.clear()
 
@@ -343,7 +389,7 @@ def _cached_operators(layout: SasLayout, component: int, movable: tuple[str, ...
     return hit
 
 
-def _move_operators(part: _MapPart, component: int, deadline: float | None) -> tuple[SasOperator, ...]:
+def _move_operators(part: MapPart, component: int, deadline: float | None) -> tuple[SasOperator, ...]:
     """The move operators within ``component`` of a map (cached in ``part``; ``DeadlineReached`` as
     ``_operators``, nothing cached then)."""
     hit = part.moves.get(component)
@@ -373,12 +419,7 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     make = tuple.__new__  # SasOperator(...) without the named tuple's Python-level __new__: same object
     li = layout.loc_index
     ops = list(_move_operators(layout.map_part, component, deadline))
-    where = layout.component
-    if sites is None:
-        places = [loc for loc in layout.locations if where[loc] == component]
-    else:  # the sites that are locations of the component, in the locations' order
-        places = sorted((loc for loc in set(sites) if loc in li and where[loc] == component),
-                        key=li.__getitem__)
+    places = manipulation_places(layout, component, sites)
     held, none, hand, m = layout.held, layout.top_none, layout.hand_var, layout.manipulation_cost
     # the effects that do not depend on the location, per box and per pair of boxes
     boxes = []
@@ -404,7 +445,7 @@ def _operators(layout: SasLayout, component: int, movable: tuple[str, ...],
     return tuple(ops)
 
 
-def _initial_state(problem: PlanningProblem, layout: SasLayout) -> tuple[list[int], dict[str, str]]:
+def initial_state(problem: PlanningProblem, layout: Numbering) -> tuple[list[int], dict[str, str]]:
     """The initial values of the base variables and each box's location (``held`` boxes left out)."""
     location = problem.box_location()
     floor = dict(problem.on_floor)
@@ -428,7 +469,7 @@ def _initial_state(problem: PlanningProblem, layout: SasLayout) -> tuple[list[in
     return values, location
 
 
-def _goal_fact(layout: SasLayout, atom: Atom) -> tuple[int, int] | None:
+def goal_fact(layout: Numbering, atom: Atom) -> tuple[int, int] | None:
     """The (variable, value) for a goal atom, or None if the atom can never hold."""
     name, *args = atom
     try:
@@ -463,26 +504,56 @@ class _Parts:
     operators: OperatorSet
 
 
-def _parts(problem: PlanningProblem, deadline: float | None) -> _Parts:
-    layout = layout_for(problem, deadline)
-    if problem.robot not in layout.loc_index:
+@dataclass(frozen=True)
+class TaskNumbers:
+    """What a task sets on its numbering: initial values (the impossible-goal variable's included), goal facts
+    (sorted), whether some goal atom can never hold, the robot's component, the boxes it can move (in the
+    numbering's order) and the sites (sorted; None: everywhere)."""
+
+    values: tuple[int, ...]
+    goal: tuple[tuple[int, int], ...]
+    impossible: bool
+    component: int
+    movable: tuple[str, ...]
+    sites: tuple[str, ...] | None
+
+
+def task_numbers(problem: PlanningProblem, numbering: Numbering) -> TaskNumbers:
+    """The task's initial state, goal, component, movable boxes and sites on ``numbering`` (``BadInput`` for an
+    inconsistent state or a bad goal atom)."""
+    if problem.robot not in numbering.loc_index:
         raise BadInput(f"robot location {problem.robot} is not a location")
-    values, location = _initial_state(problem, layout)
+    values, location = initial_state(problem, numbering)
     goal: dict[int, int] = {}
     impossible = False
     for atom in problem.goal:
-        fact = _goal_fact(layout, atom)
+        fact = goal_fact(numbering, atom)
         if fact is None or goal.setdefault(fact[0], fact[1]) != fact[1]:
             impossible = True
     if impossible:
         values.append(0)
-        goal[layout.impossible_var] = 1
-    component = layout.component[problem.robot]
-    movable = tuple(b for b in layout.boxes
-                    if b == problem.holding or layout.component[location[b]] == component)
+        goal[numbering.impossible_var] = 1
+    where = numbering.component
+    component = where[problem.robot]
+    movable = tuple(b for b in numbering.boxes if b == problem.holding or where[location[b]] == component)
     sites = None if problem.sites is None else tuple(sorted(problem.sites))
-    operators = _cached_operators(layout, component, movable, sites, deadline)
-    return _Parts(layout, tuple(values), tuple(sorted(goal.items())), impossible, operators)
+    return TaskNumbers(tuple(values), tuple(sorted(goal.items())), impossible, component, movable, sites)
+
+
+def manipulation_places(numbering: Numbering, component: int, sites: tuple[str, ...] | None) -> list[str]:
+    """Where the operators of ``component`` manipulate boxes: its locations, or the sites among them (in the
+    locations' order)."""
+    li, where = numbering.loc_index, numbering.component
+    if sites is None:
+        return [loc for loc in numbering.locations if where[loc] == component]
+    return sorted((loc for loc in set(sites) if loc in li and where[loc] == component), key=li.__getitem__)
+
+
+def _parts(problem: PlanningProblem, deadline: float | None) -> _Parts:
+    layout = layout_for(problem, deadline)
+    numbers = task_numbers(problem, layout)
+    operators = _cached_operators(layout, numbers.component, numbers.movable, numbers.sites, deadline)
+    return _Parts(layout, numbers.values, numbers.goal, numbers.impossible, operators)
 
 
 def sas_task(problem: PlanningProblem, deadline: float | None = None, mutexes: bool = True) -> SasTask:
