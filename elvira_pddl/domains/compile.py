@@ -30,29 +30,49 @@ LOCATION_ARGS: dict[str, tuple[int, ...]] = {"box-at": (2,), "robot-at": (1,)}
 class Compiled:
     """A compiled problem, its level and the maps between PDDL names and world/hierarchy ids.
 
-    Location and box ids live in separate maps: at an abstract level a node may carry a box's id.
+    Location and box ids live in separate maps: at an abstract level a node may carry a box's id. The location
+    maps are shared with the compiler's cache: read them, never change them.
     """
 
     problem: PlanningProblem
     level: int
-    to_id: dict[str, str]
     location_names: dict[str, str]
     box_names: dict[str, str]
+    #: PDDL location name -> node id (shared, like ``location_names``)
+    location_ids: dict[str, str]
+    _to_id: dict[str, str] | None = field(default=None, repr=False)
+
+    @property
+    def to_id(self) -> dict[str, str]:
+        """PDDL name (location or box) -> world/hierarchy id."""
+        if self._to_id is None:
+            self._to_id = self.location_ids | {v: k for k, v in self.box_names.items()}
+        return self._to_id
 
     def plan_ids(self, plan: list[Action]) -> list[Action]:
-        """A plan in PDDL names -> the same plan in world/hierarchy ids."""
-        to_id = self.to_id.__getitem__
-        return [(step[0], *map(to_id, step[1:])) for step in plan]
+        """A plan in PDDL names -> the same plan in world/hierarchy ids (location and box names never coincide:
+        ``to_id`` maps each to one id)."""
+        locations, boxes = self.location_ids, {v: k for k, v in self.box_names.items()}
+        result = []
+        for step in plan:
+            kinds = _ARGUMENT_KINDS[step[0]]
+            result.append((step[0],) + tuple(
+                (locations if is_location else boxes)[x] for x, is_location in zip(step[1:], kinds)))
+        return result
 
     def plan_names(self, plan: list[Action]) -> list[Action]:
         """A plan in world/hierarchy ids -> PDDL names."""
         result = []
+        locations, boxes = self.location_names, self.box_names
         for step in plan:
-            kinds = ACTION_SIGNATURES[step[0]]
+            kinds = _ARGUMENT_KINDS[step[0]]
             result.append((step[0],) + tuple(
-                (self.location_names if kind == "location" else self.box_names)[x] for x, kind in zip(step[1:], kinds)
-            ))
+                (locations if is_location else boxes)[x] for x, is_location in zip(step[1:], kinds)))
         return result
+
+
+#: action -> for each argument, whether it is a location
+_ARGUMENT_KINDS = {name: tuple(kind == "location" for kind in kinds) for name, kinds in ACTION_SIGNATURES.items()}
 
 
 def step_locations(step: Action) -> list[str]:
@@ -317,8 +337,8 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
         for b, cost in forward[a]:
             if b in node_set:
                 add((la, loc_names[b], cost))
-    made = _MapPart(node_set, node_list, loc_names, {v: k for k, v in loc_names.items()},
-                    tuple([loc_names[n] for n in node_list]), tuple(edge_list))
+    made = _MapPart(node_set, node_list, loc_names, dict(zip(loc_names.values(), loc_names)),
+                    tuple(loc_names.values()), tuple(edge_list))
     if cacheable:
         if len(part.maps) >= _MAPS_PER_GRAPH:
             part.maps.clear()
@@ -411,8 +431,7 @@ def compile_state(
         sites=None if sites is None else tuple(loc_names[n] for n in sorted(sites)),
         stack_pairs=None if pairs is None else tuple(pairs),
     )
-    to_id = part.to_id | {v: k for k, v in box_names.items()}
-    return Compiled(problem, level, to_id, dict(loc_names), box_names)
+    return Compiled(problem, level, loc_names, box_names, part.to_id)
 
 
 def compile_level(

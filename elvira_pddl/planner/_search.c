@@ -799,6 +799,121 @@ fail:
     return NULL;
 }
 
+/* A map's numbers: (loc_index, moves, labels, components). loc_index maps each location to its position; moves
+ * are the directed moves, flat (from, to, cost) location indices, in the order a dict keyed by (from, to) gets
+ * them from the edges, (a, b) then (b, a) for each edge a != b, a later duplicate keeping the first one's place
+ * and setting its cost (the cost is 1 each without use_costs); labels is None when the locations are connected,
+ * else each location's component id, ids numbered in the order of each component's first location. */
+static PyObject *map_numbers(PyObject *module, PyObject *args) {
+    PyObject *locations, *edges;
+    int use_costs = 1;
+    if (!PyArg_ParseTuple(args, "O!O!p", &PyTuple_Type, &locations, &PyTuple_Type, &edges, &use_costs)) return NULL;
+    Py_ssize_t nloc = PyTuple_GET_SIZE(locations), nedge = PyTuple_GET_SIZE(edges);
+    if (nloc > INT32_MAX / 4 || nedge > INT32_MAX / 8) { PyErr_SetString(PyExc_ValueError, "map too large"); return NULL; }
+    PyObject *index = PyDict_New(), *moves = NULL, *labels = NULL, *result = NULL;
+    int32_t *root = NULL, *slot = NULL, *flat = NULL;
+    int64_t nmoves = 0;
+    if (!index) return NULL;
+    for (Py_ssize_t i = 0; i < nloc; i++) {
+        PyObject *num = PyLong_FromSsize_t(i);
+        if (!num) goto out;
+        int rc = PyDict_SetDefault(index, PyTuple_GET_ITEM(locations, i), num) != NULL ? 0 : -1;
+        Py_DECREF(num);
+        if (rc < 0) goto out;
+        if (PyDict_GET_SIZE(index) != i + 1) {
+            PyErr_SetString(PyExc_KeyError, "duplicate location");
+            goto out;
+        }
+    }
+    root = malloc(sizeof(int32_t) * (size_t)(nloc + 1));
+    int64_t cap = 4; /* open addressing over (from, to) pairs: at most 2 * nedge keys, load below one half */
+    while (cap < 4 * nedge + 4) cap *= 2;
+    slot = malloc(sizeof(int32_t) * (size_t)cap);
+    flat = malloc(sizeof(int32_t) * (size_t)(6 * nedge + 1));
+    if (!root || !slot || !flat) { PyErr_NoMemory(); goto out; }
+    memset(slot, 0xff, sizeof(int32_t) * (size_t)cap);
+    for (Py_ssize_t i = 0; i < nloc; i++) root[i] = (int32_t)i;
+    for (Py_ssize_t e = 0; e < nedge; e++) {
+        PyObject *edge = PyTuple_GET_ITEM(edges, e);
+        if (!PyTuple_Check(edge) || PyTuple_GET_SIZE(edge) != 3) {
+            PyErr_SetString(PyExc_TypeError, "edges must be (a, b, cost) tuples");
+            goto out;
+        }
+        PyObject *a = PyTuple_GET_ITEM(edge, 0), *b = PyTuple_GET_ITEM(edge, 1);
+        PyObject *ia = PyDict_GetItemWithError(index, a), *ib = ia ? PyDict_GetItemWithError(index, b) : NULL;
+        if (!ia || !ib) {
+            if (!PyErr_Occurred()) PyErr_Format(PyExc_LookupError, "edge (%S, %S) has an unknown location", a, b);
+            goto out;
+        }
+        int64_t cost;
+        if (get_int(PyTuple_GET_ITEM(edge, 2), &cost, "edge cost") < 0) goto out;
+        if (cost < INT32_MIN || cost > INT32_MAX) { PyErr_SetString(PyExc_ValueError, "edge cost out of range"); goto out; }
+        int32_t x = (int32_t)PyLong_AsLong(ia), y = (int32_t)PyLong_AsLong(ib);
+        /* union-find with path halving, as graphs.component_labels */
+        int32_t ra = x, rb = y;
+        while (root[ra] != ra) { root[ra] = root[root[ra]]; ra = root[ra]; }
+        while (root[rb] != rb) { root[rb] = root[root[rb]]; rb = root[rb]; }
+        if (ra != rb) root[ra] = rb;
+        if (x == y) continue;
+        int32_t c = use_costs ? (int32_t)cost : 1;
+        for (int dir = 0; dir < 2; dir++) {
+            int32_t from = dir ? y : x, to = dir ? x : y;
+            uint64_t h = mix64(((uint64_t)(uint32_t)from << 32) | (uint32_t)to) & (uint64_t)(cap - 1);
+            for (;;) {
+                int32_t m = slot[h];
+                if (m < 0) {
+                    slot[h] = (int32_t)nmoves;
+                    flat[3 * nmoves] = from; flat[3 * nmoves + 1] = to; flat[3 * nmoves + 2] = c;
+                    nmoves++;
+                    break;
+                }
+                if (flat[3 * m] == from && flat[3 * m + 1] == to) { flat[3 * m + 2] = c; break; }
+                h = (h + 1) & (uint64_t)(cap - 1);
+            }
+        }
+    }
+    moves = PyTuple_New((Py_ssize_t)(3 * nmoves));
+    if (!moves) goto out;
+    for (int64_t k = 0; k < 3 * nmoves; k++) {
+        PyObject *num = PyLong_FromLong(flat[k]);
+        if (!num) goto out;
+        PyTuple_SET_ITEM(moves, (Py_ssize_t)k, num);
+    }
+    int connected = 1;
+    for (Py_ssize_t i = 0; i < nloc; i++) {
+        int32_t r = root[i];
+        while (root[r] != r) r = root[r];
+        root[i] = r;
+        if (r != root[0]) connected = 0;
+    }
+    int32_t count = 1;
+    if (connected) {
+        labels = Py_None; Py_INCREF(labels);
+    } else {
+        /* ids in the order of each component's first location: flat[] reused as root -> id */
+        free(flat);
+        flat = malloc(sizeof(int32_t) * (size_t)(nloc + 1));
+        if (!flat) { PyErr_NoMemory(); goto out; }
+        int32_t *id = flat;
+        for (Py_ssize_t i = 0; i < nloc; i++) id[i] = -1;
+        count = 0;
+        labels = PyList_New(nloc);
+        if (!labels) goto out;
+        for (Py_ssize_t i = 0; i < nloc; i++) {
+            int32_t r = root[i];
+            if (id[r] < 0) id[r] = count++;
+            PyObject *num = PyLong_FromLong(id[r]);
+            if (!num) goto out;
+            PyList_SET_ITEM(labels, i, num);
+        }
+    }
+    result = Py_BuildValue("(OOOi)", index, moves, labels, (int)count);
+out:
+    Py_XDECREF(index); Py_XDECREF(moves); Py_XDECREF(labels);
+    free(root); free(slot); free(flat);
+    return result;
+}
+
 /* The compiled operators as lists, for tests: (domains, pre_start, pre (var, val) flat, eff_start, eff flat,
  * costs). */
 static PyObject *task_arrays(TaskObject *t, PyObject *unused) {
@@ -1808,6 +1923,9 @@ static PyTypeObject TaskType = {
 };
 
 static PyMethodDef module_methods[] = {
+    {"map_numbers", (PyCFunction)map_numbers, METH_VARARGS,
+     "map_numbers(locations, edges, use_costs) -> (loc_index, moves, labels, components): a map's location\n"
+     "numbering, its directed moves as flat (from, to, cost) indices, its components (labels None: connected)"},
     {"box_task", (PyCFunction)(void (*)(void))box_task, METH_VARARGS | METH_KEYWORDS,
      "box_task(locations, boxes, moves, places, movable, manipulation_cost, impossible, use_costs=True,\n"
      "         timeout=-1.0) -> Task: the box domain's task (planner/sas.py's variables and operators) from its\n"

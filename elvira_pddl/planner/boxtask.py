@@ -38,8 +38,9 @@ class BoxTask:
 
     #: the compiled search task (``_search.Task``)
     compiled: object
-    #: the (from, to) locations of the move operators, in order (they come first)
-    moves: tuple[tuple[str, str], ...]
+    #: the map's locations and its move operators' (from, to, cost) location indices, flat (moves come first)
+    locations: tuple[str, ...]
+    moves: tuple[int, ...]
     #: the manipulation places and the movable boxes, in the operators' order
     places: tuple[str, ...]
     movable: tuple[str, ...]
@@ -47,16 +48,15 @@ class BoxTask:
     @property
     def operator_count(self) -> int:
         k = len(self.movable)
-        return len(self.moves) + len(self.places) * 2 * k * k
+        return len(self.moves) // 3 + len(self.places) * 2 * k * k
 
     def action(self, index: int) -> Action:
         """The action of operator ``index`` (PDDL names, as the operator's name reads)."""
-        moves = self.moves
-        if index < len(moves):
-            a, b = moves[index]
-            return ("move", a, b)
+        n_moves = len(self.moves) // 3
+        if index < n_moves:
+            return ("move", self.locations[self.moves[3 * index]], self.locations[self.moves[3 * index + 1]])
         k = len(self.movable)
-        place, rest = divmod(index - len(moves), 2 * k * k)
+        place, rest = divmod(index - n_moves, 2 * k * k)
         box, slot = divmod(rest, 2 * k)
         loc, b = self.places[place], self.movable[box]
         if slot == 0:
@@ -127,7 +127,7 @@ def prepare(problem: PlanningProblem, deadline: float | None = None) -> Prepared
 def _compile(numbering: Numbering, part: MapPart, component: int, movable: tuple[str, ...],
              sites: tuple[str, ...] | None, impossible: bool, problem: PlanningProblem,
              deadline: float | None) -> BoxTask:
-    flat, moves = part.moves_of(component)
+    flat = part.moves_of(component)
     places = tuple(manipulation_places(numbering, component, sites))
     li, bi = numbering.loc_index, numbering.box_index
     timeout = -1.0
@@ -143,4 +143,4 @@ def _compile(numbering: Numbering, part: MapPart, component: int, movable: tuple
         raise DeadlineReached from None
     except (ValueError, TypeError) as exc:
         raise BadInput(f"SAS+ task: {exc}") from None
-    return BoxTask(compiled, moves, places, movable)
+    return BoxTask(compiled, numbering.locations, flat, places, movable)

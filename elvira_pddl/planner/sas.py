@@ -35,6 +35,7 @@ from functools import cached_property
 from elvira_pddl.domains.problem import MANIPULATION_COST, Atom, PlanningProblem
 from elvira_pddl.errors import BadInput
 from elvira_pddl.graphs import component_labels
+from elvira_pddl.planner.native import _search
 from elvira_pddl.planner.sastask import SasOperator, SasTask, operator_text
 
 #: variable index of the robot; box ``i`` has ``loc`` at ``1 + 3 i``, ``floor`` at ``2 + 3 i``, ``top`` at ``3 + 3 i``
@@ -198,20 +199,41 @@ _CHUNK = 4096
 @dataclass(eq=False)
 class MapPart:
     """What a layout takes from its map alone, shared by the layouts of every box set on that map: location
-    numbering, components, move costs, the robot's value names, and (filled on first use) each box's location
-    value names and each component's move operators."""
+    numbering, components, the directed moves, and (filled on first use) the move costs, the robot's and each
+    box's location value names and each component's move operators."""
 
     locations: tuple[str, ...]
     loc_index: dict[str, int]
-    component: dict[str, int]
-    move_costs: dict[tuple[str, str], int]
+    #: the directed moves, flat (from, to, cost) location indices, in the order of ``move_costs``
+    flat_moves: tuple[int, ...]
+    #: each location's component id (None: the map is connected)
+    labels: list[int] | None
     #: how many components there are
     components: int = 1
     box_values: dict[str, tuple[str, ...]] = field(default_factory=dict)
     moves: dict[int, tuple[SasOperator, ...]] = field(default_factory=dict)
-    #: per component, its moves in the order of ``moves``: (from, to, cost) location indices, flat, and the moves
-    move_numbers: dict[int, tuple[tuple[int, ...], tuple[tuple[str, str], ...]]] = field(default_factory=dict)
+    #: per component, its moves in the order of ``moves``: (from, to, cost) location indices, flat
+    move_numbers: dict[int, tuple[int, ...]] = field(default_factory=dict)
     _robot_values: tuple[str, ...] | None = None
+    _component: dict[str, int] | None = None
+    _move_costs: dict[tuple[str, str], int] | None = None
+
+    @property
+    def component(self) -> dict[str, int]:
+        """Location -> id of its connected component; ids numbered in the order of each component's first
+        location."""
+        if self._component is None:
+            self._component = (dict.fromkeys(self.locations, 0) if self.labels is None
+                               else dict(zip(self.locations, self.labels)))
+        return self._component
+
+    @property
+    def move_costs(self) -> dict[tuple[str, str], int]:
+        """Directed move -> cost (the edge's cost with action costs, else 1)."""
+        if self._move_costs is None:
+            loc, flat = self.locations, self.flat_moves
+            self._move_costs = {(loc[flat[i]], loc[flat[i + 1]]): flat[i + 2] for i in range(0, len(flat), 3)}
+        return self._move_costs
 
     @property
     def robot_values(self) -> tuple[str, ...]:
@@ -220,17 +242,16 @@ class MapPart:
             self._robot_values = tuple([f"Atom robot-at({loc})" for loc in self.locations])
         return self._robot_values
 
-    def moves_of(self, component: int) -> tuple[tuple[int, ...], tuple[tuple[str, str], ...]]:
+    def moves_of(self, component: int) -> tuple[int, ...]:
         """The moves within ``component``, in the order of its move operators (``_move_operators``): their
-        (from, to, cost) location indices, flat, and their (from, to) locations."""
+        (from, to, cost) location indices, flat."""
+        if self.labels is None:
+            return self.flat_moves
         hit = self.move_numbers.get(component)
         if hit is None:
-            li, where = self.loc_index, self.component
-            moves = list(self.move_costs.items())
-            if self.components > 1:
-                moves = [move for move in moves if where[move[0][0]] == component]
-            flat = tuple(x for (a, b), cost in moves for x in (li[a], li[b], cost))
-            hit = self.move_numbers[component] = (flat, tuple(move for move, _ in moves))
+            flat, labels = self.flat_moves, self.labels
+            hit = self.move_numbers[component] = tuple(
+                x for i in range(0, len(flat), 3) if labels[flat[i]] == component for x in flat[i:i + 3])
         return hit
 
     def loc_values(self, box: str) -> tuple[str, ...]:
@@ -242,21 +263,42 @@ class MapPart:
         return hit
 
 
-def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
-              deadline: float | None = None) -> MapPart:
+def _map_numbers(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...],
+                 use_costs: bool) -> tuple[dict[str, int], tuple[int, ...], list[int] | None, int]:
+    """``_search.map_numbers`` in Python (where the extension is not built): the location numbering, the
+    directed moves (flat), the component labels (None: connected) and how many components there are."""
     if len(set(locations)) != len(locations):
         raise BadInput("duplicate location or box names")
     loc_index = {loc: i for i, loc in enumerate(locations)}
-    move_costs: dict[tuple[str, str], int] = {}
+    move_costs: dict[tuple[int, int], int] = {}
     for a, b, cost in edges:
         if a not in loc_index or b not in loc_index:
             raise BadInput(f"edge ({a}, {b}) has an unknown location")
         if a != b:
-            move_costs[(a, b)] = move_costs[(b, a)] = cost if use_costs else 1
-    _check(deadline)
+            ia, ib = loc_index[a], loc_index[b]
+            move_costs[(ia, ib)] = move_costs[(ib, ia)] = cost if use_costs else 1
+    flat = tuple(x for (a, b), cost in move_costs.items() for x in (a, b, cost))
     component = _components(locations, loc_index, edges)
-    count = 1 + max(component.values(), default=0)
-    return MapPart(locations, loc_index, component, move_costs, count)
+    if not component or all(c == 0 for c in component.values()):
+        return loc_index, flat, None, 1
+    return loc_index, flat, [component[loc] for loc in locations], 1 + max(component.values())
+
+
+def _map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
+              deadline: float | None = None) -> MapPart:
+    if _search is None:
+        loc_index, flat, labels, count = _map_numbers(locations, edges, use_costs)
+    else:
+        try:
+            loc_index, flat, labels, count = _search.map_numbers(tuple(locations), tuple(edges), use_costs)
+        except KeyError:
+            raise BadInput("duplicate location or box names") from None
+        except LookupError as exc:
+            raise BadInput(str(exc)) from None
+        except (TypeError, ValueError) as exc:
+            raise BadInput(f"bad edges: {exc}") from None
+    _check(deadline)
+    return MapPart(locations, loc_index, flat, labels, count)
 
 
 _MAP_CACHE: dict[tuple, MapPart] = {}
