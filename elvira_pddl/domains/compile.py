@@ -260,7 +260,7 @@ class _GraphPart:
     world is a new world with a new graph); the node and edge counts are checked all the same, and a graph
     whose counts moved gets a fresh part."""
 
-    __slots__ = ("forward", "maps", "names_unique", "sanitised_names", "shape")
+    __slots__ = ("forward", "maps", "named", "names_unique", "sanitised_names", "shape")
 
     def __init__(self, graph: Graph) -> None:
         self.reset(graph)
@@ -273,10 +273,25 @@ class _GraphPart:
             for a, nbrs in graph.adj.items()
         }
         self.maps: dict[tuple, _MapPart] = {}
+        #: ``forward`` with each edge as the problem's (name, name, cost) tuple, per naming (level 0: the
+        #: world's names, kept with the dict they came from; abstract levels: the sanitised ids)
+        self.named: dict[str, tuple[object, dict[str, tuple[tuple[str, tuple[str, str, int]], ...]]]] = {}
         #: the nodes' sanitised names (an abstract level's location names; found on first use: level 0 names
         #: its nodes otherwise) and whether no two nodes share one
         self.sanitised_names: set[str] | None = None
         self.names_unique = False
+
+    def named_forward(self, naming: str, names: dict[str, str] | None
+                      ) -> dict[str, tuple[tuple[str, tuple[str, str, int]], ...]]:
+        """``forward`` with the edges named: by ``names`` (a node -> name dict) or, without it, by the
+        sanitised ids; each edge tuple is made once and shared by every problem that has the edge."""
+        hit = self.named.get(naming)
+        if hit is not None and hit[0] is names:
+            return hit[1]
+        name = sanitise if names is None else names.__getitem__
+        made = {a: tuple((b, (name(a), name(b), cost)) for b, cost in later) for a, later in self.forward.items()}
+        self.named[naming] = (names, made)
+        return made
 
     def abstract_names(self, graph: Graph) -> set[str] | None:
         """The sanitised names of the graph's nodes when no two nodes share one (else None)."""
@@ -329,14 +344,21 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
         loc_names = {n: world_names[n] for n in node_list}
     else:
         loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
-    forward = part.forward
     edge_list: list[tuple[str, str, int]] = []
     add = edge_list.append
-    for a in node_list:
-        la = loc_names[a]
-        for b, cost in forward[a]:
-            if b in node_set:
-                add((la, loc_names[b], cost))
+    if cacheable:  # the names are the world's (level 0) or the sanitised ids: the graph's named edges serve
+        named = part.named_forward("world", world_names) if level == 0 else part.named_forward("sanitised", None)
+        for a in node_list:
+            for b, edge in named[a]:
+                if b in node_set:
+                    add(edge)
+    else:
+        forward = part.forward
+        for a in node_list:
+            la = loc_names[a]
+            for b, cost in forward[a]:
+                if b in node_set:
+                    add((la, loc_names[b], cost))
     made = _MapPart(node_set, node_list, loc_names, dict(zip(loc_names.values(), loc_names)),
                     tuple(loc_names.values()), tuple(edge_list))
     if cacheable:

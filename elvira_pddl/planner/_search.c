@@ -145,20 +145,43 @@ typedef struct {
     IVec nodes, sws, ops, table; /* nodes/sws stored as flat int32 quadruples */
 } GenBuilder;
 
-static const TaskObject *g_sort_task;
-
-static int op_precondition_cmp(const void *pa, const void *pb) {
-    int32_t a = *(const int32_t *)pa, b = *(const int32_t *)pb;
-    const TaskObject *t = g_sort_task;
-    int32_t na = t->pre_start[a + 1] - t->pre_start[a], nb = t->pre_start[b + 1] - t->pre_start[b];
-    const Fact *fa = t->pre + t->pre_start[a], *fb = t->pre + t->pre_start[b];
+/* Whether operator a comes before b in the successor generator's order: their sorted preconditions compared
+ * lexicographically, a prefix first, ties by operator index (a total order). */
+static inline int op_before(const TaskObject *t, int32_t a, int32_t b) {
+    int32_t sa = t->pre_start[a], sb = t->pre_start[b];
+    int32_t na = t->pre_start[a + 1] - sa, nb = t->pre_start[b + 1] - sb;
+    const Fact *fa = t->pre + sa, *fb = t->pre + sb;
     int32_t n = na < nb ? na : nb;
     for (int32_t i = 0; i < n; i++) {
-        int c = fact_cmp(fa + i, fb + i);
-        if (c) return c;
+        if (fa[i].var != fb[i].var) return fa[i].var < fb[i].var;
+        if (fa[i].val != fb[i].val) return fa[i].val < fb[i].val;
     }
-    if (na != nb) return na < nb ? -1 : 1;
-    return a < b ? -1 : (a > b); /* stable: ties by operator index */
+    if (na != nb) return na < nb;
+    return a < b;
+}
+
+/* Sorts ops[0:n] by op_before (a total order: any sort gives this order); tmp has room for n. */
+static void sort_ops(const TaskObject *t, int32_t *ops, int32_t *tmp, int32_t n) {
+    for (int32_t lo = 0; lo < n; lo += 8) { /* runs of 8 by insertion */
+        int32_t hi = lo + 8 < n ? lo + 8 : n;
+        for (int32_t x = lo + 1; x < hi; x++) {
+            int32_t v = ops[x], y = x;
+            while (y > lo && op_before(t, v, ops[y - 1])) { ops[y] = ops[y - 1]; y--; }
+            ops[y] = v;
+        }
+    }
+    int32_t *src = ops, *dst = tmp;
+    for (int32_t width = 8; width < n; width *= 2) {
+        for (int32_t lo = 0; lo < n; lo += 2 * width) {
+            int32_t mid = lo + width < n ? lo + width : n, hi = lo + 2 * width < n ? lo + 2 * width : n;
+            int32_t i = lo, j = mid, k = lo;
+            while (i < mid && j < hi) dst[k++] = op_before(t, src[j], src[i]) ? src[j++] : src[i++];
+            while (i < mid) dst[k++] = src[i++];
+            while (j < hi) dst[k++] = src[j++];
+        }
+        int32_t *sw = src; src = dst; dst = sw;
+    }
+    if (src != ops) memcpy(ops, src, sizeof(int32_t) * (size_t)n);
 }
 
 static int32_t pre_count(const TaskObject *t, int32_t op) { return t->pre_start[op + 1] - t->pre_start[op]; }
@@ -245,8 +268,10 @@ static int build_successor_generator(TaskObject *t) {
     b.order = malloc(sizeof(int32_t) * (size_t)(t->nops ? t->nops : 1));
     if (!b.order) return -1;
     for (int32_t i = 0; i < t->nops; i++) b.order[i] = i;
-    g_sort_task = t; /* guarded by the GIL: compilation holds it */
-    qsort(b.order, (size_t)t->nops, sizeof(int32_t), op_precondition_cmp);
+    int32_t *tmp = malloc(sizeof(int32_t) * (size_t)(t->nops ? t->nops : 1));
+    if (!tmp) { free(b.order); return -1; }
+    sort_ops(t, b.order, tmp, t->nops);
+    free(tmp);
     int32_t root = gen_build(&b, 0, 0, t->nops);
     free(b.order);
     if (root != 0) {
@@ -356,7 +381,15 @@ static int build_relaxation(TaskObject *t, int unit, double deadline) {
             const Fact *f = pre_at(t, o, k);
             tmp[k] = t->offset[f->var] + f->val;
         }
-        qsort(tmp, (size_t)n, sizeof(int32_t), int_qcmp);
+        if (n > 16) {
+            qsort(tmp, (size_t)n, sizeof(int32_t), int_qcmp);
+        } else { /* a handful: insertion sort (the same order) */
+            for (int32_t x = 1; x < n; x++) {
+                int32_t v = tmp[x], y = x;
+                while (y > 0 && tmp[y - 1] > v) { tmp[y] = tmp[y - 1]; y--; }
+                tmp[y] = v;
+            }
+        }
         int32_t m = 0;
         for (int32_t k = 0; k < n; k++)
             if (m == 0 || tmp[m - 1] != tmp[k]) tmp[m++] = tmp[k];
@@ -590,9 +623,21 @@ static int ops_add(TaskObject *t, OpsBuilder *b, Py_ssize_t i, const int32_t *pr
         }
         if (ivec_push(&b->eff, e[0]) < 0 || ivec_push(&b->eff, e[2]) < 0) { PyErr_NoMemory(); return -1; }
     }
-    /* sort this operator's preconditions */
+    /* sort this operator's preconditions (a handful: insertion sort; facts are totally ordered, so any sort
+     * gives the same order) */
     int64_t start = b->pstart.a[b->pstart.n - 1];
-    qsort(b->pre.a + 2 * start, (size_t)(b->pre.n / 2 - start), sizeof(Fact), fact_qcmp);
+    Fact *facts = (Fact *)(b->pre.a + 2 * start);
+    int64_t nfacts = b->pre.n / 2 - start;
+    if (nfacts > 16) {
+        qsort(facts, (size_t)nfacts, sizeof(Fact), fact_qcmp);
+    } else {
+        for (int64_t x = 1; x < nfacts; x++) {
+            Fact f = facts[x];
+            int64_t y = x;
+            while (y > 0 && fact_cmp(&facts[y - 1], &f) > 0) { facts[y] = facts[y - 1]; y--; }
+            facts[y] = f;
+        }
+    }
     if (ivec_push(&b->pstart, (int32_t)(b->pre.n / 2)) < 0 || ivec_push(&b->estart, (int32_t)(b->eff.n / 2)) < 0) {
         PyErr_NoMemory(); return -1;
     }
