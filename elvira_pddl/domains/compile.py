@@ -52,23 +52,25 @@ class Compiled:
     def plan_ids(self, plan: list[Action]) -> list[Action]:
         """A plan in PDDL names -> the same plan in world/hierarchy ids (location and box names never coincide:
         ``to_id`` maps each to one id)."""
-        locations, boxes = self.location_ids, {v: k for k, v in self.box_names.items()}
-        result = []
-        for step in plan:
-            kinds = _ARGUMENT_KINDS[step[0]]
-            result.append((step[0],) + tuple(
-                (locations if is_location else boxes)[x] for x, is_location in zip(step[1:], kinds)))
-        return result
+        return _translate(plan, self.location_ids, {v: k for k, v in self.box_names.items()})
 
     def plan_names(self, plan: list[Action]) -> list[Action]:
         """A plan in world/hierarchy ids -> PDDL names."""
-        result = []
-        locations, boxes = self.location_names, self.box_names
-        for step in plan:
-            kinds = _ARGUMENT_KINDS[step[0]]
-            result.append((step[0],) + tuple(
-                (locations if is_location else boxes)[x] for x, is_location in zip(step[1:], kinds)))
-        return result
+        return _translate(plan, self.location_names, self.box_names)
+
+
+def _translate(plan: list[Action], locations: dict[str, str], boxes: dict[str, str]) -> list[Action]:
+    """Each step's location arguments through ``locations``, its box arguments through ``boxes``."""
+    result = []
+    add = result.append
+    for step in plan:
+        name = step[0]
+        kinds = _ARGUMENT_KINDS[name]
+        if len(kinds) == 2 and len(step) == 3:
+            add((name, (locations if kinds[0] else boxes)[step[1]], (locations if kinds[1] else boxes)[step[2]]))
+        else:
+            add((name,) + tuple((locations if is_location else boxes)[x] for x, is_location in zip(step[1:], kinds)))
+    return result
 
 
 #: action -> for each argument, whether it is a location

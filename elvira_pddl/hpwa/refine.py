@@ -57,6 +57,23 @@ class _Context:
     cached_cpu: float = 0.0
     #: every place a level-0 subproblem spanned: the scope of the final improvement (``_improve_whole``)
     ground_nodes: set[str] = field(default_factory=set)
+    #: the world's state (of the task's boxes) and the task's goal at each level met so far
+    states: dict[int, LevelState] = field(default_factory=dict)
+    goals: dict[int, tuple[Atom, ...]] = field(default_factory=dict)
+
+    def state_at(self, level: int) -> LevelState:
+        """The world's state at ``level`` with the task's boxes (a fresh copy: callers may change it)."""
+        state = self.states.get(level)
+        if state is None:
+            state = self.states[level] = LevelState.from_world(self.world, self.hierarchy, level, self.boxes)
+        return LevelState(state.level, state.robot, dict(state.floor), dict(state.on), state.holding)
+
+    def goal_at(self, goal: tuple[Atom, ...], level: int) -> tuple[Atom, ...]:
+        """The task's ``goal`` at ``level`` (the task has one goal: it is kept per level)."""
+        hit = self.goals.get(level)
+        if hit is None:
+            hit = self.goals[level] = goal_at_level(self.hierarchy, goal, level)
+        return hit
 
     def remaining(self, nodes: int) -> float | None:
         """Seconds left for the next planner call; ``_Failed`` (a timeout) once the task's deadline has passed."""
@@ -187,10 +204,10 @@ def _refine_level(
     """The plan at ``level`` that refines ``plan_above`` (a plan at ``level + 1``)."""
     h, world = ctx.hierarchy, ctx.world
     # only the boxes the task may use: the others are in no subproblem and move in no plan
-    state_above = LevelState.from_world(world, h, level + 1, ctx.boxes)
-    state = LevelState.from_world(world, h, level, ctx.boxes)
-    goal_k = goal_at_level(h, goal, level)
-    goal_above = goal_at_level(h, goal, level + 1)
+    state_above = ctx.state_at(level + 1)
+    state = ctx.state_at(level)
+    goal_k = ctx.goal_at(goal, level)
+    goal_above = ctx.goal_at(goal, level + 1)
     task_boxes = {x for a in goal for x in a[1:] if x in world.boxes}
     if refinement is Refinement.WHOLE or not plan_above:
         clusters = _used_clusters(state_above, plan_above, goal_above, ctx.boxes & task_boxes or ctx.boxes)

@@ -68,8 +68,11 @@ class BoxTask:
         return ("unstack" if unstack else "stack", b, u, loc)
 
     def plan(self, indices: tuple[int, ...]) -> list[Action]:
-        action = self.action
-        return [action(i) for i in indices]
+        """The actions of the operators ``indices``."""
+        locations, moves, action = self.locations, self.moves, self.action
+        n_moves = len(moves) // 3
+        return [("move", locations[moves[3 * i]], locations[moves[3 * i + 1]]) if i < n_moves else action(i)
+                for i in indices]
 
 
 @dataclass(frozen=True)
