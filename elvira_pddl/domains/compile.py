@@ -61,7 +61,7 @@ class Compiled:
 
 def _translate(plan: list[Action], locations: dict[str, str], boxes: dict[str, str]) -> list[Action]:
     """Each step's location arguments through ``locations``, its box arguments through ``boxes``."""
-    result = []
+    result: list[Action] = []
     add = result.append
     for step in plan:
         name = step[0]
