@@ -2,7 +2,8 @@
 
 ``run`` plans a task set once with HPWA in this process (each task planned once, as ``hpwa_vs_flat.py`` plans
 it: the caches warm only from the tasks before it) and writes every task's status, plan, cost and CPU time
-(``TaskPlan.cpu_time_s``, the figure ``hpwa_vs_flat.py`` sums) as JSON. ``compare`` runs ``run`` for each case
+(``TaskPlan.cpu_time_s``, the figure ``hpwa_vs_flat.py`` sums) as JSON (a case may plan flat instead, or keep one
+``SubproblemCache`` across its tasks as the GA's fitness does). ``compare`` runs ``run`` for each case
 in child processes on two checkouts (``--old``: the root of another checkout, put first on ``PYTHONPATH``;
 the new side is this file's checkout), alternating which side goes first, for ``--rounds`` rounds; it prints
 each case's median CPU time per task on both sides and their ratio, checks that both sides' plans are identical
@@ -42,10 +43,12 @@ class Case:
     refinement: str = "whole"
     search: str = "wastar"
     timed: bool = True
+    method: str = "hpwa"
+    cache: bool = False  # one SubproblemCache across the tasks, as the GA's fitness keeps one
 
     def args(self) -> list[str]:
         args = ["--world", self.world, "--hierarchy", self.hierarchy, "--refinement", self.refinement,
-                "--search", self.search]
+                "--search", self.search, "--method", self.method] + (["--cache"] if self.cache else [])
         if self.tasks:
             return args + ["--tasks", self.tasks]
         return args + ["--random", str(self.random), "--seed", str(self.seed), "--max-boxes", str(self.max_boxes)]
@@ -69,6 +72,8 @@ def cases(unseen: str | None) -> list[Case]:
         Case("end-shipped-auto", end, end_t, search="auto", timed=False),
         Case("xl-multibox5-s4-auto", xl, random=12, seed=4, max_boxes=5, search="auto", timed=False),
         Case("xl-shipped-groups", xl, xl_t, hierarchy="groups", timed=False),
+        Case("end-random40-s2-flat", end, random=40, seed=2, method="flat", timed=False),
+        Case("xl-random30-s3-cache-auto", xl, random=30, seed=3, search="auto", cache=True, timed=False),
     ]
     if unseen:
         result += [
@@ -87,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy
+    from elvira_pddl.hpwa.cache import SubproblemCache
     from elvira_pddl.methods import plan_task
     from elvira_pddl.searches import make_engine
     from elvira_pddl.taskgen import random_tasks
@@ -98,10 +104,12 @@ def run(args: argparse.Namespace) -> int:
              else random_tasks(world, args.random, np.random.default_rng(args.seed), max_boxes=args.max_boxes))
     hierarchy = (rooms_hierarchy if args.hierarchy == "rooms" else groups_hierarchy)(world)
     engine = make_engine("inprocess", args.search)
+    cache = SubproblemCache() if args.cache else None
     out = []
     for task in tasks:
         gc.collect()
-        r = plan_task(world, task.goal, engine, hierarchy, "hpwa", validate=False, refinement=args.refinement)
+        r = plan_task(world, task.goal, engine, hierarchy, args.method, validate=False, refinement=args.refinement,
+                      cache=cache)
         out.append({"task": task.name, "status": r.status.value, "plan": [list(s) for s in r.plan], "cost": r.cost,
                     "cpu_s": r.cpu_time_s, "calls": r.calls})
     Path(args.out).write_text(json.dumps(out))
@@ -170,6 +178,8 @@ def main() -> int:
     r.add_argument("--hierarchy", choices=["rooms", "groups"], default="rooms")
     r.add_argument("--refinement", choices=["whole", "window"], default="whole")
     r.add_argument("--search", default="wastar")
+    r.add_argument("--method", choices=["hpwa", "flat"], default="hpwa")
+    r.add_argument("--cache", action="store_true")
     r.add_argument("--out", required=True)
     c = sub.add_parser("compare", help="both checkouts side by side")
     c.add_argument("--old", required=True, help="root of the other checkout (its C extension built in place)")
