@@ -8,7 +8,7 @@ subset and a box subset into a problem; ``compile_level`` does it from the world
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
@@ -256,13 +256,14 @@ _MAPS_PER_GRAPH = 32
 class _GraphPart:
     """What ``compile_state`` derives from one graph, kept for as long as the graph lives: each node's
     neighbours after it (in the adjacency's order, i.e. the order the edges loop of ``compile_state`` meets
-    them) with the edge's cost in centimetres, and the map parts of the node sets met last.
+    them) with the edge's cost in centimetres, derived for a node when a problem first has it, and the map parts
+    of the node sets met last.
 
     A graph is not changed once it is planned on (the world and hierarchy builders finish it first; a changed
     world is a new world with a new graph); the node and edge counts are checked all the same, and a graph
     whose counts moved gets a fresh part."""
 
-    __slots__ = ("forward", "maps", "named", "names_unique", "sanitised_names", "shape")
+    __slots__ = ("adj", "forward", "maps", "named", "names_unique", "sanitised_names", "shape")
 
     def __init__(self, graph: Graph) -> None:
         self.reset(graph)
@@ -270,10 +271,9 @@ class _GraphPart:
     def reset(self, graph: Graph) -> None:
         """Derive everything afresh from ``graph``."""
         self.shape = (graph.number_of_nodes(), graph.number_of_edges())
-        self.forward: dict[str, tuple[tuple[str, int], ...]] = {
-            a: tuple((b, round(data.get("length", 0.0) * 100)) for b, data in nbrs.items() if a < b)
-            for a, nbrs in graph.adj.items()
-        }
+        self.adj = graph.adj
+        #: node -> its later neighbours with the edge's cost (filled by ``later``)
+        self.forward: dict[str, tuple[tuple[str, int], ...]] = {}
         self.maps: dict[tuple, _MapPart] = {}
         #: ``forward`` with each edge as the problem's (name, name, cost) tuple, per naming (level 0: the
         #: world's names, kept with the dict they came from; abstract levels: the sanitised ids)
@@ -283,17 +283,23 @@ class _GraphPart:
         self.sanitised_names: set[str] | None = None
         self.names_unique = False
 
-    def named_forward(self, naming: str, names: dict[str, str] | None
-                      ) -> dict[str, tuple[tuple[str, tuple[str, str, int]], ...]]:
-        """``forward`` with the edges named: by ``names`` (a node -> name dict) or, without it, by the
-        sanitised ids; each edge tuple is made once and shared by every problem that has the edge."""
+    def later(self, a: str) -> tuple[tuple[str, int], ...]:
+        """``a``'s neighbours after it, in the adjacency's order, with the edge's cost in centimetres."""
+        hit = self.forward.get(a)
+        if hit is None:
+            hit = self.forward[a] = tuple(
+                (b, round(data.get("length", 0.0) * 100)) for b, data in self.adj[a].items() if a < b)
+        return hit
+
+    def named_later(self, naming: str, names: dict[str, str] | None
+                    ) -> tuple[dict[str, tuple[tuple[str, tuple[str, str, int]], ...]], Callable[[str], str]]:
+        """The nodes' named later edges met so far under a naming (by ``names``, a node -> name dict, or,
+        without it, by the sanitised ids), and the function naming a node; each edge tuple is made once and
+        shared by every problem that has the edge."""
         hit = self.named.get(naming)
-        if hit is not None and hit[0] is names:
-            return hit[1]
-        name = sanitise if names is None else names.__getitem__
-        made = {a: tuple((b, (name(a), name(b), cost)) for b, cost in later) for a, later in self.forward.items()}
-        self.named[naming] = (names, made)
-        return made
+        if hit is None or hit[0] is not names:
+            hit = self.named[naming] = (names, {})
+        return hit[1], (sanitise if names is None else names.__getitem__)
 
     def abstract_names(self, graph: Graph) -> set[str] | None:
         """The sanitised names of the graph's nodes when no two nodes share one (else None)."""
@@ -349,16 +355,20 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
     edge_list: list[tuple[str, str, int]] = []
     add = edge_list.append
     if cacheable:  # the names are the world's (level 0) or the sanitised ids: the graph's named edges serve
-        named = part.named_forward("world", world_names) if level == 0 else part.named_forward("sanitised", None)
+        named, name = (part.named_later("world", world_names) if level == 0
+                       else part.named_later("sanitised", None))
         for a in node_list:
-            for b, edge in named[a]:
+            edges = named.get(a)
+            if edges is None:
+                na = name(a)
+                edges = named[a] = tuple((b, (na, name(b), cost)) for b, cost in part.later(a))
+            for b, edge in edges:
                 if b in node_set:
                     add(edge)
     else:
-        forward = part.forward
         for a in node_list:
             la = loc_names[a]
-            for b, cost in forward[a]:
+            for b, cost in part.later(a):
                 if b in node_set:
                     add((la, loc_names[b], cost))
     made = _MapPart(node_set, node_list, loc_names, dict(zip(loc_names.values(), loc_names)),
