@@ -1,9 +1,10 @@
 """The box domain's ``PlanningProblem`` as a SAS+ task (``SasTask``), and its Fast Downward text form.
 
-The boxnav domain is fixed, so the translator is skipped: ``sas_task`` builds the task every engine solves (the
-in-process search from its structure, Fast Downward's ``downward`` binary from ``sas_text``, which renders the
-same task as ``sastask.sas_task_text`` would, from cached pieces). The variables are the ones Fast Downward's own
-invariant synthesis finds for this domain:
+The boxnav domain is fixed, so the translator is skipped: ``sas_task`` builds the task every engine solves (Fast
+Downward's ``downward`` binary from ``sas_text``, which renders the same task as ``sastask.sas_task_text`` would,
+from cached pieces; the in-process engine has the same task built in the compiled extension from its numbers,
+``planner.boxtask``, on this module's ``Numbering``, ``task_numbers`` and ``MapPart``). The variables are the
+ones Fast Downward's own invariant synthesis finds for this domain:
 
 * ``robot``: one value per location (``robot-at``);
 * per box ``b``: ``loc(b)`` = ``box-at(b, l)`` for each location, or ``holding(b)``;
