@@ -128,3 +128,16 @@ def test_the_c_builder_refuses_numbers_out_of_range():
         native.box_task(2, 1, (0, 1), [0], [0], 1, False)
     with pytest.raises(ValueError, match="distinct"):
         native.box_task(2, 2, (0, 1, 1), [0], [0, 0], 1, False)
+
+
+@given(box_problems())
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_the_python_map_numbers_are_the_extensions(problem):
+    """``sas`` numbers a map in Python where the extension is not built: the same numbering, moves and
+    components."""
+    from elvira_pddl.planner.native import _search
+
+    edges = problem.edges + (problem.edges[:1] if problem.edges else ())  # a duplicate edge keeps its place
+    for use_costs in (True, False):
+        assert sas._map_numbers(problem.locations, edges, use_costs) == _search.map_numbers(  # type: ignore[union-attr]
+            problem.locations, edges, use_costs)
