@@ -8,7 +8,7 @@ subset and a box subset into a problem; ``compile_level`` does it from the world
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
@@ -30,29 +30,51 @@ LOCATION_ARGS: dict[str, tuple[int, ...]] = {"box-at": (2,), "robot-at": (1,)}
 class Compiled:
     """A compiled problem, its level and the maps between PDDL names and world/hierarchy ids.
 
-    Location and box ids live in separate maps: at an abstract level a node may carry a box's id.
+    Location and box ids live in separate maps: at an abstract level a node may carry a box's id. The location
+    maps are shared with the compiler's cache: read them, never change them.
     """
 
     problem: PlanningProblem
     level: int
-    to_id: dict[str, str]
     location_names: dict[str, str]
     box_names: dict[str, str]
+    #: PDDL location name -> node id (shared, like ``location_names``)
+    location_ids: dict[str, str]
+    _to_id: dict[str, str] | None = field(default=None, repr=False)
+
+    @property
+    def to_id(self) -> dict[str, str]:
+        """PDDL name (location or box) -> world/hierarchy id."""
+        if self._to_id is None:
+            self._to_id = self.location_ids | {v: k for k, v in self.box_names.items()}
+        return self._to_id
 
     def plan_ids(self, plan: list[Action]) -> list[Action]:
-        """A plan in PDDL names -> the same plan in world/hierarchy ids."""
-        to_id = self.to_id.__getitem__
-        return [(step[0], *map(to_id, step[1:])) for step in plan]
+        """A plan in PDDL names -> the same plan in world/hierarchy ids (location and box names never coincide:
+        ``to_id`` maps each to one id)."""
+        return _translate(plan, self.location_ids, {v: k for k, v in self.box_names.items()})
 
     def plan_names(self, plan: list[Action]) -> list[Action]:
         """A plan in world/hierarchy ids -> PDDL names."""
-        result = []
-        for step in plan:
-            kinds = ACTION_SIGNATURES[step[0]]
-            result.append((step[0],) + tuple(
-                (self.location_names if kind == "location" else self.box_names)[x] for x, kind in zip(step[1:], kinds)
-            ))
-        return result
+        return _translate(plan, self.location_names, self.box_names)
+
+
+def _translate(plan: list[Action], locations: dict[str, str], boxes: dict[str, str]) -> list[Action]:
+    """Each step's location arguments through ``locations``, its box arguments through ``boxes``."""
+    result: list[Action] = []
+    add = result.append
+    for step in plan:
+        name = step[0]
+        kinds = _ARGUMENT_KINDS[name]
+        if len(kinds) == 2 and len(step) == 3:
+            add((name, (locations if kinds[0] else boxes)[step[1]], (locations if kinds[1] else boxes)[step[2]]))
+        else:
+            add((name,) + tuple((locations if is_location else boxes)[x] for x, is_location in zip(step[1:], kinds)))
+    return result
+
+
+#: action -> for each argument, whether it is a location
+_ARGUMENT_KINDS = {name: tuple(kind == "location" for kind in kinds) for name, kinds in ACTION_SIGNATURES.items()}
 
 
 def step_locations(step: Action) -> list[str]:
@@ -234,13 +256,14 @@ _MAPS_PER_GRAPH = 32
 class _GraphPart:
     """What ``compile_state`` derives from one graph, kept for as long as the graph lives: each node's
     neighbours after it (in the adjacency's order, i.e. the order the edges loop of ``compile_state`` meets
-    them) with the edge's cost in centimetres, and the map parts of the node sets met last.
+    them) with the edge's cost in centimetres, derived for a node when a problem first has it, and the map parts
+    of the node sets met last.
 
     A graph is not changed once it is planned on (the world and hierarchy builders finish it first; a changed
     world is a new world with a new graph); the node and edge counts are checked all the same, and a graph
     whose counts moved gets a fresh part."""
 
-    __slots__ = ("forward", "maps", "names_unique", "sanitised_names", "shape")
+    __slots__ = ("adj", "forward", "maps", "named", "names_unique", "sanitised_names", "shape")
 
     def __init__(self, graph: Graph) -> None:
         self.reset(graph)
@@ -248,15 +271,35 @@ class _GraphPart:
     def reset(self, graph: Graph) -> None:
         """Derive everything afresh from ``graph``."""
         self.shape = (graph.number_of_nodes(), graph.number_of_edges())
-        self.forward: dict[str, tuple[tuple[str, int], ...]] = {
-            a: tuple((b, round(data.get("length", 0.0) * 100)) for b, data in nbrs.items() if a < b)
-            for a, nbrs in graph.adj.items()
-        }
+        self.adj = graph.adj
+        #: node -> its later neighbours with the edge's cost (filled by ``later``)
+        self.forward: dict[str, tuple[tuple[str, int], ...]] = {}
         self.maps: dict[tuple, _MapPart] = {}
+        #: ``forward`` with each edge as the problem's (name, name, cost) tuple, per naming (level 0: the
+        #: world's names, kept with the dict they came from; abstract levels: the sanitised ids)
+        self.named: dict[str, tuple[object, dict[str, tuple[tuple[str, tuple[str, str, int]], ...]]]] = {}
         #: the nodes' sanitised names (an abstract level's location names; found on first use: level 0 names
         #: its nodes otherwise) and whether no two nodes share one
         self.sanitised_names: set[str] | None = None
         self.names_unique = False
+
+    def later(self, a: str) -> tuple[tuple[str, int], ...]:
+        """``a``'s neighbours after it, in the adjacency's order, with the edge's cost in centimetres."""
+        hit = self.forward.get(a)
+        if hit is None:
+            hit = self.forward[a] = tuple(
+                (b, round(data.get("length", 0.0) * 100)) for b, data in self.adj[a].items() if a < b)
+        return hit
+
+    def named_later(self, naming: str, names: dict[str, str] | None
+                    ) -> tuple[dict[str, tuple[tuple[str, tuple[str, str, int]], ...]], Callable[[str], str]]:
+        """The nodes' named later edges met so far under a naming (by ``names``, a node -> name dict, or,
+        without it, by the sanitised ids), and the function naming a node; each edge tuple is made once and
+        shared by every problem that has the edge."""
+        hit = self.named.get(naming)
+        if hit is None or hit[0] is not names:
+            hit = self.named[naming] = (names, {})
+        return hit[1], (sanitise if names is None else names.__getitem__)
 
     def abstract_names(self, graph: Graph) -> set[str] | None:
         """The sanitised names of the graph's nodes when no two nodes share one (else None)."""
@@ -309,16 +352,27 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
         loc_names = {n: world_names[n] for n in node_list}
     else:
         loc_names = _location_names(node_list, set(box_names.values()), world_names, level)
-    forward = part.forward
     edge_list: list[tuple[str, str, int]] = []
     add = edge_list.append
-    for a in node_list:
-        la = loc_names[a]
-        for b, cost in forward[a]:
-            if b in node_set:
-                add((la, loc_names[b], cost))
-    made = _MapPart(node_set, node_list, loc_names, {v: k for k, v in loc_names.items()},
-                    tuple([loc_names[n] for n in node_list]), tuple(edge_list))
+    if cacheable:  # the names are the world's (level 0) or the sanitised ids: the graph's named edges serve
+        named, name = (part.named_later("world", world_names) if level == 0
+                       else part.named_later("sanitised", None))
+        for a in node_list:
+            edges = named.get(a)
+            if edges is None:
+                na = name(a)
+                edges = named[a] = tuple((b, (na, name(b), cost)) for b, cost in part.later(a))
+            for b, edge in edges:
+                if b in node_set:
+                    add(edge)
+    else:
+        for a in node_list:
+            la = loc_names[a]
+            for b, cost in part.later(a):
+                if b in node_set:
+                    add((la, loc_names[b], cost))
+    made = _MapPart(node_set, node_list, loc_names, dict(zip(loc_names.values(), loc_names)),
+                    tuple(loc_names.values()), tuple(edge_list))
     if cacheable:
         if len(part.maps) >= _MAPS_PER_GRAPH:
             part.maps.clear()
@@ -411,8 +465,7 @@ def compile_state(
         sites=None if sites is None else tuple(loc_names[n] for n in sorted(sites)),
         stack_pairs=None if pairs is None else tuple(pairs),
     )
-    to_id = part.to_id | {v: k for k, v in box_names.items()}
-    return Compiled(problem, level, to_id, dict(loc_names), box_names)
+    return Compiled(problem, level, loc_names, box_names, part.to_id)
 
 
 def compile_level(
