@@ -137,6 +137,10 @@ def _watch_children(stop: threading.Event, seen: dict) -> None:
 @pytest.mark.parametrize("engine_name", list(ENGINES))
 def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
     psutil = pytest.importorskip("psutil")
+    # A limited call first: the up engine's fork server (long-lived by design, as multiprocessing's resource
+    # tracker) is then running and ready, so the call below meets the limit in the planner, not while the
+    # server is still loading (a call that starts after its limit is stopped later, once it has started).
+    assert ENGINES[engine_name]("optimal").solve(SOLVABLE["navigation"], timeout=60).solved
     before = {child.pid for child in psutil.Process().children(recursive=True)}  # e.g. multiprocessing's tracker
     seen: dict = {}
     stop = threading.Event()
