@@ -157,12 +157,18 @@ def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
     assert elapsed < 10
     seen = {pid: proc for pid, proc in seen.items() if pid not in before}
     assert seen, "the planner process was never seen"
-    for proc in seen.values():
+    def running(proc) -> bool:
         try:
-            running = proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE
+            return proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE
         except psutil.NoSuchProcess:
-            running = False
-        assert not running, f"planner process {proc.pid} still running"
+            return False
+
+    for proc in seen.values():
+        # killed, but a SIGKILL takes effect asynchronously: a loaded machine may show it for a moment longer
+        grace = time.monotonic() + 2.0
+        while running(proc) and time.monotonic() < grace:
+            time.sleep(0.01)
+        assert not running(proc), f"planner process {proc.pid} still running 2 s after the call returned"
     assert {child.pid for child in psutil.Process().children()} <= before, "a planner process was left unreaped"
 
 
