@@ -238,11 +238,10 @@ def _location_names(nodes: list[str], taken: set[str], world_names: dict[str, st
 
 @dataclass(frozen=True, eq=False)
 class _MapPart:
-    """What a problem takes from its level's graph and node set alone: the nodes in order, their PDDL names
-    (``to_id`` the other way), the locations and the edges of the problem."""
+    """What a problem takes from its level's graph and node set alone: the nodes, their PDDL names (``to_id``
+    the other way), the locations and the edges of the problem."""
 
     node_set: frozenset[str]
-    node_list: list[str]
     loc_names: dict[str, str]
     to_id: dict[str, str]
     locations: tuple[str, ...]
@@ -371,7 +370,7 @@ def _map_part(graph: Graph, nodes: Iterable[str] | None, level: int, world_names
             for b, cost in part.later(a):
                 if b in node_set:
                     add((la, loc_names[b], cost))
-    made = _MapPart(node_set, node_list, loc_names, dict(zip(loc_names.values(), loc_names)),
+    made = _MapPart(node_set, loc_names, dict(zip(loc_names.values(), loc_names)),
                     tuple(loc_names.values()), tuple(edge_list))
     if cacheable:
         if len(part.maps) >= _MAPS_PER_GRAPH:

@@ -69,10 +69,7 @@ class BoxTask:
 
     def plan(self, indices: tuple[int, ...]) -> list[Action]:
         """The actions of the operators ``indices``."""
-        locations, moves, action = self.locations, self.moves, self.action
-        n_moves = len(moves) // 3
-        return [("move", locations[moves[3 * i]], locations[moves[3 * i + 1]]) if i < n_moves else action(i)
-                for i in indices]
+        return [self.action(i) for i in indices]
 
 
 @dataclass(frozen=True)

@@ -150,8 +150,6 @@ def search(task: SasTask, algorithm: Algorithm = Algorithm.WASTAR, *, weight: in
     search alone, without the race (see the module docstring). ``BadInput`` for a malformed task;
     ``KeyboardInterrupt`` propagates within 50 ms.
     """
-    if weight < 0:
-        raise BadInput(f"weight must be >= 0, not {weight}")
     start = time.perf_counter()
     try:
         native = compiled(task, timeout)

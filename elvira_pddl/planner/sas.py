@@ -310,10 +310,11 @@ _MAP_CACHE_SIZE = 64
 _MAP_BY_ID: dict[tuple[int, int, bool], tuple[tuple, tuple, MapPart]] = {}
 
 
-def _cached_map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
-                     deadline: float | None) -> MapPart:
-    """``_map_part`` with a bounded cache (the deadline is not part of the key; nothing is cached when it
-    passes)."""
+def map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
+             deadline: float | None = None) -> MapPart:
+    """What a task takes from its map alone, from a bounded cache (the deadline is not part of the key; nothing
+    is cached when it passes): ``BadInput`` for duplicate locations or an edge with an unknown location,
+    ``DeadlineReached`` once ``deadline`` passes."""
     id_key = (id(locations), id(edges), use_costs)
     seen = _MAP_BY_ID.get(id_key)
     if seen is not None and seen[0] is locations and seen[1] is edges:
@@ -331,18 +332,11 @@ def _cached_map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, in
     return hit
 
 
-def map_part(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], use_costs: bool,
-             deadline: float | None = None) -> MapPart:
-    """What a task takes from its map alone (cached; ``BadInput`` for duplicate locations or an edge with an
-    unknown location, ``DeadlineReached`` once ``deadline`` passes)."""
-    return _cached_map_part(locations, edges, use_costs, deadline)
-
-
 def _layout(locations: tuple[str, ...], edges: tuple[tuple[str, str, int], ...], boxes: tuple[str, ...],
             use_costs: bool, deadline: float | None = None) -> SasLayout:
     if len(set(boxes)) != len(boxes):
         raise BadInput("duplicate location or box names")
-    part = _cached_map_part(locations, edges, use_costs, deadline)
+    part = map_part(locations, edges, use_costs, deadline)
     box_index = {b: i for i, b in enumerate(boxes)}
     names = ["robot"]
     values = [part.robot_values]
@@ -604,7 +598,7 @@ def sas_task(problem: PlanningProblem, deadline: float | None = None, mutexes: b
 
     With a ``deadline`` (a ``time.perf_counter()`` value), raises ``DeadlineReached`` when it passes; a malformed
     problem raises ``BadInput``. Without ``mutexes`` the task has no mutex groups (a search that does not read
-    them, as the in-process one, is spared computing them for every new number of locations and boxes).
+    them, as ``native.search``, is spared computing them for every new number of locations and boxes).
     """
     parts = _parts(problem, deadline)
     layout = parts.layout
