@@ -90,6 +90,18 @@ def test_a_deeply_nested_history_line_is_skipped(tmp_path: Path) -> None:
     assert [(line, reason) for line, reason in result.problems] == [(2, "JSON nested too deeply")]
 
 
+def test_a_history_of_corrupt_lines_names_ten_and_counts_the_rest(tmp_path: Path) -> None:
+    path = tmp_path / "h.jsonl"
+    path.write_text("".join(f"not json {i}\n" for i in range(1, 31)))
+    code, _, err = run(["optimize", str(TINY), "--history", str(path), "--generations", "1"])
+    lines = err.splitlines()
+    assert code == 3 and "Traceback" not in err
+    warnings = [line for line in lines if line.startswith("elvira-pddl: warning: ")]
+    assert [w.split(": ")[2] for w in warnings[:10]] == [f"{path}:{i}" for i in range(1, 11)]
+    assert warnings[10] == "elvira-pddl: warning: 20 more lines skipped (30 in all)"
+    assert len(warnings) == 11 and lines[-1] == "elvira-pddl: error: the history has no usable task record"
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

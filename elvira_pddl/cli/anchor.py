@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
+from elvira_pddl.cli.options import warn_skipped
 from elvira_pddl.cli.types import OUTPUT_FILE, RESOLUTION
 
 PathArg = click.Path(path_type=Path)
@@ -115,8 +116,7 @@ def boxes_command(
             problems.append(f"{observations}:{frame.line}: {exc}; line skipped")
             continue
         events.extend(pipeline.observe(frame.t, frame.pose, image))
-    for problem in problems:
-        click.echo(problem, err=True)
+    warn_skipped(problems)
     anchors = pipeline.store.anchors
     room_of = None
     if map_path is not None:

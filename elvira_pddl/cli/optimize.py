@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from elvira_pddl.cli.help import CLUSTER_EPILOG, FIGURE_HELP, QUIET_HELP
-from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster
+from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster, warn_skipped
 from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
@@ -24,8 +24,7 @@ def _read_history(path: str) -> list[HistoryRecord]:
     from elvira_pddl.history import read_history
 
     result = read_history(path)
-    for line, reason in result.problems:
-        click.echo(f"elvira-pddl: warning: {path}:{line}: skipped: {reason}", err=True)
+    warn_skipped([f"{path}:{line}: skipped: {reason}" for line, reason in result.problems])
     return result.records
 
 

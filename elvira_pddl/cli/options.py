@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import click
@@ -23,6 +23,20 @@ goal_options: list[Callable] = [
     click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON)."),
     click.option("--task", "task_name", help="The name of a task in --tasks."),
 ]
+
+#: how many skipped input lines a command names before it counts the rest in one line
+SKIPPED_SHOWN = 10
+
+
+def warn_skipped(messages: Sequence[str], shown: int = SKIPPED_SHOWN) -> None:
+    """Warn on stderr of skipped input lines (each message ``FILE:LINE: why``): the first ``shown`` one per line,
+    then one line that counts the rest, so a file of corrupt lines cannot flood the terminal."""
+    for message in messages[:shown]:
+        click.echo(f"elvira-pddl: warning: {message}", err=True)
+    if len(messages) > shown:
+        click.echo(f"elvira-pddl: warning: {len(messages) - shown} more lines skipped ({len(messages)} in all)",
+                   err=True)
+
 
 CLUSTER_HELP = ("Evaluate on a Dask cluster: tcp://HOST:PORT (a running scheduler) or local:N (N worker processes "
                 "here); needs the distributed extra (docs/distributed.md).")
