@@ -60,3 +60,11 @@ def test_help_loads_no_heavy_library():
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=False)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("path", ["", "world", "anchor", "history", "tasks"])
+def test_a_group_without_a_command_prints_its_help_and_exits_2(path):
+    result = CliRunner().invoke(main, path.split())
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"Usage: {' '.join(['elvira-pddl', *path.split()])} [OPTIONS] COMMAND")
+    assert "Commands:" in result.stderr and "Exit codes" in result.stderr and "elvira-pddl: error" not in result.stderr

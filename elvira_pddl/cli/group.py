@@ -35,6 +35,10 @@ class Terminated(BaseException):
     """SIGTERM arrived: unwind like Ctrl-C so that every ``finally`` and ``with`` cleans up."""
 
 
+#: what click (8.2 on) raises for a group called without a command (8.1 prints the help itself)
+_NO_ARGS_IS_HELP: type[Exception] | tuple[()] = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
 def _on_sigterm(signum: int, frame: object) -> None:
     raise Terminated
 
@@ -105,6 +109,9 @@ class LazyGroup(click.Group):
         try:
             return super().main(*args, **kwargs)
         except click.exceptions.UsageError as exc:
+            if isinstance(exc, _NO_ARGS_IS_HELP) and exc.ctx is not None:  # a bare group: its help, as is
+                click.echo(exc.ctx.get_help(), err=True)
+                sys.exit(UsageError.exit_code)
             hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
             fail(f"{exc.format_message()}{hint}", UsageError.exit_code)
         except click.exceptions.Abort:
