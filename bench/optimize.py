@@ -6,7 +6,9 @@ it took. The GA measures the head of every generation ``--ga-remeasure`` more ti
 best the best median of such repeated measurements: its *in-run best*. Then the GA's best and the baselines are
 measured again **side by side**: ``--remeasure`` rounds (default 5), each planning every task on every one of them
 in a rotating order with an empty subproblem cache, in this one process; the median of the rounds is what the
-``RESULT`` line compares, with the in-run best beside its re-measured cost (``inrun_ratio``). Finally the rank
+``RESULT`` line compares, with the in-run best beside its re-measured cost (``inrun_ratio``), and the in-run best
+relative to the baseline the GA measured beside it when it was crowned, against that ratio side by side
+(``inrun_relative_ratio``: free of the load's drift over the run). Finally the rank
 correlation (Spearman) between the measured planning time and the deterministic effort (``--cost effort``'s
 stand-in) over every hierarchy the run scored. The last line is the ``RESULT`` line (bench/RESULTS.md).
 
@@ -135,9 +137,18 @@ def main() -> int:
     print(f"in-run best {inrun:.6g} ({len(result.best_evaluation.extra.get('measurements', [inrun]))} measurements), "
           f"re-measured {best:.6g}: ratio {inrun / best:.4f}; planning time vs effort over {len(scored)} "
           f"hierarchies: Spearman {rho:.3f}")
+    # the in-run best relative to the baseline measured beside it when it was crowned, against the same ratio
+    # side by side: the machine's load may drift over a run, and a ratio measured side by side does not
+    beside = result.best_evaluation.extra.get("reference_cost")
+    relative = math.nan
+    if result.reference is not None and beside:
+        relative = (inrun / beside) / (best / medians[result.reference])
+        print(f"in-run best / {result.reference} measured beside it: {inrun / beside:.4f}; side by side: "
+              f"{best / medians[result.reference]:.4f}; ratio {relative:.4f}")
     print(f"RESULT seconds_per_generation={seconds:.3f} best_cost={best:.6g} best_baseline_cost={base:.6g} "
           f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f} inrun_best={inrun:.6g} "
-          f"inrun_ratio={inrun / best:.4f} effort_spearman={rho:.3f} ga_ratio={best / base:.4f} "
+          f"inrun_ratio={inrun / best:.4f} inrun_relative_ratio={relative:.4f} effort_spearman={rho:.3f} "
+          f"ga_ratio={best / base:.4f} "
           f"ga_s_per_gen={seconds:.3f}")
     return 0
 

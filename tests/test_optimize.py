@@ -217,6 +217,10 @@ def test_optimize_remeasures_the_best_it_reports(setting, tmp_path):
     result = run_optimize(world, records, settings)
     assert len(result.best_evaluation.extra["measurements"]) == 3
     assert set(result.baselines) == {"flat", "rooms", "groups", "community"}
+    # the cheapest baseline was measured beside the best when it was crowned
+    assert result.reference == min(result.baselines, key=lambda n: (result.baselines[n].cost, n))
+    beside = result.best_evaluation.extra["reference_cost"]
+    assert beside > 0 and result.to_json()["reference"] == {"name": result.reference, "cost_beside_best": beside}
 
 
 def test_a_capped_evaluation_stops_early_at_the_cap(setting):

@@ -6,6 +6,7 @@ checkpoint holds the whole optimizer state, so a run stopped by a budget, Ctrl-C
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable
@@ -78,6 +79,9 @@ class OptimizeResult:
     seconds: float
     #: every distinct hierarchy the run scored, with its (median, when measured again) evaluation
     evaluations: list[Evaluation] = field(default_factory=list)
+    #: the baseline measured beside the best each time one was crowned (``GeneticOptimizer._crown``; None
+    #: without re-measurement); its median cost then is ``best_evaluation.extra["reference_cost"]``
+    reference: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -91,12 +95,20 @@ class OptimizeResult:
             "generations": [r.to_obj() for r in self.records],
             "tasks": [{"name": t.name, "frequency": t.frequency} for t in self.tasks],
             "seconds": self.seconds,
+            "reference": None if self.reference is None else {
+                "name": self.reference, "cost_beside_best": self.best_evaluation.extra.get("reference_cost")},
         }
 
 
 def hierarchy_of(world: World, individual: Individual, name: str = "optimized") -> Hierarchy:
     """Decode an individual into an AH-graph over ``world``."""
     return build_hierarchy(world, decode_world(individual, world.graph()), name=name)
+
+
+def reference_baseline(baselines: dict[str, Evaluation]) -> str | None:
+    """The name of the cheapest baseline (None when none has a finite, uncapped cost)."""
+    costs = {n: ev.cost for n, ev in baselines.items() if math.isfinite(ev.cost) and not ev.extra.get("capped")}
+    return min(costs, key=lambda n: (costs[n], n)) if costs else None
 
 
 def _checkpoint_data(opt: GeneticOptimizer, baselines: dict[str, Evaluation], settings: OptimizeSettings,
@@ -143,8 +155,12 @@ def run_optimize(
                 raise BadInput(f"{settings.checkpoint}: it was made with other fitness settings "
                                f"({data.get('fitness')})")
             with structure_of(str(settings.checkpoint), "optimize checkpoint"):
-                opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure)
                 baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
+                reference = reference_baseline(baselines) if settings.ga.remeasure else None
+                opt = GeneticOptimizer.from_state(
+                    data["ga"], ground, evaluate, pool.remeasure,
+                    reference=None if reference is None else individual_from_parent_maps(
+                        ground, baseline_hierarchies(world, settings.seed)[reference].parent_maps()))
         else:
             named = baseline_hierarchies(world, settings.seed)
             # the cheap ones first, so that a cost cap (FitnessConfig.cap_factor) already holds for the others
@@ -156,8 +172,11 @@ def run_optimize(
             initial = []
             if settings.seed_baselines:
                 initial = [individual_from_parent_maps(ground, h.parent_maps()) for h in named.values()]
+            reference = reference_baseline(baselines) if settings.ga.remeasure else None
             opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial,
-                                   remeasure=pool.remeasure)
+                                   remeasure=pool.remeasure,
+                                   reference=None if reference is None else individual_from_parent_maps(
+                                       ground, named[reference].parent_maps()))
 
         def save_checkpoint() -> None:
             if settings.checkpoint is not None:
@@ -182,5 +201,6 @@ def run_optimize(
         raise BadInput("no generation finished: nothing to report")
     best_ind, best_eval = opt.best
     return OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
-                          time.perf_counter() - start, list(opt.cache.values()))
+                          time.perf_counter() - start, list(opt.cache.values()),
+                          reference if "reference_cost" in best_eval.extra else None)
 

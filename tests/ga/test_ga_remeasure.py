@@ -16,6 +16,7 @@ from elvira_pddl.hierarchy.ga import (
     Individual,
     decode_hierarchy,
 )
+from elvira_pddl.hierarchy.ga.population import initial_population
 from elvira_pddl.hierarchy.ga.remeasure import median_evaluation
 
 
@@ -130,3 +131,44 @@ def test_remeasure_needs_its_callback_and_survives_a_checkpoint() -> None:
     for a, b in zip(whole[0], split[0]):
         a.pop("seconds"), b.pop("seconds")
     assert whole == split
+
+
+class Drifting(Noisy):
+    """True cost times the machine's load, which grows by half with every batch measured (a busier machine as
+    the run goes on); within a batch every measurement sees the same load."""
+
+    def __init__(self, ground: IndexedGraph) -> None:
+        super().__init__(ground, 0.0, seed=0)
+        self.batches: list[list[tuple]] = []
+
+    def __call__(self, batch: list[Individual]) -> list[Evaluation]:
+        load = 1.0 + 0.5 * len(self.batches)
+        self.batches.append([ind.key() for ind in batch])
+        return [Evaluation(self.true_cost(ind) * load, planning_s=self.true_cost(ind) * load) for ind in batch]
+
+
+def test_a_reference_measured_beside_the_crowned_best_cancels_the_load_drift() -> None:
+    ig = grid(8, 8)
+    reference = initial_population(ig, np.random.default_rng(99), 2)[1]
+
+    def run(with_reference: bool) -> tuple[GeneticOptimizer, Drifting]:
+        noise = Drifting(ig)
+        opt = GeneticOptimizer(ig, noise, np.random.default_rng(4), GAConfig(pm=0.6, remeasure=2), remeasure=noise,
+                               reference=reference if with_reference else None)
+        opt.run(generations=8)
+        return opt, noise
+
+    plain, _ = run(False)
+    beside, noise = run(True)
+    assert plain.best is not None and beside.best is not None
+    ind, ev = beside.best
+    assert ev.cost > noise.true_cost(ind) * 1.4  # measured on a busier machine than at the start
+    assert ev.extra["reference_cost"] / ev.cost == pytest.approx(noise.true_cost(reference) / noise.true_cost(ind))
+    assert [ind.key(), reference.key()] * 3 in noise.batches  # alternated in one batch: the same load
+    # the reference is measured, never selected on: the run picks what it picks without it
+    assert [r.best_individual.key() for r in plain.history] == [r.best_individual.key() for r in beside.history]
+    assert "reference_cost" not in plain.best[1].extra
+    state = json.loads(json.dumps(beside.to_state()))
+    resumed = GeneticOptimizer.from_state(state, ig, noise, remeasure=noise, reference=reference)
+    assert resumed.reference == reference and resumed.best is not None
+    assert resumed.best[1].extra["reference_cost"] == ev.extra["reference_cost"]

@@ -90,14 +90,17 @@ class GeneticOptimizer:
         config: GAConfig | None = None,
         initial: Sequence[Individual] = (),
         remeasure: Evaluate | None = None,
+        reference: Individual | None = None,
     ) -> None:
         """``initial`` individuals (e.g. a rooms hierarchy) are injected before the random ones; ``remeasure``
-        measures individuals anew (no cached result), needed when ``config.remeasure`` > 0."""
+        measures individuals anew (no cached result), needed when ``config.remeasure`` > 0. A ``reference``
+        (e.g. the best baseline) is measured beside the best each time one is crowned (``_crown``)."""
         self.config = config or GAConfig()
         if self.config.remeasure and remeasure is None:
             raise ValueError("config.remeasure > 0 needs a remeasure callback")
         self.evaluate = evaluate
         self.remeasure = remeasure
+        self.reference = reference
         self.rng = rng
         self._set_ground_graph(ground)
         cfg = self.config
@@ -204,8 +207,31 @@ class GeneticOptimizer:
 
     def _crown(self, winner: Individual, verdict: Evaluation) -> None:
         """Make ``winner`` the run's best. Its verdict won a comparison, so it too is the lowest of several noisy
-        values; the cost reported for the best is measured once more, after it won (``remeasure.py``)."""
-        self.best = (winner, self._fresh_median(winner) if self.config.remeasure else verdict)
+        values; the cost reported for the best is measured once more, after it won (``remeasure.py``).
+
+        With a ``reference``, those measurements alternate with as many of the reference in one batch (the two
+        measured side by side, under the same load), and the reference's median goes into the best's
+        ``extra["reference_cost"]``: the best's cost relative to it does not drift with the machine's load over
+        the run, as an absolute cost measured at one moment does."""
+        if not self.config.remeasure:
+            self.best = (winner, verdict)
+            return
+        if self.reference is None:
+            self.best = (winner, self._fresh_median(winner))
+            return
+        assert self.remeasure is not None
+        n = 1 + self.config.remeasure
+        fresh = list(self.remeasure([winner, self.reference] * n))
+        if len(fresh) != 2 * n:
+            raise ValueError(f"remeasure returned {len(fresh)} evaluations for {2 * n}")
+        self.evaluations += len(fresh)
+        mine = fresh[0::2]
+        self.measurements[winner.key()].extend(mine)
+        self.cache[winner.key()] = median_evaluation(self.measurements[winner.key()])
+        best = median_evaluation(mine)
+        extra = dict(best.extra)
+        extra["reference_cost"] = median_evaluation(fresh[1::2]).cost
+        self.best = (winner, Evaluation(best.cost, best.planning_s, best.execution_s, extra))
 
     def _select(self, costs: list[float], n: int) -> list[int]:
         if self.config.selection == "tournament":
@@ -345,10 +371,10 @@ class GeneticOptimizer:
     @classmethod
     def from_state(
         cls, state: dict[str, Any], ground: nx.Graph | IndexedGraph, evaluate: Evaluate,
-        remeasure: Evaluate | None = None,
+        remeasure: Evaluate | None = None, reference: Individual | None = None,
     ) -> GeneticOptimizer:
         """Resume from ``to_state``; if ``ground`` is not the checkpoint's graph, the population is repaired
-        against it and the cache and best are dropped."""
+        against it and the cache and best are dropped. ``remeasure`` and ``reference`` as in the constructor."""
         if state.get("format") != STATE_FORMAT or state.get("version") != 1:
             raise ValueError("not an elvira GA state (version 1)")
         opt = cls.__new__(cls)
@@ -358,6 +384,7 @@ class GeneticOptimizer:
         opt._set_ground_graph(ground)
         opt.population = [Individual.from_obj(x) for x in state["population"]]
         opt.remeasure = remeasure
+        opt.reference = reference
         if opt.config.remeasure and remeasure is None:
             raise ValueError("config.remeasure > 0 needs a remeasure callback")
         opt.cache = {Individual.from_obj(k).key(): Evaluation.from_obj(ev) for k, ev in state["cache"]}
