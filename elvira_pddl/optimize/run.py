@@ -155,12 +155,12 @@ def run_optimize(
                 raise BadInput(f"{settings.checkpoint}: it was made with other fitness settings "
                                f"({data.get('fitness')})")
             with structure_of(str(settings.checkpoint), "optimize checkpoint"):
+                opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure)
                 baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
-                reference = reference_baseline(baselines) if settings.ga.remeasure else None
-                opt = GeneticOptimizer.from_state(
-                    data["ga"], ground, evaluate, pool.remeasure,
-                    reference=None if reference is None else individual_from_parent_maps(
-                        ground, baseline_hierarchies(world, settings.seed)[reference].parent_maps()))
+            reference = reference_baseline(baselines) if settings.ga.remeasure else None
+            if reference is not None:
+                opt.reference = individual_from_parent_maps(
+                    ground, baseline_hierarchies(world, settings.seed)[reference].parent_maps())
         else:
             named = baseline_hierarchies(world, settings.seed)
             # the cheap ones first, so that a cost cap (FitnessConfig.cap_factor) already holds for the others
