@@ -26,6 +26,7 @@ exceeds the opening's length by ``jamb_extent``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -71,7 +72,7 @@ def seed_distance(seed: np.ndarray) -> np.ndarray:
     return cv2.distanceTransform((~seed).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
-def _row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
+def row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
     """Free pixels lying between two obstacle pixels of their row at most ``max_gap`` free pixels apart: the
     free pixels that a horizontal opening of length ``max_gap + 1`` removes (runs reaching the map's left or
     right edge are no gaps: the edges are padded with free space)."""
@@ -82,26 +83,49 @@ def _row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
     return (free > 0) & (opened == 0)
 
 
+@dataclass(frozen=True)
+class Doorways:
+    """The pixels that close a map's wall openings: ``lines`` all of them, ``doors`` the doorways alone (the
+    openings at least ``min_passage`` long; the rest are holes in walls)."""
+
+    lines: np.ndarray
+    doors: np.ndarray
+
+
 def doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams) -> np.ndarray:
-    """Pixels of ``space`` that close the doorways of its walls: of the walls of every direction that
-    ``wall_directions`` finds, each in the frame where those walls are horizontal and vertical (the walls of
-    the strongest direction first; the doorways found there stay closed for the next)."""
+    """Pixels of ``space`` that close the doorways of its walls (``find_doorways``)."""
+    return find_doorways(space, resolution, params).lines
+
+
+def find_doorways(space: np.ndarray, resolution: float, params: SegmentationParams) -> Doorways:
+    """The doorways of the walls of ``space``: of the walls of every direction that ``wall_directions`` finds,
+    each in the frame where those walls are horizontal and vertical (the walls of the strongest direction
+    first; the doorways found there stay closed for the next)."""
     lines = np.zeros(space.shape, bool)
+    doors = np.zeros(space.shape, bool)
     if params.doorway_max <= 0 or params.jamb_offset <= 0:
-        return lines
+        return Doorways(lines, doors)
     directions = wall_directions(space, params.jamb_offset / resolution, params.wall_share) or [0.0]
     for angle in directions:
         if abs(angle) < params.aligned_angle:
-            lines |= axis_doorway_lines(space & ~lines, resolution, params)
+            found = axis_doorways(space & ~lines, resolution, params)
+            lines |= found.lines
+            doors |= found.doors
             continue
         frame = AlignedFrame.turning(space.shape, angle)
-        turned = axis_doorway_lines(frame.to_canvas(space & ~lines), resolution, params)
-        lines |= frame.from_canvas(turned) & space
-    return lines
+        found = axis_doorways(frame.to_canvas(space & ~lines), resolution, params)
+        lines |= frame.from_canvas(found.lines) & space
+        doors |= frame.from_canvas(found.doors) & space
+    return Doorways(lines, doors)
 
 
 def axis_doorway_lines(space: np.ndarray, resolution: float, params: SegmentationParams) -> np.ndarray:
-    """Pixels of ``space`` that close the doorways of horizontal and vertical walls (see the module doc).
+    """Pixels of ``space`` that close the doorways of horizontal and vertical walls (``axis_doorways``)."""
+    return axis_doorways(space, resolution, params).lines
+
+
+def axis_doorways(space: np.ndarray, resolution: float, params: SegmentationParams) -> Doorways:
+    """The doorways of horizontal and vertical walls of ``space`` (see the module doc).
 
     Candidates are tested from the shortest up, each with the doorways already found closed: a corridor that
     ends where rooms open off it through side doors no longer widens once those doors are closed, so its
@@ -109,7 +133,7 @@ def axis_doorway_lines(space: np.ndarray, resolution: float, params: Segmentatio
     """
     lines = np.zeros(space.shape, bool)
     if params.doorway_max <= 0 or params.jamb_offset <= 0:
-        return lines
+        return Doorways(lines, lines.copy())
     max_gap = round(params.doorway_max / resolution)
     thick = max(1, round(params.wall_thickness / resolution))
     offset = params.jamb_offset / resolution
@@ -119,7 +143,7 @@ def axis_doorway_lines(space: np.ndarray, resolution: float, params: Segmentatio
     candidates = []
     for transpose in (False, True):
         free = np.ascontiguousarray(space.T) if transpose else space
-        gaps = _row_gaps(~free, max_gap)
+        gaps = row_gaps(~free, max_gap)
         # a wall is thin across: drop the gaps that belong to runs thicker than a wall (a corridor's width)
         across = np.ones((thick + 1, 1), np.uint8)
         thin = gaps & ~(cv2.morphologyEx(gaps.astype(np.uint8), cv2.MORPH_OPEN, across) > 0)
@@ -180,10 +204,10 @@ def axis_doorway_lines(space: np.ndarray, resolution: float, params: Segmentatio
         if len(kept) == len(accepted):
             break
         accepted = kept
-    lines = holes
+    doors = np.zeros(space.shape, bool)
     for test in accepted:
-        lines[test[0]] |= test[1]
-    return lines
+        doors[test[0]] |= test[1]
+    return Doorways(holes | doors, doors)
 
 
 def widest_near(seed: np.ndarray, corner: tuple[int, int], sides: np.ndarray, side: int, clearance: np.ndarray,

@@ -28,12 +28,13 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
-from elvira_pddl.anchoring.doorways import doorway_lines, merge_continuations
+from elvira_pddl.anchoring.doorways import find_doorways, merge_continuations
 from elvira_pddl.anchoring.extent import free_window, pool_all, pool_max, repeat, working_factor
 from elvira_pddl.anchoring.furniture import furniture
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.leveltree import CoreSelector, build_levels
 from elvira_pddl.anchoring.params import SegmentationParams
+from elvira_pddl.anchoring.wall_gaps import wall_gap_lines
 from elvira_pddl.errors import BadInput
 
 _CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
@@ -97,7 +98,13 @@ def segment_free(free: np.ndarray, res: float, params: SegmentationParams, sourc
     """The room labels (uint16, 0 on obstacles) of the free mask ``free`` of ``res`` metres per pixel: the method itself (furniture, doorways, level tree, growing,
     clean-up, corridor cuts; see the module doc)."""
     space = free | furniture(free, res, params)
-    open_space = space & ~doorway_lines(space, res, params)
+    doorways = find_doorways(space, res, params)
+    lines = doorways.lines
+    if params.wall_gap_rooms:
+        lines = lines | wall_gap_lines(space, doorways, res, params)
+    del doorways
+    open_space = space & ~lines
+    del lines
     dist = distance_metres(open_space, res)
     step = analysis_step(res, params)
     coarse = np.ascontiguousarray(dist[::step, ::step])

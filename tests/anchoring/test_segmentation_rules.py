@@ -1,7 +1,8 @@
 """The segmentation rules of issue 17, each on a drawn map where it decides: a room smaller than a core behind a
 doorway (``enclosed_areas``, off by default), a corridor opening into a hall and a T junction of two corridors
 (``branch_width``, off by default), a narrow aisle given up in the clean-up (``regrow_inside``), and a hall's
-segment reaching up a corridor to a room's door (``corridor_side``, off by default)."""
+segment reaching up a corridor to a room's door (``corridor_side``, off by default), and a room entered at its
+full width through a gap in a straight corridor wall (``wall_gap_rooms``)."""
 
 from __future__ import annotations
 
@@ -9,10 +10,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from elvira_pddl.anchoring.doorways import merge_continuations
+from elvira_pddl.anchoring.doorways import find_doorways, merge_continuations
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.params import SegmentationParams
 from elvira_pddl.anchoring.rooms import border_pairs, distance_metres, segment_rooms, tidy
+from elvira_pddl.anchoring.wall_gaps import wall_gap_lines
 
 RES = 0.05
 
@@ -143,3 +145,57 @@ def test_with_the_corridor_side_test_a_long_corridor_still_takes_the_room_it_con
     at = {name: (_px(y), _px(x)) for name, (x, y) in points.items()}
     found = _merged(free, labels, replace(SegmentationParams(), corridor_side=True))
     assert found[at["room"]] == found[at["corridor"]] != found[at["office"]]
+
+
+def _open_room(door_to_office: bool = False, corridor_turns: bool = False) -> np.ndarray:
+    """A 2 m corridor with offices off it through 0.9 m doors in a 0.2 m wall, and between two of them a
+    1.8 x 4 m room entered at its full width: the corridor's wall runs on, straight, on both sides of the
+    opening. ``door_to_office``: the room also has a door into the office beside it; ``corridor_turns``: the
+    corridor ends at the room, which it turns into (no wall continues beyond the opening on that side)."""
+    free = np.zeros((_px(9), _px(22)), bool)
+    _box(free, 1, 1, 9.8 if corridor_turns else 21, 3)
+    _box(free, 2, 3.2, 7.8, 7)  # an office and its door
+    _box(free, 3, 3, 3.9, 3.2)
+    _box(free, 8, 3, 9.8, 7)  # the room, open over its full width
+    if not corridor_turns:
+        _box(free, 10, 3.2, 14, 7)
+        _box(free, 11, 3, 11.9, 3.2)
+    if door_to_office:
+        _box(free, 9.8, 5, 10, 5.9)
+    return free
+
+
+_OPEN_ROOM = {"corridor": (5, 2), "room": (8.9, 5.5), "office": (4, 5.5)}
+_WALL_GAPS = replace(SegmentationParams(), wall_gap_rooms=True)
+
+
+def _gap_closed(free: np.ndarray) -> bool:
+    """Whether ``wall_gap_lines`` closes the room's opening (the wall line y = 3-3.2 m, x = 8-9.8 m)."""
+    lines = wall_gap_lines(free, find_doorways(free, RES, SegmentationParams()), RES, SegmentationParams())
+    return bool(lines[_px(3) : _px(3.2), _px(8.2) : _px(9.6)].any())
+
+
+def test_a_room_entered_at_its_full_width_through_a_gap_in_a_straight_corridor_wall_is_a_room() -> None:
+    free = _open_room()
+    assert _gap_closed(free)
+    found = _labels(free, _OPEN_ROOM, _WALL_GAPS)
+    assert len(set(found.values())) == 3 and 0 not in found.values(), found
+    # without the rule nothing narrows between the room and the corridor: it is a stub of the corridor
+    off = _labels(free, _OPEN_ROOM)
+    assert off["room"] == off["corridor"] != off["office"]
+
+
+def test_a_space_behind_a_wall_gap_that_has_a_door_further_on_is_no_dead_end() -> None:
+    # the room leads on through a door into the office beside it: the gap stays open (it may be a corridor
+    # branch with doors along it)
+    free = _open_room(door_to_office=True)
+    assert not _gap_closed(free)
+    assert _labels(free, _OPEN_ROOM, _WALL_GAPS) == _labels(free, _OPEN_ROOM)
+
+
+def test_no_gap_is_closed_where_the_corridor_turns_into_the_space() -> None:
+    # the corridor ends at the room: on the east side of the opening no wall runs on, the outside is no wall
+    free = _open_room(corridor_turns=True)
+    assert not _gap_closed(free)
+    found = _labels(free, _OPEN_ROOM, _WALL_GAPS)
+    assert found["room"] == found["corridor"] != found["office"]
