@@ -91,12 +91,13 @@ class SegmentationParams:
     #: behind it. Measured and left off: +0.6-0.7 precision on one map (a hall's corridor stub kept apart from a
     #: room), -0.6-0.7 recall on another, no gain over the robustness variants (-0.1 recall).
     corridor_side: bool = False
-    #: Close a gap in a straight wall line (wall pieces at least ``jamb_offset`` long along the same row on both
-    #: sides of it, at most twice ``passage_max`` apart, the gap at most ``wall_thickness`` thick across) when a
-    #: space beside it is a dead end that this gap alone opens, with no doorway, and covers ``min_room_area``:
-    #: a room entered at (nearly) its full width from a corridor whose wall runs on across the opening; the space
-    #: behind is then an area of its own (``wall_gaps``).
-    wall_gap_rooms: bool = False
+    #: Close a gap in a straight wall line (wall pieces at least ``sqrt(min_room_area)`` long on both sides of it,
+    #: at most twice ``passage_max`` apart, the gap at most ``wall_thickness`` thick across, the free space on
+    #: one side running along the wall past it) when a space beside it is a dead end that this gap alone opens,
+    #: with no door, covering ``min_room_area``, and the opening is at least ``narrowing`` times that space's
+    #: widest disc: a room entered at (nearly) its full width from a corridor whose wall runs on beside the
+    #: opening (``wall_gaps``); off: such a room is part of the corridor's segment.
+    wall_gap_rooms: bool = True
     #: Doorways are looked for in the walls of every direction (modulo 90 degrees) along which at least this
     #: share of the straight wall length runs (a wing of the building at another angle), the strongest first.
     wall_share: float = 0.15

@@ -98,11 +98,9 @@ def segment_free(free: np.ndarray, res: float, params: SegmentationParams, sourc
     """The room labels (uint16, 0 on obstacles) of the free mask ``free`` of ``res`` metres per pixel: the method itself (furniture, doorways, level tree, growing,
     clean-up, corridor cuts; see the module doc)."""
     space = free | furniture(free, res, params)
-    doorways = find_doorways(space, res, params)
-    lines = doorways.lines
-    if params.wall_gap_rooms:
-        lines = lines | wall_gap_lines(space, doorways, res, params)
-    del doorways
+    found = find_doorways(space, res, params)
+    lines = found.lines | wall_gap_lines(space, found, res, params) if params.wall_gap_rooms else found.lines
+    del found
     open_space = space & ~lines
     del lines
     dist = distance_metres(open_space, res)

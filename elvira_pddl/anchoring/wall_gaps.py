@@ -2,22 +2,29 @@
 
 A room that opens onto a corridor at its full width shows no narrowing of the free space and no door jamb:
 neither the level tree nor the doorway test (``doorways``) can tell it from a stub of the corridor. What still
-marks it is the corridor's wall: it runs on, straight, on both sides of the opening, and the space behind the
-opening is a dead end that closing the opening encloses.
+marks it is the corridor's wall: it runs on, straight, beside the opening, and the space behind the opening is
+a dead end that closing the opening encloses.
 
 ``wall_gap_lines`` closes such gaps, for every wall direction in the frame where its walls run along rows and
-columns (``walls.AlignedFrame``, as ``doorways.doorway_lines`` does):
+columns (``walls.AlignedFrame``, as ``doorways.find_doorways`` does):
 
-- *straight wall pieces* are the obstacle runs of a row (column) at least ``jamb_offset`` long (the shortest
-  straight wall, as for the wall directions), the closed doorways counted as wall (a corridor's wall continues
-  across its doors);
+- a *straight wall piece* is a run of a row (column) of obstacle pixels at most ``wall_thickness`` across from
+  free space (a wall's body, not the inside of a large block or of the unknown space around the building), at
+  least ``sqrt(min_room_area)`` long: a wall that runs on beside an opening belongs to a neighbouring room or
+  to the corridor, so it is at least as long as the side of the smallest room (a desk or a shelf against a wall
+  is shorter). Closed doorways and holes count as wall (a corridor's wall continues across its doors);
 - a *gap* is the stretch of a row between two straight wall pieces at most twice ``passage_max`` apart (the
-  widest passage that may separate two spaces), at most ``wall_thickness`` thick across: the opening in the
-  wall line, with any pillar or short piece of wall standing in it;
-- a gap is *closed* when it is at least ``min_passage`` long and, with all gaps closed, one of the spaces on
-  its sides touches no other gap and no doorway (``doorways``) and covers at least ``min_room_area``: a dead
-  end that this gap alone opens, one space (a corridor branch has doors along it, a room open on two sides
-  touches two gaps).
+  widest passage that may separate two spaces), at most ``wall_thickness`` thick across and at least
+  ``min_passage`` long; its free pixels form its *pieces* (a pillar or the end of a partition standing in the
+  gap splits it). A piece counts when the free space on one side of it runs along the wall past one of its
+  ends, flush with the wall's face: a line across the inside of a room meets the room's own walls, a line set
+  back from a wall's face is not in the wall's line;
+- with all pieces closed, a gap is closed when a space beside it touches (along at least ``min_passage``)
+  pieces of this gap only, lies beside no door (a doorway of ``find_doorways`` between two spaces), covers at
+  least ``min_room_area`` and is not alone beside the gap (a dead end that this gap alone opens: a corridor
+  branch has doors along it, a room open on two sides touches two gaps), and when the opening is at least
+  ``narrowing`` times the diameter of the widest disc in that space: entered at (nearly) its full width; a
+  narrower opening is a passage the level tree sees (and a hall behind a wide opening stays open).
 """
 
 from __future__ import annotations
@@ -26,7 +33,6 @@ import math
 
 import cv2
 import numpy as np
-from scipy import ndimage
 
 from elvira_pddl.anchoring.doorways import Doorways, extent_px, row_gaps
 from elvira_pddl.anchoring.params import SegmentationParams
@@ -49,9 +55,15 @@ def wall_gap_lines(space: np.ndarray, doorways: Doorways, resolution: float, par
             found |= axis_wall_gaps(open_space, doorways.doors, resolution, params)
             continue
         frame = AlignedFrame.turning(space.shape, angle)
+        canvas = frame.to_canvas(open_space)
         # a door stays a door where it covers any part of a canvas pixel (inside the map)
         doors = ~frame.to_canvas(~doorways.doors) & frame.to_canvas(np.ones(space.shape, bool))
-        turned = axis_wall_gaps(frame.to_canvas(open_space), doors, resolution, params)
+        turned = np.zeros(canvas.shape, bool)
+        rows, cols = np.nonzero(canvas.any(axis=1))[0], np.nonzero(canvas.any(axis=0))[0]
+        if len(rows):  # the work is done in the bounding box of the free space on the canvas
+            box = (slice(max(0, rows[0] - 1), rows[-1] + 2), slice(max(0, cols[0] - 1), cols[-1] + 2))
+            turned[box] = axis_wall_gaps(np.ascontiguousarray(canvas[box]), np.ascontiguousarray(doors[box]),
+                                         resolution, params)
         found |= frame.from_canvas(turned) & space & ~doorways.lines
     return found
 
@@ -72,7 +84,9 @@ def gap_pieces(open_space: np.ndarray, resolution: float, params: SegmentationPa
     """The gaps of the horizontal and vertical wall lines of ``open_space`` along which the free space runs on
     one side: the flat indices of the free pixels of each connected piece of a gap, and for each piece the
     gap it is part of (a pillar or the end of a partition wall standing in a gap splits it into pieces)."""
-    wall_px = max(2, round(params.jamb_offset / resolution))
+    # a wall that runs on beside an opening belongs to a neighbouring room or the corridor: it is at least as
+    # long as the side of the smallest room (a desk or a shelf against a wall is shorter)
+    wall_px = max(2, round(math.sqrt(params.min_room_area) / resolution))
     max_gap = round(2 * params.passage_max / resolution)
     thick = max(1, round(params.wall_thickness / resolution))
     shortest = params.min_passage / resolution
@@ -138,9 +152,7 @@ def dead_end_gaps(open_space: np.ndarray, doorways: np.ndarray, pieces: list[np.
             gaps_of.setdefault(space, set()).add(gap)
     at_door = _beside_doors(doorways, rest, spaces, count, shortest)
     min_px = params.min_room_area / resolution**2
-    # the radius of the widest disc in each space (pixels)
-    widest = ndimage.maximum(cv2.distanceTransform(rest.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE),
-                             spaces, np.arange(count))
+    clearance = cv2.distanceTransform(rest.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     found: set[int] = set()
     for space, mine in gaps_of.items():
         if at_door[space] or stats[space, cv2.CC_STAT_AREA] < min_px:
@@ -153,7 +165,9 @@ def dead_end_gaps(open_space: np.ndarray, doorways: np.ndarray, pieces: list[np.
         rows, cols = np.unravel_index(flat, open_space.shape)
         seed = np.zeros((int(rows.max() - rows.min()) + 1, int(cols.max() - cols.min()) + 1), bool)
         seed[rows - rows.min(), cols - cols.min()] = True
-        if extent_px(seed) >= params.narrowing * 2 * widest[space]:
+        x, y, w, h = (int(v) for v in stats[space, :4])
+        widest = float(clearance[y : y + h, x : x + w][spaces[y : y + h, x : x + w] == space].max())
+        if extent_px(seed) >= params.narrowing * 2 * widest:
             found |= {gap - 1 for gap in mine}
     return sorted(found)
 
@@ -161,8 +175,10 @@ def dead_end_gaps(open_space: np.ndarray, doorways: np.ndarray, pieces: list[np.
 def _runs_along(free: np.ndarray, x: int, y: int, w: int, h: int, wall_px: int, band: int) -> bool:
     """Whether the free space on one side of the gap in rows ``y``..``y + h - 1``, columns ``x``..``x + w - 1``
     runs along the wall past one of its ends: a band ``band`` rows deep beside the gap holds a connected piece
-    of ``free`` that touches the gap and reaches ``wall_px`` beyond its left or its right end (the corridor
-    whose wall continues beside the opening; a line across the inside of a room meets the room's walls)."""
+    of ``free`` that touches the gap and reaches ``wall_px`` beyond its left or its right end, and at least
+    half the band's first row is free there, flush with the gap (the corridor whose wall continues beside the
+    opening; a line across the inside of a room meets the room's walls, a line set back from a wall's face is
+    not in the wall's line)."""
     c0, c1 = max(0, x - wall_px), min(free.shape[1], x + w + wall_px)
     for r0, r1, first in ((y + h, y + h + band, 0), (y - band, y, band - 1)):
         if r0 < 0 or r1 > free.shape[0]:
@@ -170,14 +186,15 @@ def _runs_along(free: np.ndarray, x: int, y: int, w: int, h: int, wall_px: int, 
         count, parts = cv2.connectedComponents(free[r0:r1, c0:c1].view(np.uint8), connectivity=8)
         if count < 2:
             continue
-        ends: set[int] = set()
+        touching = set(parts[first, x - c0 : x - c0 + w].tolist()) - {0}
+        ends = []
         if c0 == x - wall_px:
-            ends |= set(parts[:, 0].tolist())
+            ends.append((parts[:, 0], parts[first, :wall_px]))
         if c1 == x + w + wall_px:
-            ends |= set(parts[:, -1].tolist())
-        touching = set(parts[first, x - c0 : x - c0 + w].tolist())
-        if (ends & touching) - {0}:
-            return True
+            ends.append((parts[:, -1], parts[first, -wall_px:]))
+        for edge, beside in ends:
+            if set(edge.tolist()) & touching and 2 * np.count_nonzero(beside) >= len(beside):
+                return True
     return False
 
 

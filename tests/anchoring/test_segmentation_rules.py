@@ -2,7 +2,7 @@
 doorway (``enclosed_areas``, off by default), a corridor opening into a hall and a T junction of two corridors
 (``branch_width``, off by default), a narrow aisle given up in the clean-up (``regrow_inside``), and a hall's
 segment reaching up a corridor to a room's door (``corridor_side``, off by default), and a room entered at its
-full width through a gap in a straight corridor wall (``wall_gap_rooms``)."""
+full width through a gap in a straight corridor wall (``wall_gap_rooms``, on by default)."""
 
 from __future__ import annotations
 
@@ -166,7 +166,8 @@ def _open_room(door_to_office: bool = False, corridor_turns: bool = False) -> np
 
 
 _OPEN_ROOM = {"corridor": (5, 2), "room": (8.9, 5.5), "office": (4, 5.5)}
-_WALL_GAPS = replace(SegmentationParams(), wall_gap_rooms=True)
+_WALL_GAPS = SegmentationParams()
+_NO_WALL_GAPS = replace(SegmentationParams(), wall_gap_rooms=False)
 
 
 def _gap_closed(free: np.ndarray) -> bool:
@@ -181,7 +182,7 @@ def test_a_room_entered_at_its_full_width_through_a_gap_in_a_straight_corridor_w
     found = _labels(free, _OPEN_ROOM, _WALL_GAPS)
     assert len(set(found.values())) == 3 and 0 not in found.values(), found
     # without the rule nothing narrows between the room and the corridor: it is a stub of the corridor
-    off = _labels(free, _OPEN_ROOM)
+    off = _labels(free, _OPEN_ROOM, _NO_WALL_GAPS)
     assert off["room"] == off["corridor"] != off["office"]
 
 
@@ -190,7 +191,7 @@ def test_a_space_behind_a_wall_gap_that_has_a_door_further_on_is_no_dead_end() -
     # branch with doors along it)
     free = _open_room(door_to_office=True)
     assert not _gap_closed(free)
-    assert _labels(free, _OPEN_ROOM, _WALL_GAPS) == _labels(free, _OPEN_ROOM)
+    assert _labels(free, _OPEN_ROOM, _WALL_GAPS) == _labels(free, _OPEN_ROOM, _NO_WALL_GAPS)
 
 
 def test_no_gap_is_closed_where_the_corridor_turns_into_the_space() -> None:
@@ -199,3 +200,24 @@ def test_no_gap_is_closed_where_the_corridor_turns_into_the_space() -> None:
     assert not _gap_closed(free)
     found = _labels(free, _OPEN_ROOM, _WALL_GAPS)
     assert found["room"] == found["corridor"] != found["office"]
+
+
+def test_a_hall_behind_a_wide_gap_in_a_corridor_wall_stays_open() -> None:
+    # a 9 x 6 m hall behind a 3 m gap: the opening is under ``narrowing`` times the hall's widest disc (6 m), a
+    # passage the level tree sees; the rule leaves it to the level tree
+    free = np.zeros((_px(11), _px(22)), bool)
+    _box(free, 1, 1, 21, 3)
+    _box(free, 2, 3.2, 7.8, 7)
+    _box(free, 3, 3, 3.9, 3.2)
+    _box(free, 8, 3.2, 17, 9.2)  # the hall ...
+    _box(free, 11, 3, 14, 3.2)  # ... entered through a 3 m gap in the corridor's wall
+    lines = wall_gap_lines(free, find_doorways(free, RES, SegmentationParams()), RES, SegmentationParams())
+    assert not lines[_px(3) : _px(3.2), _px(11.2) : _px(13.8)].any()
+    # the same gap in front of a 3.2 m wide room is closed
+    narrow = free.copy()
+    narrow[:, _px(14.2) :] = False
+    narrow[_px(1) : _px(3), _px(14.2) : _px(21)] = True  # the corridor runs on
+    narrow[_px(3.2) :, _px(10.8) : _px(11)] = False  # the room between walls at x = 10.8 and 14.2 m
+    narrow[_px(3.2) :, _px(8) : _px(10.8)] = False
+    lines = wall_gap_lines(narrow, find_doorways(narrow, RES, SegmentationParams()), RES, SegmentationParams())
+    assert lines[_px(3) : _px(3.2), _px(11.2) : _px(13.8)].any()
