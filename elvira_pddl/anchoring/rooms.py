@@ -3,7 +3,8 @@
 1. Furniture is ignored (``furniture``): small compact obstacles (chairs, bins, pillars, small tables) and
    free-standing ones thicker than a wall (tables, desks), so that it does not fake narrow passages.
 2. Doorways in horizontal and vertical walls up to ``doorway_max`` wide are closed (``doorways``): openings at
-   most a wall thick beyond which the space widens on both sides.
+   most a wall thick beyond which the space widens on both sides; and (``wall_gap_rooms``) gaps in straight wall
+   lines behind which lies a dead end entered at its full width (``wall_gaps``).
 3. The distance transform ``d`` of the remaining free space (metres) is analysed on a ``analysis_cell`` grid:
    the tree of its level sets ``{d >= L}`` from the door half-width up gives the room *cores* (``leveltree``).
 4. The cores are flooded back level by level (from the highest core level down to the door half-width, each
