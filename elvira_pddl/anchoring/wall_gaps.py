@@ -132,7 +132,8 @@ def dead_end_gaps(open_space: np.ndarray, doorways: np.ndarray, pieces: list[np.
                   resolution: float, params: SegmentationParams) -> list[int]:
     """The indices of the ``pieces`` of gaps (``groups``: the gap of each) beside which, with all of them
     closed, lies a space that touches pieces of no other gap and no doorway of ``doorways``, covers at least
-    ``min_room_area`` and is not the only space beside them."""
+    ``min_room_area``, is not the only space beside them, and whose widest disc is at most the opening's
+    length over ``narrowing`` (entered at nearly its full width)."""
     if not pieces:
         return []
     gap_id = np.zeros(open_space.shape, np.int32)
