@@ -3,7 +3,8 @@
 1. Furniture is ignored (``furniture``): small compact obstacles (chairs, bins, pillars, small tables) and
    free-standing ones thicker than a wall (tables, desks), so that it does not fake narrow passages.
 2. Doorways in horizontal and vertical walls up to ``doorway_max`` wide are closed (``doorways``): openings at
-   most a wall thick beyond which the space widens on both sides.
+   most a wall thick beyond which the space widens on both sides; and (``wall_gap_rooms``) gaps in straight wall
+   lines behind which lies a dead end entered at its full width (``wall_gaps``).
 3. The distance transform ``d`` of the remaining free space (metres) is analysed on a ``analysis_cell`` grid:
    the tree of its level sets ``{d >= L}`` from the door half-width up gives the room *cores* (``leveltree``).
 4. The cores are flooded back level by level (from the highest core level down to the door half-width, each
@@ -28,12 +29,13 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
-from elvira_pddl.anchoring.doorways import doorway_lines, merge_continuations
+from elvira_pddl.anchoring.doorways import find_doorways, merge_continuations
 from elvira_pddl.anchoring.extent import free_window, pool_all, pool_max, repeat, working_factor
 from elvira_pddl.anchoring.furniture import furniture
 from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.leveltree import CoreSelector, build_levels
 from elvira_pddl.anchoring.params import SegmentationParams
+from elvira_pddl.anchoring.wall_gaps import wall_gap_lines
 from elvira_pddl.errors import BadInput
 
 _CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
@@ -97,7 +99,11 @@ def segment_free(free: np.ndarray, res: float, params: SegmentationParams, sourc
     """The room labels (uint16, 0 on obstacles) of the free mask ``free`` of ``res`` metres per pixel: the method itself (furniture, doorways, level tree, growing,
     clean-up, corridor cuts; see the module doc)."""
     space = free | furniture(free, res, params)
-    open_space = space & ~doorway_lines(space, res, params)
+    found = find_doorways(space, res, params)
+    lines = found.lines | wall_gap_lines(space, found, res, params) if params.wall_gap_rooms else found.lines
+    del found
+    open_space = space & ~lines
+    del lines
     dist = distance_metres(open_space, res)
     step = analysis_step(res, params)
     coarse = np.ascontiguousarray(dist[::step, ::step])
