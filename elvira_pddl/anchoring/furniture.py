@@ -5,7 +5,9 @@ furniture stands in a room. An 8-connected obstacle blob that does not touch the
 
 - it is *small and compact*: it covers less than ``furniture_area``, its length is under ``furniture_extent``
   and it is less than ``wall_elongation`` times as long as wide (chairs, bins, pillars, small tables; a short
-  thin piece of wall between two gaps is elongated, and ignoring it would join the gaps into one wide opening),
+  thin piece of wall between two gaps is elongated, and ignoring it would join the gaps into one wide opening).
+  A blob one cell wide counts as two cells wide: its width is not measured (anything up to a cell thick fills
+  a row of cells), and on a coarse grid the legs of a table, a cell apart, merge into such a bar of cells,
 - or it is *thicker than any wall* and covers less than ``table_area`` (free-standing tables, desks, cabinets):
   no wall is that thick, and a block that large is a room or a building's core.
 
@@ -31,7 +33,11 @@ def furniture(free: np.ndarray, resolution: float, params: SegmentationParams) -
     small = inner & (area < params.furniture_area / px2)
     if small.any():
         length, width = blob_dimensions(np.where(small[blobs], blobs, 0), count, area)
-        small &= (length < params.furniture_extent / resolution) & (length < params.wall_elongation * width)
+        # a blob one cell wide has no measured width (anything up to a cell thick fills a row of cells): its
+        # elongation is taken against two cells, so that the legs of a table, merged into a bar of cells on a
+        # coarse grid, are no piece of wall
+        elongated = length >= params.wall_elongation * np.maximum(width, 2)
+        small &= (length < params.furniture_extent / resolution) & ~elongated
     thick = params.table_thickness / resolution
     for blob in np.flatnonzero(inner & ~small & (area < params.table_area / px2) & (np.minimum(w, h) > thick)):
         window = (slice(y[blob], y[blob] + h[blob]), slice(x[blob], x[blob] + w[blob]))

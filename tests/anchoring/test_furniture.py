@@ -79,3 +79,47 @@ def test_a_wall_with_scan_gaps_keeps_its_rooms_apart() -> None:
     # taken for chairs (small and short, but elongated), the pieces would vanish and the rooms merge
     pieces_as_chairs = replace(SegmentationParams(), wall_elongation=np.inf)
     assert segment_rooms(grid, pieces_as_chairs).count == 1
+
+
+def _office_with_tables(res: float) -> Canvas:
+    """A 3.8 x 3.5 m office with its door, and a table whose legs, a cell apart on a 0.1 m grid, are two bars of
+    0.4 x 0.1 m at each end, 0.4 m from the side walls (2.2 m apart across the room, as wide as a doorway)."""
+    canvas = Canvas(4.8, 7.0, res)
+    canvas.free(0.5, 0.5, 4.3, 4.0)  # the office
+    canvas.free(1.9, 4.0, 2.8, 4.2)  # its door ...
+    canvas.free(0.5, 4.2, 4.3, 6.5)  # ... onto a hall
+    for y in (1.9, 2.2):
+        canvas.block(0.9, y, 1.3, y + 0.1)
+        canvas.block(3.5, y, 3.9, y + 0.1)
+    return canvas
+
+
+def test_bars_one_cell_wide_are_furniture() -> None:
+    canvas = _office_with_tables(0.1)
+    found = furniture(canvas.image >= 250, 0.1, SegmentationParams())
+    assert found[19, 9:13].all() and found[22, 35:39].all()  # 4 x 1 cells: no measured width, not elongated
+    # a piece of wall one cell thick is long: 0.9 m against the 0.6 m that the two-cell width allows
+    canvas.block(2.0, 1.0, 2.9, 1.1)
+    assert not furniture(canvas.image >= 250, 0.1, SegmentationParams())[10, 20:29].any()
+    # at 0.05 m the same 0.4 x 0.1 m legs are two cells wide and measured as they are (four times as long)
+    assert not furniture(_office_with_tables(0.05).image >= 250, 0.05, SegmentationParams()).any()
+
+
+def test_table_legs_do_not_split_an_office_on_a_coarse_grid() -> None:
+    res = 0.1
+    grid = OccupancyGrid(_office_with_tables(res).image >= 250, res)
+    labels = segment_rooms(grid).labels
+    office = {int(labels[round(y / res), round(x / res)]) for x, y in ((2.4, 1.0), (2.4, 3.5), (0.7, 2.0))}
+    hall = int(labels[round(5.5 / res), round(2.4 / res)])
+    assert len(office) == 1 and hall not in office
+
+
+def test_pieces_of_wall_one_cell_thick_keep_their_rooms_apart() -> None:
+    canvas = Canvas(12.0, 6.0, 0.1)
+    canvas.free(0.5, 0.5, 11.5, 5.5)
+    canvas.block(5.95, 0.5, 6.05, 5.5)  # a 0.1 m wall, one cell thick, between two rooms ...
+    canvas.free(5.9, 1.05, 6.1, 1.95)  # ... with a door
+    for y in np.arange(2.5, 5.5, 0.8):
+        canvas.free(5.9, y - 0.1, 6.1, y + 0.1)  # and 0.6 m pieces between scan gaps further on
+    grid = OccupancyGrid(canvas.image >= 250, 0.1)
+    assert segment_rooms(grid).count == 2
