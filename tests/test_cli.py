@@ -157,14 +157,15 @@ def test_unsolvable_goal_exit_1(tmp_path, tiny_copy):
 
 @pytest.fixture(scope="module")
 def hard_world(tmp_path_factory) -> Path:
-    """Ten rooms, twenty boxes: with --no-prune the flat problem takes Fast Downward about a second."""
+    """Twenty rooms, forty boxes: with --no-prune the flat problem takes the in-process engine about 15 s (ten
+    rooms and twenty boxes took 0.12 s, too close to a 0.05 s limit once the command's caches are warm)."""
     path = tmp_path_factory.mktemp("hard") / "hard.json"
-    save_world(generate_world(10, 7, None, 20), path)
+    save_world(generate_world(20, 7, None, 40), path)
     return path
 
 
 def test_tiny_timeout_exit_4(hard_world):
-    """Timing-dependent by nature, with a wide margin: the plan takes ~25x the 0.05 s limit on this machine."""
+    """Timing-dependent by nature, with a wide margin: the plan takes ~300x the 0.05 s limit on this machine."""
     args = ["plan", hard_world, "--goal", "(on b1 b20)", "--method", "flat", "--no-prune", "--timeout", "0.05"]
     result = cli(*args)
     one_line_error(result, 4, prefix="elvira-pddl:")
