@@ -158,9 +158,8 @@ def run_optimize(
                 opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure)
                 baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
             reference = reference_baseline(baselines) if settings.ga.remeasure else None
-            if reference is not None:
-                opt.reference = individual_from_parent_maps(
-                    ground, baseline_hierarchies(world, settings.seed)[reference].parent_maps())
+            if reference is not None:  # the baseline itself, not its nearest individual (see _crown)
+                opt.reference = Baseline(reference, settings.seed)
         else:
             named = baseline_hierarchies(world, settings.seed)
             # the cheap ones first, so that a cost cap (FitnessConfig.cap_factor) already holds for the others
@@ -175,8 +174,7 @@ def run_optimize(
             reference = reference_baseline(baselines) if settings.ga.remeasure else None
             opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial,
                                    remeasure=pool.remeasure,
-                                   reference=None if reference is None else individual_from_parent_maps(
-                                       ground, named[reference].parent_maps()))
+                                   reference=None if reference is None else Baseline(reference, settings.seed))
 
         def save_checkpoint() -> None:
             if settings.checkpoint is not None:

@@ -39,6 +39,8 @@ from elvira_pddl.hierarchy.ga.remeasure import median_evaluation
 from elvira_pddl.hierarchy.ga.selection import roulette_select, tournament_select
 
 Evaluate = Callable[[list[Individual]], list[Evaluation]]
+#: Measures items anew: individuals, and whatever else the caller gives as a ``reference`` (e.g. a baseline).
+Remeasure = Callable[[list[Any]], list[Evaluation]]
 STATE_FORMAT = "elvira-ga-state"
 
 
@@ -89,12 +91,13 @@ class GeneticOptimizer:
         rng: np.random.Generator,
         config: GAConfig | None = None,
         initial: Sequence[Individual] = (),
-        remeasure: Evaluate | None = None,
-        reference: Individual | None = None,
+        remeasure: Remeasure | None = None,
+        reference: object | None = None,
     ) -> None:
         """``initial`` individuals (e.g. a rooms hierarchy) are injected before the random ones; ``remeasure``
         measures individuals anew (no cached result), needed when ``config.remeasure`` > 0. A ``reference``
-        (e.g. the best baseline) is measured beside the best each time one is crowned (``_crown``)."""
+        (an item ``remeasure`` measures: an individual, or the caller's handle of a baseline hierarchy) is
+        measured beside the best each time one is crowned (``_crown``)."""
         self.config = config or GAConfig()
         if self.config.remeasure and remeasure is None:
             raise ValueError("config.remeasure > 0 needs a remeasure callback")
@@ -371,7 +374,7 @@ class GeneticOptimizer:
     @classmethod
     def from_state(
         cls, state: dict[str, Any], ground: nx.Graph | IndexedGraph, evaluate: Evaluate,
-        remeasure: Evaluate | None = None, reference: Individual | None = None,
+        remeasure: Remeasure | None = None, reference: object | None = None,
     ) -> GeneticOptimizer:
         """Resume from ``to_state``; if ``ground`` is not the checkpoint's graph, the population is repaired
         against it and the cache and best are dropped. ``remeasure`` and ``reference`` as in the constructor."""
