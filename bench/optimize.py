@@ -11,6 +11,7 @@ relative to the baseline the GA measured beside it when it was crowned, against 
 (``inrun_relative_ratio``: free of the load's drift over the run). Finally the rank
 correlation (Spearman) between the measured planning time and the deterministic effort (``--cost effort``'s
 stand-in) over every hierarchy the run scored. The last line is the ``RESULT`` line (bench/RESULTS.md).
+``--save-best FILE`` writes the GA's best individual (JSON), so that it can be measured again later.
 
     python bench/optimize.py --world problems/elvira-end.json --history problems/elvira-end-history.jsonl \\
         --generations 30 --seed 1 --cost planning
@@ -26,6 +27,7 @@ import sys
 from scipy.stats import spearmanr
 
 from elvira_pddl.costmodel import ExecutionCostModel
+from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.hierarchy.baselines import baseline_hierarchy, baseline_names
 from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.loop import GAConfig
@@ -88,6 +90,8 @@ def main() -> int:
     ap.add_argument("--engine", default=DEFAULT_ENGINE.value)
     ap.add_argument("--cap", type=float, default=4.0, help="cost cap factor of the GA's evaluations (0: none)")
     ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    ap.add_argument("--save-best", default=None, metavar="FILE",
+                    help="write the GA's best individual (its seed vectors, JSON) to FILE, to measure it again later")
     args = ap.parse_args()
     world = load_world(args.world)
     history = read_history(args.history)
@@ -121,6 +125,8 @@ def main() -> int:
     with bar:
         result = run_optimize(world, history.records, settings, report)
         bar.finish()
+    if args.save_best:
+        write_json_atomic(args.save_best, result.best_individual.to_obj())
     seconds = statistics.mean(r.seconds for r in result.records)
     print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
           f"{result.best_evaluation.cost:.6g}")
