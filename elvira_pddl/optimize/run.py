@@ -157,9 +157,6 @@ def run_optimize(
             with structure_of(str(settings.checkpoint), "optimize checkpoint"):
                 opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure)
                 baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
-            reference = reference_baseline(baselines) if settings.ga.remeasure else None
-            if reference is not None:  # the baseline itself, not its nearest individual (see _crown)
-                opt.reference = Baseline(reference, settings.seed)
         else:
             named = baseline_hierarchies(world, settings.seed)
             # the cheap ones first, so that a cost cap (FitnessConfig.cap_factor) already holds for the others
@@ -171,10 +168,11 @@ def run_optimize(
             initial = []
             if settings.seed_baselines:
                 initial = [individual_from_parent_maps(ground, h.parent_maps()) for h in named.values()]
-            reference = reference_baseline(baselines) if settings.ga.remeasure else None
             opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial,
-                                   remeasure=pool.remeasure,
-                                   reference=None if reference is None else Baseline(reference, settings.seed))
+                                   remeasure=pool.remeasure)
+        reference = reference_baseline(baselines) if settings.ga.remeasure else None
+        if reference is not None:  # the baseline itself, not its nearest individual (see GeneticOptimizer._crown)
+            opt.reference = Baseline(reference, settings.seed)
 
         def save_checkpoint() -> None:
             if settings.checkpoint is not None:

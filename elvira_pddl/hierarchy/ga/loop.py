@@ -182,16 +182,20 @@ class GeneticOptimizer:
             self.evaluations += len(pending)
         return [self.cache[ind.key()] for ind in self.population]
 
-    def _fresh_median(self, ind: Individual) -> Evaluation:
-        """``1 + remeasure`` new measurements of ``ind`` (kept with its others): the median of these alone."""
+    def _fresh_median(self, ind: Individual, beside: object | None = None) -> tuple[Evaluation, Evaluation | None]:
+        """``1 + remeasure`` new measurements of ``ind`` (kept with its others): the median of these alone; with
+        ``beside``, as many of it alternating with them in the same batch, and their median too."""
         assert self.remeasure is not None
-        fresh = list(self.remeasure([ind] * (1 + self.config.remeasure)))
-        if len(fresh) != 1 + self.config.remeasure:
-            raise ValueError(f"remeasure returned {len(fresh)} evaluations for {1 + self.config.remeasure}")
+        n = 1 + self.config.remeasure
+        items: list[object] = [ind] * n if beside is None else [ind, beside] * n
+        fresh = list(self.remeasure(items))
+        if len(fresh) != len(items):
+            raise ValueError(f"remeasure returned {len(fresh)} evaluations for {len(items)}")
         self.evaluations += len(fresh)
-        self.measurements[ind.key()].extend(fresh)
+        mine = fresh if beside is None else fresh[0::2]
+        self.measurements[ind.key()].extend(mine)
         self.cache[ind.key()] = median_evaluation(self.measurements[ind.key()])
-        return median_evaluation(fresh)
+        return median_evaluation(mine), None if beside is None else median_evaluation(fresh[1::2])
 
     def _verdict(self, challenger: Individual, selected_on: Evaluation) -> Evaluation:
         """What ``challenger``, picked for the measurements it has, costs by ``1 + remeasure`` measurements made
@@ -201,7 +205,7 @@ class GeneticOptimizer:
             return selected_on
         key = challenger.key()
         if key not in self.verdicts:  # judged before (and lost): its luck is not measured again
-            self.verdicts[key] = self._fresh_median(challenger)
+            self.verdicts[key] = self._fresh_median(challenger)[0]
         return self.verdicts[key]
 
     def _best_verdict(self) -> float:
@@ -219,22 +223,11 @@ class GeneticOptimizer:
         if not self.config.remeasure:
             self.best = (winner, verdict)
             return
-        if self.reference is None:
-            self.best = (winner, self._fresh_median(winner))
-            return
-        assert self.remeasure is not None
-        n = 1 + self.config.remeasure
-        fresh = list(self.remeasure([winner, self.reference] * n))
-        if len(fresh) != 2 * n:
-            raise ValueError(f"remeasure returned {len(fresh)} evaluations for {2 * n}")
-        self.evaluations += len(fresh)
-        mine = fresh[0::2]
-        self.measurements[winner.key()].extend(mine)
-        self.cache[winner.key()] = median_evaluation(self.measurements[winner.key()])
-        best = median_evaluation(mine)
-        extra = dict(best.extra)
-        extra["reference_cost"] = median_evaluation(fresh[1::2]).cost
-        self.best = (winner, Evaluation(best.cost, best.planning_s, best.execution_s, extra))
+        best, reference = self._fresh_median(winner, self.reference)
+        if reference is not None:
+            best = Evaluation(best.cost, best.planning_s, best.execution_s,
+                              {**best.extra, "reference_cost": reference.cost})
+        self.best = (winner, best)
 
     def _select(self, costs: list[float], n: int) -> list[int]:
         if self.config.selection == "tournament":
