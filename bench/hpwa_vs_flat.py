@@ -3,7 +3,8 @@
 Per task: naive flat (no relevance pruning), flat with pruning, HPWA on the rooms hierarchy and on the deepest
 builder hierarchy (``groups``): planning time (wall; the totals also in CPU time), expanded states, plan cost
 (metres) and the ratios; every plan is validated on the full flat problem with unified-planning's validator; the
-median HPWA (rooms) time per task. The speed-ups of the RESULT line are ratios of wall times, with the same ratios
+median HPWA (rooms) time per task; the ratio of the engine calls' CPU time alone (``engine_speedup``: flat's
+over HPWA's rooms, the bound on ``hpwa_speedup_cpu`` while both run the same engine). The speed-ups of the RESULT line are ratios of wall times, with the same ratios
 of CPU times beside them (``*_cpu``: steadier on a loaded machine). Then
 the per-call time of each engine on a 10-place problem. The last line is the ``RESULT`` line (see bench/RESULTS.md
 for recorded runs).
@@ -19,6 +20,7 @@ import gc
 import math
 import statistics
 import sys
+import time
 
 import numpy as np
 from fixtures import side_by_side, ten_place_problem
@@ -31,6 +33,25 @@ from elvira_pddl.progress import Progress, progress_style
 from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.tasks import load_tasks
 from elvira_pddl.world import load_world
+
+
+class EngineClock:
+    """An engine that sums the CPU time of its calls (this thread's, around each ``solve``: writing the task and
+    searching, without the Python of the method around the calls), to bound the speed-up: HPWA cannot be faster
+    than flat planning by more than the ratio of their engine calls alone while both run the same engine."""
+
+    def __init__(self, engine) -> None:
+        self.engine, self.cpu_s = engine, 0.0
+
+    def solve(self, problem, timeout=None):
+        start = time.thread_time()
+        try:
+            return self.engine.solve(problem, timeout)
+        finally:
+            self.cpu_s += time.thread_time() - start
+
+    def __getattr__(self, name):
+        return getattr(self.engine, name)
 
 
 def run(world, goal, engine, method, hierarchy=None, prune=True, timeout=600.0, refinement="whole") -> TaskPlan:
@@ -57,14 +78,15 @@ def main() -> int:
     world = load_world(args.world)
     tasks = (load_tasks(args.tasks, world) if args.tasks
              else random_tasks(world, args.random_tasks, np.random.default_rng(args.seed)))
-    engine = get_engine(args.engine)
+    engine = EngineClock(get_engine(args.engine))
     hierarchies = {"rooms": rooms_hierarchy(world), "groups": groups_hierarchy(world)}
     print(f"world {world.name}: {len(world.places)} places, {len(world.rooms())} rooms, {len(world.boxes)} boxes; "
           f"{len(tasks)} tasks; engine {engine.name}; refinement {args.refinement}")
     for name, h in hierarchies.items():
         print(f"  hierarchy {name}: levels {[lv.graph.number_of_nodes() for lv in h.levels]}")
     methods = (["naive"] if not args.skip_naive else []) + ["flat", "hpwa-rooms", "hpwa-groups"]
-    totals = {m: {"time": 0.0, "cpu": 0.0, "cost": 0.0, "expanded": 0, "failed": 0} for m in methods}
+    totals = {m: {"time": 0.0, "cpu": 0.0, "cost": 0.0, "expanded": 0, "failed": 0, "engine": 0.0}
+              for m in methods}
     hpwa_task_s: list[float] = []
     hpwa_task_cpu_s: list[float] = []
     print(f"{'task':28} {'method':12} {'status':10} {'time_s':>9} {'expanded':>9} {'cost_m':>9} {'calls':>6} "
@@ -74,6 +96,7 @@ def main() -> int:
             results: dict[str, TaskPlan] = {}
             for m in methods:
                 bar.advance(0, f"{task.name}: {m}")
+                engine_cpu = engine.cpu_s
                 if m == "naive":
                     r = run(world, task.goal, engine, "flat", prune=False, timeout=args.naive_timeout)
                 elif m == "flat":
@@ -86,6 +109,7 @@ def main() -> int:
                     hpwa_task_s.append(r.planning_time_s)
                     hpwa_task_cpu_s.append(r.cpu_time_s if r.cpu_time_s is not None else math.nan)
                 t = totals[m]
+                t["engine"] += engine.cpu_s - engine_cpu
                 t["time"] += r.planning_time_s
                 t["cpu"] += r.cpu_time_s if r.cpu_time_s is not None else math.nan
                 t["expanded"] += int(r.stats.get("expanded", 0))
@@ -114,6 +138,10 @@ def main() -> int:
     naive_speedup = totals["naive"]["time"] / hpwa_t if "naive" in totals else math.nan
     cost_ratio = totals["hpwa-rooms"]["cost"] / totals["flat"]["cost"]
     deep_cost_ratio = totals["hpwa-groups"]["cost"] / totals["flat"]["cost"]
+    engine_speedup = totals["flat"]["engine"] / totals["hpwa-rooms"]["engine"]
+    print(f"engine calls alone (CPU): flat {totals['flat']['engine']:.3f} s, HPWA rooms "
+          f"{totals['hpwa-rooms']['engine']:.3f} s, ratio {engine_speedup:.2f}: the most HPWA can gain on this "
+          f"engine, were the rest of the method free")
     print(f"HPWA rooms: {hpwa_speedup:.2f}x faster than pruned flat ({cpu_speedup:.2f}x in CPU time), cost ratio "
           f"{cost_ratio:.3f}; HPWA groups: {deep_speedup:.2f}x ({deep_cpu_speedup:.2f}x CPU), cost ratio "
           f"{deep_cost_ratio:.3f}")
@@ -129,7 +157,7 @@ def main() -> int:
           f"engine_overhead_ratio={up_ms / fast_ms:.2f} fast_call_ms={fast_ms:.2f} inprocess_call_ms={in_ms:.2f} "
           f"hpwa_task_ms={task_ms:.2f} hpwa_task_cpu_ms={task_cpu_ms:.2f} deep_speedup={deep_speedup:.3f} "
           f"deep_cost_ratio={deep_cost_ratio:.4f} hpwa_speedup_cpu={cpu_speedup:.3f} "
-          f"deep_speedup_cpu={deep_cpu_speedup:.3f} engine={engine.name}")
+          f"deep_speedup_cpu={deep_cpu_speedup:.3f} engine_speedup={engine_speedup:.3f} engine={engine.name}")
     return 0
 
 
