@@ -4,7 +4,7 @@ Per task: naive flat (no relevance pruning), flat with pruning, HPWA on the room
 builder hierarchy (``groups``): planning time (wall; the totals also in CPU time), expanded states, plan cost
 (metres) and the ratios; every plan is validated on the full flat problem with unified-planning's validator; the
 median HPWA (rooms) time per task; the ratio of the engine calls' CPU time alone (``engine_speedup``: flat's
-over HPWA's rooms, the bound on ``hpwa_speedup_cpu`` while both run the same engine). The speed-ups of the RESULT line are ratios of wall times, with the same ratios
+over HPWA's rooms, about the bound on ``hpwa_speedup_cpu`` while both run the same engine). The speed-ups of the RESULT line are ratios of wall times, with the same ratios
 of CPU times beside them (``*_cpu``: steadier on a loaded machine). Then
 the per-call time of each engine on a 10-place problem. The last line is the ``RESULT`` line (see bench/RESULTS.md
 for recorded runs).
@@ -37,8 +37,9 @@ from elvira_pddl.world import load_world
 
 class EngineClock:
     """An engine that sums the CPU time of its calls (this thread's, around each ``solve``: writing the task and
-    searching, without the Python of the method around the calls), to bound the speed-up: HPWA cannot be faster
-    than flat planning by more than the ratio of their engine calls alone while both run the same engine."""
+    searching, without the Python of the method around the calls), to bound the speed-up: while both run the
+    same engine, HPWA cannot be faster than flat planning by much more than the ratio of their engine calls alone
+    (flat planning's time outside its one call is about 2% of it)."""
 
     def __init__(self, engine) -> None:
         self.engine, self.cpu_s = engine, 0.0
