@@ -12,6 +12,7 @@ from elvira_pddl.errors import PlannerFailure
 from elvira_pddl.methods import plan_task
 from elvira_pddl.planner import boxtask, sas
 from elvira_pddl.planner.base import Engine, PlanResult
+from elvira_pddl.plans.records import PlanMethod
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
@@ -97,7 +98,7 @@ def hpwa_subproblems(world: World, tasks: list[Task], engine: Engine, hierarchie
     recorder = Recorder(engine)
     for hierarchy in hierarchies.values():
         for task in tasks:
-            plan_task(world, task.goal, recorder, hierarchy, "hpwa", validate=False)
+            plan_task(world, task.goal, recorder, hierarchy, PlanMethod.HPWA, validate=False)
     return recorder.problems
 
 

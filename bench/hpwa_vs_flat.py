@@ -21,12 +21,15 @@ import math
 import statistics
 import sys
 import time
+from typing import Any
 
 import numpy as np
 from fixtures import side_by_side, ten_place_problem
 
+from elvira_pddl.domains.problem import PlanningProblem
 from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy
 from elvira_pddl.methods import plan_task
+from elvira_pddl.planner.base import Engine, PlanResult
 from elvira_pddl.planner.registry import DEFAULT_ENGINE, ENGINE_NAMES, get_engine
 from elvira_pddl.plans.records import TaskPlan
 from elvira_pddl.progress import Progress, progress_style
@@ -41,17 +44,17 @@ class EngineClock:
     same engine, HPWA cannot be faster than flat planning by much more than the ratio of their engine calls alone
     (flat planning's time outside its one call is about 2% of it)."""
 
-    def __init__(self, engine) -> None:
+    def __init__(self, engine: Engine) -> None:
         self.engine, self.cpu_s = engine, 0.0
 
-    def solve(self, problem, timeout=None):
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         start = time.thread_time()
         try:
             return self.engine.solve(problem, timeout)
         finally:
             self.cpu_s += time.thread_time() - start
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Any:
         return getattr(self.engine, name)
 
 
