@@ -226,7 +226,13 @@ def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
     engine registry)."""
     stages = PORTFOLIOS.get(search)
     if stages is None:
-        return get_engine(engine, search)
+        try:
+            return get_engine(engine, search)
+        except UsageError as exc:  # the engine knows its own searches; the portfolios are ours
+            head, sep, names = str(exc).partition(": use ")
+            if not sep or not head.startswith(f"unknown search {search!r}"):
+                raise
+            raise UsageError(f"{head}: use {', '.join(PORTFOLIOS)}, {names}") from None
     return portfolio_engine(engine, stages, search)
 
 

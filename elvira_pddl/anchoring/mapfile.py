@@ -17,7 +17,7 @@ def anchor_map_file(map_path: Path, resolution: float | None) -> AnchoredMap:
     is_image = map_path.suffix.lower() in IMAGE_SUFFIXES
     if is_image and resolution is None:
         raise UsageError(f"{map_path}: a bare image needs --resolution (metres per pixel)")
-    if not is_image and resolution is not None:
+    if not is_image and resolution is not None and map_path.suffix.lower() in (".yaml", ".yml"):
         raise UsageError("--resolution is only for bare images; a map YAML gives its own")
     grid = load_map(map_path, resolution)
     return anchor_places(grid, segment_rooms(grid))

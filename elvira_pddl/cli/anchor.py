@@ -12,7 +12,7 @@ from pathlib import Path
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
-from elvira_pddl.cli.options import warn_skipped
+from elvira_pddl.cli.options import check_distinct_outputs, warn_skipped
 from elvira_pddl.cli.types import OUTPUT_FILE, RESOLUTION
 
 PathArg = click.Path(path_type=Path)
@@ -39,12 +39,18 @@ def map_command(
 ) -> None:
     """Segment MAP (map_server YAML, or PNG/PGM with --resolution) into rooms and write the world."""
     from elvira_pddl.anchoring.mapfile import anchor_map_file
-    from elvira_pddl.anchoring.render import save_labels, save_render
+    from elvira_pddl.anchoring.render import preview_path, save_labels, save_render
+    from elvira_pddl.errors import UsageError
     from elvira_pddl.figures import figure_format
     from elvira_pddl.world import save_world
 
     if render is not None:
         figure_format(render)
+    if labels is not None and Path(labels).suffix.lower() != ".png":
+        raise UsageError(f"{labels}: --labels writes a 16-bit PNG: give it a name ending in .png")
+    check_distinct_outputs({"--out": out, "--render": render, "--labels": labels,
+                            "--labels' preview": preview_path(labels) if labels is not None else None},
+                           {"MAP": map_path})
     start = time.perf_counter()
     anchored = anchor_map_file(map_path, resolution)
     world = anchored.world
@@ -102,6 +108,7 @@ def boxes_command(
     from elvira_pddl.errors import BadInput
     from elvira_pddl.world import load_world, save_world
 
+    check_distinct_outputs({"--out": out}, {"--observations": observations, "--config": config, "--map": map_path})
     world = load_world(world_path)
     settings = load_box_config(config)
     frames, problems = read_observations(observations)

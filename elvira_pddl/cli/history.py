@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import click
+from click.core import ParameterSource
 
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
@@ -39,6 +40,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
 
     from elvira_pddl.execution.history_gen import generate_history
     from elvira_pddl.execution.truth import TrueDurations, check_truth_fits, load_truth, save_truth
+    from elvira_pddl.hierarchy.builders import resolve_hierarchy
     from elvira_pddl.history import append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import DEFAULT_ENGINE
@@ -50,7 +52,10 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
 
     if (tasks_file is None) == (random_tasks is None):
         raise UsageError("give exactly one of --tasks FILE or --random-tasks N")
+    if tasks_file and click.get_current_context().get_parameter_source("max_boxes") is ParameterSource.COMMANDLINE:
+        raise UsageError("--max-boxes is for --random-tasks: the tasks of --tasks FILE are as written")
     world = load_world(world_file)
+    resolve_hierarchy(world, hierarchy)  # a bad --hierarchy fails here, before any run or the --truth file
     rng = np.random.default_rng(seed)
     if tasks_file:
         tasks = load_tasks(tasks_file, world)

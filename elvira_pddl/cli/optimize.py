@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from elvira_pddl.cli.help import CLUSTER_EPILOG, FIGURE_HELP, QUIET_HELP
-from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster, warn_skipped
+from elvira_pddl.cli.options import CLUSTER_HELP, check_cluster, check_distinct_outputs, warn_skipped
 from elvira_pddl.cli.types import OUTPUT_FILE, SECONDS, SEED
 from elvira_pddl.errors import UsageError
 from elvira_pddl.optimize.kinds import CostKind, PlanCosts
@@ -80,19 +80,26 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
     from elvira_pddl.optimize.plots import plot_costs
     from elvira_pddl.optimize.run import OptimizeSettings, run_optimize
     from elvira_pddl.progress import Progress, progress_style
+    from elvira_pddl.searches import make_engine
     from elvira_pddl.world import load_world
 
     if plot:
         figure_format(plot)
     check_cluster(cluster, workers)
+    make_engine(FitnessConfig().engine.value, search)  # an unknown search: one line here, not in every worker
     world = load_world(world_file)
     records = _read_history(history_file)
     if generations is None and time_budget is None:
         generations = 30
     out_path = Path(out)
     ckpt = Path(checkpoint) if checkpoint else out_path.with_name(out_path.name + ".ckpt.json")
+    check_distinct_outputs({"--out": out_path, "--checkpoint": ckpt, "--plot": plot},
+                           {"WORLD": world_file, "--history": history_file})
     if resume and not ckpt.exists():
         raise UsageError(f"--resume: no checkpoint at {ckpt}")
+    if generations == 0 and not resume:
+        raise UsageError("--generations 0 runs no generation: give 1 or more (0 only with --resume, to report "
+                         "a checkpoint's run)")
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection,

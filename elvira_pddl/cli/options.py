@@ -54,6 +54,21 @@ def check_cluster(cluster: str | None, workers: int | None) -> None:
                          "(local:N for N of them)")
 
 
+def check_distinct_outputs(outputs: dict[str, object], inputs: dict[str, object] | None = None) -> None:
+    """``UsageError`` when two of a command's outputs (option name -> path, None when not given) are one file, or
+    an output is one of its inputs: one write would destroy the other."""
+    import os
+
+    seen: dict[str, str] = {}
+    for name, path in [*(inputs or {}).items(), *outputs.items()]:
+        if path is None:
+            continue
+        real = os.path.realpath(os.fspath(path))  # type: ignore[call-overload]
+        if real in seen:
+            raise UsageError(f"{name} {path} is also {seen[real]}: give it a path of its own")
+        seen[real] = name
+
+
 def with_options(options: list[Callable]) -> Callable:
     """Apply several click options to a command, in order."""
     def wrap(f: Callable) -> Callable:
@@ -77,6 +92,8 @@ def read_goal(world: World, goals: tuple[str, ...], tasks_file: str | None, task
             raise UsageError(str(exc)) from None
     if tasks_file:
         tasks = load_tasks(tasks_file, world)
+        if not tasks:
+            raise BadInput(f"{tasks_file}: holds no tasks")
         if task_name is None:
             if len(tasks) != 1:
                 raise UsageError(f"{tasks_file} has {len(tasks)} tasks: choose one with --task NAME")

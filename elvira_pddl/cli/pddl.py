@@ -41,7 +41,8 @@ def pddl_group() -> None:
               help="hpwa: plan over the scene graph's rooms and refine, grounding only what the plan touches; "
                    "flat: ground the whole problem and search it once.")
 @click.option("--search", default="wastar", show_default=True,
-              help="wastar (in process), greedy (in process), lama-first, optimal, or a Fast Downward search string.")
+              help="wastar (in process), greedy (in process), lama-first, optimal, or a Fast Downward search string "
+                   "(no 'auto' portfolio here: that is the box domain's).")
 @click.option("--timeout", default=300.0, show_default=True, type=FiniteFloat(0.01, 1.0e7),
               help="Seconds for the whole command (exit 4 when they run out).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (the keys of plan --json).")
@@ -49,9 +50,14 @@ def pddl_group() -> None:
 def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, method: str, search: str,
                  timeout: float, as_json: bool, out_file: str | None) -> None:
     """Plan PROBLEM of DOMAIN: one (action arg ...) a line, then a '; cost = N' line."""
+    from elvira_pddl.cli.options import check_distinct_outputs
     from elvira_pddl.lifetime import seconds_since_command_start
+    from elvira_pddl.pddl.engine import check_search
     from elvira_pddl.pddl.planning import plan_files
 
+    check_search(search)
+    check_distinct_outputs({"--out": out_file},
+                           {"DOMAIN": domain_file, "PROBLEM": problem_file, "--mapping": mapping_file})
     left = max(1e-3, timeout - seconds_since_command_start())  # the limit is the whole command's
     result = plan_files(domain_file, problem_file, method, left, mapping_file, search)
     if result.solved and out_file:
@@ -66,7 +72,8 @@ def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, 
                    f"({result.method})", err=True)
     code = EXIT_CODES[result.status.value]
     if code and not as_json:
-        click.echo(f"elvira-pddl: {result.status.value}: {result.message or 'no plan'}", err=True)
+        message = " ".join((result.message or "no plan").split())  # one line, whatever the planner said
+        click.echo(f"elvira-pddl: {result.status.value}: {message}", err=True)
     sys.exit(code)
 
 

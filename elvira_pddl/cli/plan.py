@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from elvira_pddl.cli.help import EPILOG, PLAN_EPILOG
+from elvira_pddl.cli.help import GOAL_EPILOG, PLAN_EPILOG
 from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
 from elvira_pddl.cli.types import OUTPUT_FOLDER, FiniteFloat
 from elvira_pddl.domains.pddl import PddlProfile
@@ -85,7 +85,7 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     sys.exit(code)
 
 
-@click.command(epilog=EPILOG)
+@click.command(epilog=GOAL_EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @with_options(goal_options)
 @hierarchy_option

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import click
+from click.core import ParameterSource
 
 from elvira_pddl.cli.help import EPILOG
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
+from elvira_pddl.errors import UsageError
 
 
 @click.group(epilog=EPILOG)
@@ -31,12 +33,20 @@ def tasks_generate(world_file: str, count: int, max_boxes: int, min_boxes: int, 
     """Draw random tasks for WORLD and write them as a task file."""
     import numpy as np
 
-    from elvira_pddl.taskgen import TaskKind, random_tasks
+    from elvira_pddl.taskgen import MULTI_KINDS, TaskKind, random_tasks
     from elvira_pddl.tasks import save_tasks
     from elvira_pddl.world import load_world
 
-    world = load_world(world_file)
     chosen = [TaskKind(k) for k in kinds] or None
+    multi = [k.value for k in chosen or () if k in MULTI_KINDS]
+    if multi and max_boxes < 2:
+        raise UsageError(f"--kind {multi[0]} is a multi-box kind: it needs --max-boxes 2 or more")
+    if click.get_current_context().get_parameter_source("min_boxes") is ParameterSource.COMMANDLINE:
+        if max_boxes < 2:
+            raise UsageError("--min-boxes is for multi-box tasks: it needs --max-boxes 2 or more")
+        if min_boxes > max_boxes:
+            raise UsageError(f"--min-boxes {min_boxes} is more than --max-boxes {max_boxes}")
+    world = load_world(world_file)
     drawn = random_tasks(world, count, np.random.default_rng(seed), max_boxes=max_boxes, kinds=chosen,
                          min_boxes=min(min_boxes, max_boxes) if max_boxes >= 2 else 2)
     save_tasks(out, drawn)

@@ -31,7 +31,7 @@ from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.evaluator import open_evaluator
 from elvira_pddl.optimize.fitness import FitnessConfig
 from elvira_pddl.optimize.jobs import Baseline
-from elvira_pddl.tasks import Task
+from elvira_pddl.tasks import Task, format_atom, parse_atom
 from elvira_pddl.world import World
 
 CHECKPOINT_FORMAT = "elvira-optimize-checkpoint"
@@ -45,6 +45,19 @@ def tasks_from_history(records: list[HistoryRecord], decay_half_life_s: float | 
     names = task_names(records)
     tasks = [Task(names[key], key, f) for key, f in freqs.items()]
     return sorted(tasks, key=lambda t: (-t.frequency, t.name))
+
+
+def tasks_in_world(tasks: list[Task], world: World) -> list[Task]:
+    """``tasks`` with their goals in ``world``'s ids (a history writes an id with blanks as its PDDL name);
+    ``BadInput`` for a goal naming what ``world`` does not hold (the history of another world)."""
+    checked = []
+    for task in tasks:
+        try:
+            goal = tuple(parse_atom(format_atom(atom), world) for atom in task.goal)
+        except BadInput as exc:
+            raise BadInput(f"the history's task {task.name!r}: {exc} (a history of another world?)") from None
+        checked.append(Task(task.name, goal, task.frequency))
+    return checked
 
 
 @dataclass
@@ -138,6 +151,7 @@ def run_optimize(
     tasks = tasks_from_history(records, settings.decay_half_life_s)
     if not tasks:
         raise BadInput("the history has no usable task record")
+    tasks = tasks_in_world(tasks, world)
     model = ExecutionCostModel.learn(records, world)
     ground = world.graph()
     workers = max(1, settings.workers if settings.workers is not None else (os.cpu_count() or 1))

@@ -114,3 +114,24 @@ def test_export_prune(tmp_path: Path) -> None:
     full = cli("pddl", "export", domain, prob, "--out", tmp_path / "full")
     assert full.exit_code == 0
     assert len((tmp_path / "out" / "problem.pddl").read_text()) < len((tmp_path / "full" / "problem.pddl").read_text())
+
+
+@pytest.mark.parametrize(("search", "needle"), [("auto", "unknown search 'auto'"), ("bogus", "unknown search 'bogus'"),
+                                                ("foo(bar)", "Fast Downward cannot run this search")])
+def test_a_search_pddl_plan_cannot_run_is_a_one_line_usage_error(toy: tuple[Path, Path, Path], search: str,
+                                                                  needle: str) -> None:
+    d, p, m = toy
+    for extra in ([], ["--json"]):
+        result = cli("pddl", "plan", d, p, "--mapping", m, "--search", search, *extra)
+        assert result.exit_code == 2, result.output
+        lines = result.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("elvira-pddl: error: ") and needle in lines[0]
+        assert result.stdout == ""
+
+
+def test_pddl_plan_never_writes_its_plan_over_an_input(toy: tuple[Path, Path, Path]) -> None:
+    d, p, m = toy
+    before = d.read_text()
+    result = cli("pddl", "plan", d, p, "--mapping", m, "--out", d)
+    assert result.exit_code == 2 and "is also DOMAIN" in result.stderr
+    assert d.read_text() == before
