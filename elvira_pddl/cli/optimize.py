@@ -67,7 +67,8 @@ def _read_history(path: str) -> list[HistoryRecord]:
 @click.option("--quiet", is_flag=True, help=QUIET_HELP)
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object: best cost and its parts, best levels and individual, baselines, "
-                   "per-generation records, tasks, seconds, out, checkpoint.")
+                   "per-generation records (numbered from 0: progress's gen N is generation N-1), tasks, seconds, "
+                   "out, checkpoint.")
 def optimize(world_file: str, history_file: str, generations: int | None, time_budget: float | None,
              population: int, selection: str, cost: str, refinement: str, plan_costs: str, remeasure: int,
              search: str, cap_factor: float, workers: int | None, cluster: str | None,

@@ -20,7 +20,7 @@ def world() -> None:
 @click.option("--rooms", required=True, type=click.IntRange(1),
               help="Number of rooms (offices and corridors); with --campus, rooms a floor.")
 @click.option("--seed", required=True, type=SEED, help="Random seed: the same seed and sizes give the same world.")
-@click.option("--places", type=click.IntRange(1), help="Target number of places (default: 4-10 per room).")
+@click.option("--places", type=click.IntRange(1), help="Target number of places, kept to 4-10 per room (default: 4-10 per room, drawn).")
 @click.option("--boxes", default=5, show_default=True, type=click.IntRange(0), help="Number of boxes.")
 @click.option("--campus", is_flag=True, help="A campus: buildings of several floors, stairs, lifts, outdoor paths.")
 @click.option("--buildings", type=click.IntRange(1), help="With --campus: number of buildings.")
@@ -104,7 +104,8 @@ def world_import_graphml(graphml_file: str, out: str) -> None:
 @world.command("render", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--hierarchy", default="rooms", show_default=True,
-              help="flat, rooms, groups, community, or a hierarchy JSON file (e.g. the one 'optimize' wrote).")
+              help="flat, rooms, groups, site (a campus: rooms, floors, buildings), community, or a hierarchy JSON "
+                   "file (e.g. the one 'optimize' wrote).")
 @click.option("--level", default=1, show_default=True, type=click.IntRange(0),
               help="The level whose clusters colour the places (0: no clusters).")
 @click.option("--plan", "plan_file", type=click.Path(), default=None,
