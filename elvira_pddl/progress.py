@@ -125,6 +125,19 @@ class Progress:
         self._last_line = None  # the last line is always written
         self.update(self.total, status)
 
+    def stop(self, status: str | None = None) -> None:
+        """End the job before its total (a run stopped by Ctrl-C): the last line shows the amount done, not 100%."""
+        if self._finished:
+            return
+        self._finished = True
+        if status is not None:
+            self.status = status
+        if self._bar is not None:
+            self._bar.update(self._task, completed=self.completed, status=self.status, amount=self._amount_text())
+        elif self.style is not ProgressStyle.QUIET:
+            self._write(self.line())
+            self._done_written = True
+
     def log(self, message: str) -> None:
         """A line of its own (above the bar on a terminal)."""
         if self._bar is not None:

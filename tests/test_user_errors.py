@@ -192,3 +192,29 @@ def test_a_map_of_an_unknown_kind_is_named_as_such_even_with_a_resolution(small_
     odd.write_bytes(small_map.read_bytes())
     code, _, err = run(["anchor", "map", odd, "--resolution", "0.05", "--out", tmp_path / "w.json"])
     assert "expected a map_server .yaml or a .png/.pgm image" in one_line(code, err, 3)
+
+
+def test_a_first_ctrl_c_ends_optimize_honestly(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    command = [str(Path(sys.executable).with_name("elvira-pddl")), "optimize", str(START), "--history",
+               str(START_HISTORY), "--cost", "effort", "--workers", "1", "--generations", "100000",
+               "--out", str(tmp_path / "best.json")]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    checkpoint = tmp_path / "best.json.ckpt.json"
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "best.json").exists() and time.monotonic() < deadline:  # a generation is done
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    progress = [line for line in err.splitlines() if line.startswith("optimize:")]
+    assert "100.0%" not in progress[-1] and "stopped after generation" in progress[-1]
+    warning = [line for line in err.splitlines() if line.startswith("elvira-pddl: warning: interrupted")]
+    assert len(warning) == 1 and "of 100000" in warning[0] and "--resume continues" in warning[0]
+    done = json.loads(checkpoint.read_text())["ga"]["generation"]
+    assert f"after generation {done} of" in warning[0]
+    assert out.startswith("best cost ")

@@ -131,7 +131,15 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
 
     with bar:
         result = run_optimize(world, records, settings, progress)
-        bar.finish()
+        done = result.records[-1].generation + 1 if result.records else 0
+        stopped = generations is not None and done < generations  # a first Ctrl-C ends the run after a generation
+        if stopped:
+            bar.stop(f"stopped after generation {done} ({'Ctrl-C' if time_budget is None else '--time-budget'})")
+        else:
+            bar.finish()
+    if stopped and time_budget is None:
+        click.echo(f"elvira-pddl: warning: interrupted after generation {done} of {generations}: the best so far "
+                   f"is written to {out_path}; --resume continues", err=True)
     if plot:
         plot_costs(result, Path(plot), world.name, cost)
     if as_json:
