@@ -218,3 +218,12 @@ def test_a_first_ctrl_c_ends_optimize_honestly(tmp_path: Path) -> None:
     done = json.loads(checkpoint.read_text())["ga"]["generation"]
     assert f"after generation {done} of" in warning[0]
     assert out.startswith("best cost ")
+
+
+def test_anchor_boxes_counts_frames_used_not_lines(tmp_path: Path) -> None:
+    observations = tmp_path / "frames.jsonl"
+    observations.write_text('{"t": 0}\nnot json\n')
+    code, out, err = run(["anchor", "boxes", TINY, "--observations", observations, "--out", tmp_path / "w.json"])
+    assert code == 0, err
+    assert len([line for line in err.splitlines() if "line skipped" in line]) == 2
+    assert out.strip().endswith("; 0 frames used, 2 lines skipped")

@@ -116,12 +116,14 @@ def boxes_command(
         settings.camera, BoxTracker(settings.colours, settings.min_pixels), AnchorStore(settings.same_box)
     )
     events = []
+    used = 0
     for frame in frames:
         try:
             image = read_image(frame.image, cv2.IMREAD_COLOR)
         except BadInput as exc:
             problems.append(f"{observations}:{frame.line}: {exc}; line skipped")
             continue
+        used += 1
         events.extend(pipeline.observe(frame.t, frame.pose, image))
     warn_skipped(problems)
     anchors = pipeline.store.anchors
@@ -151,4 +153,4 @@ def boxes_command(
         click.echo(json.dumps(summary))
     else:
         where = ", ".join(f"{b.id} ({b.colour}) at {b.at}" for b in result.boxes.values()) or "no boxes"
-        click.echo(f"{out}: {where}; {len(frames) - len(problems)} frames used, {len(problems)} skipped")
+        click.echo(f"{out}: {where}; {used} frames used, {len(problems)} lines skipped")
