@@ -244,6 +244,10 @@ def test_f_truly_unsolvable(goal, refinement):
     result, _ = hpwa(world, goal, refinement=refinement)
     assert result.status is PlanStatus.UNSOLVABLE, result.message
     assert result.plan == []
+    # the level where planning failed says so; the levels above it were solved
+    *above, failed = result.levels
+    assert failed.status == "unsolvable" and failed.subproblems[-1].status == "unsolvable"
+    assert all(rec.status in ("solved", "widened") for rec in above)
 
 
 def test_f_unsolvable_cli_exit_code(tmp_path):

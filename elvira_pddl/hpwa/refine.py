@@ -271,6 +271,7 @@ def plan_hpwa(
                    None if timeout is None else start + timeout, cache, prune_sites=prune_sites)
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
+    failed_level: int | None = None
     improved = 0.0
     try:
         with paused_gc():  # a task's subproblems are many small acyclic objects: see capacity.paused_gc
@@ -282,10 +283,11 @@ def plan_hpwa(
                 ctx.record(0).plan_length = len(plan)
     except _Failed as exc:
         status, message = exc.result.status, exc.result.message
+        failed_level = min(ctx.records, default=None)  # levels are planned top-down: the last one met failed
         plan = []
     levels = [ctx.records[k] for k in sorted(ctx.records, reverse=True)]
     for rec in levels:
-        rec.status = "widened" if rec.widened else "solved"
+        rec.status = status.value if rec.level == failed_level else "widened" if rec.widened else "solved"
     stats = {
         "expanded": float(sum(r.expanded for r in levels)),
         "planner_time_s": ctx.planner_time,
