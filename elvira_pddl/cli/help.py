@@ -24,6 +24,13 @@ PDDL_EPILOG = ("\b\nExit codes:\n  0  solved\n  1  the task is unsolvable\n"
                "  4  the planner timed out\n  5  planner failure or internal error\n  130  interrupted (Ctrl-C)\n"
                "  143  terminated (SIGTERM)")
 
+#: epilog of ``pddl export`` (``--prune`` plans first)
+PDDL_EXPORT_EPILOG = ("\b\nExit codes:\n  0  done\n  1  --prune: the problem is unsolvable\n"
+                      "  2  usage error: bad options, an output (--out) that cannot be written there or is an input\n"
+                      "  3  bad input file: unreadable or malformed PDDL (the message names file:line)\n"
+                      "  4  --prune: the plan it follows timed out\n  5  planner failure or internal error\n"
+                      "  130  interrupted (Ctrl-C)\n  143  terminated (SIGTERM)")
+
 #: epilog of the commands that may evaluate on a Dask cluster (``optimize``, ``simulate``)
 CLUSTER_EPILOG = ("\b\nExit codes:\n  0  done\n" + _COMMON.replace(
     _SIGNALS, "  6  the Dask cluster (--cluster) cannot be reached or went away; --resume continues\n" + _SIGNALS))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import click
 
-from elvira_pddl.cli.help import EPILOG, PDDL_EPILOG
+from elvira_pddl.cli.help import EPILOG, PDDL_EPILOG, PDDL_EXPORT_EPILOG
 from elvira_pddl.cli.types import OUTPUT_FILE, OUTPUT_FOLDER, FiniteFloat
 
 EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 4, "error": 5}
@@ -77,7 +77,7 @@ def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, 
     sys.exit(code)
 
 
-@pddl_group.command("export", epilog=EPILOG)
+@pddl_group.command("export", epilog=PDDL_EXPORT_EPILOG)
 @_with_files
 @click.option("--prune", is_flag=True, help="Keep only what HPWA's plan and the goal need.")
 @click.option("--timeout", default=300.0, show_default=True, type=FiniteFloat(0.01, 1.0e7),
@@ -87,13 +87,16 @@ def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, 
 def export_command(domain_file: str, problem_file: str, mapping_file: str | None, prune: bool, timeout: float,
                    out_dir: str) -> None:
     """Write DOMAIN and PROBLEM (pruned with --prune) to --out for any PDDL planner."""
+    from elvira_pddl.cli.options import check_distinct_outputs
     from elvira_pddl.fileio import write_text_atomic
     from elvira_pddl.pddl.planning import load, pruned_problem
     from elvira_pddl.pddl.writer import problem_text
 
+    out = Path(out_dir)
+    check_distinct_outputs({"--out's domain.pddl": out / "domain.pddl", "--out's problem.pddl": out / "problem.pddl"},
+                           {"DOMAIN": domain_file, "PROBLEM": problem_file, "--mapping": mapping_file})
     loaded = load(domain_file, problem_file, mapping_file)
     problem = pruned_problem(loaded, timeout)[0] if prune else loaded.problem
-    out = Path(out_dir)
     write_text_atomic(out / "domain.pddl", Path(domain_file).read_text(encoding="utf-8"))
     write_text_atomic(out / "problem.pddl", problem_text(problem, loaded.domain))
     click.echo(f"wrote {out / 'domain.pddl'} and {out / 'problem.pddl'} ({len(problem.objects)} of "

@@ -10,7 +10,7 @@ import enum
 from dataclasses import dataclass
 from pathlib import Path
 
-from elvira_pddl.errors import BadInput, UsageError
+from elvira_pddl.errors import PlannerFailure, PlannerTimeout, Unsolvable, UsageError
 from elvira_pddl.pddl.engine import DEFAULT_SEARCH
 from elvira_pddl.pddl.reader import read_domain, read_problem
 from elvira_pddl.pddl.result import PddlPlan
@@ -79,7 +79,8 @@ def pruned_problem(loaded: Loaded, timeout: float | None = None) -> tuple[Proble
     graph = loaded.graph
     result = plan_hpwa(loaded.domain, loaded.problem, graph, timeout)
     if not result.solved:
-        raise BadInput(f"{loaded.problem.source}: cannot prune: HPWA found no plan ({result.status.value})")
+        error = {"unsolvable": Unsolvable, "timeout": PlannerTimeout}.get(result.status.value, PlannerFailure)
+        raise error(f"{loaded.problem.source}: cannot prune: HPWA found no plan ({result.status.value})")
     below = loaded.domain.subtypes()
     pruned = {o for o, t in loaded.problem.objects.items() if any(t in below[p] for p in graph.mapping.prune)}
     used = {a for step in result.plan for a in step[1:]}

@@ -135,3 +135,27 @@ def test_pddl_plan_never_writes_its_plan_over_an_input(toy: tuple[Path, Path, Pa
     result = cli("pddl", "plan", d, p, "--mapping", m, "--out", d)
     assert result.exit_code == 2 and "is also DOMAIN" in result.stderr
     assert d.read_text() == before
+
+
+def test_export_never_writes_over_its_inputs(tmp_path: Path) -> None:
+    folder = tmp_path
+    d, p, m = write(folder, problem(3, 2, [(0, 1, 2, 1)]))
+    inputs = d, p  # named as export names its outputs
+    assert [f.name for f in inputs] == ["domain.pddl", "problem.pddl"]
+    before = [f.read_text() for f in inputs]
+    result = cli("pddl", "export", *inputs, "--mapping", m, "--prune", "--out", folder)
+    assert result.exit_code == 2, result.output
+    assert "is also PROBLEM" in result.stderr or "is also DOMAIN" in result.stderr
+    assert [f.read_text() for f in inputs] == before
+
+
+@pytest.mark.parametrize(("sealed", "timeout", "code"), [(((2, 0),), 300.0, 1), ((), 0.01, 4)],
+                         ids=["unsolvable", "timeout"])
+def test_export_prune_without_a_plan_exits_with_the_planners_code(tmp_path: Path, sealed: tuple, timeout: float,
+                                                                  code: int) -> None:
+    boxes = [(0, 1, 2, 1)] if sealed else [(k, 1, 19 - k, 1) for k in range(8)]
+    d, p, m = write(tmp_path, problem(3 if sealed else 20, 2 if sealed else 4, boxes, sealed=sealed))
+    result = cli("pddl", "export", d, p, "--mapping", m, "--prune", "--timeout", timeout, "--out", tmp_path / "out")
+    assert result.exit_code == code, result.output
+    assert len(result.stderr.strip().splitlines()) == 1 and "cannot prune" in result.stderr
+    assert not (tmp_path / "out" / "problem.pddl").exists()
