@@ -221,6 +221,10 @@ def test_world_generate_show_graphml(tmp_path):
     assert sum(summary["kinds"].values()) == len(data["places"])
     text = cli("world", "show", path)
     assert text.exit_code == 0 and "places" in text.stdout
+    kinds = ", ".join(f"{kind} {count}" for kind, count in summary["kinds"].items())
+    assert f"kinds: {kinds}" in text.stdout  # words, not a Python dict
+    one = cli("world", "generate", "--rooms", "1", "--seed", "3", "--boxes", "1", "--out", tmp_path / "one.json")
+    assert one.exit_code == 0 and " 1 room, " in one.stdout and one.stdout.rstrip().endswith(" 1 box")
 
     graphml = tmp_path / "g.graphml"
     result = cli("world", "graphml", path, "--out", graphml)

@@ -274,7 +274,11 @@ def test_world_render_from_the_command_line_with_a_plan(tmp_path):
     assert (tmp_path / "w.png").read_bytes().startswith(b"\x89PNG")
     (tmp_path / "bad.json").write_text(json.dumps({"status": "unsolvable", "plan": [], "message": "no way"}))
     (tmp_path / "jump.json").write_text(json.dumps({"status": "solved", "plan": [["move", "r0-c", "r2-c"]]}))
-    for plan, text in (("bad.json", "holds no plan (status unsolvable: no way)"), ("jump.json", "not a move along")):
+    (tmp_path / "fly.json").write_text(json.dumps([["fly", "r0-c", "r2-c"]]))
+    (tmp_path / "short.json").write_text(json.dumps([["pick-up", "r0-c"]]))
+    for plan, text in (("bad.json", "holds no plan (status unsolvable: no way)"), ("jump.json", "not a move along"),
+                       ("fly.json", "not an action of the domain (actions are move,"),
+                       ("short.json", "pick-up takes 2 arguments")):
         result = runner.invoke(main, ["world", "render", world, "--plan", str(tmp_path / plan), "--out",
                                       str(tmp_path / "x.png")])
         assert result.exit_code == 3 and text in result.stderr and not (tmp_path / "x.png").exists()

@@ -16,6 +16,13 @@ def world() -> None:
     """Generate, inspect, draw and convert world files."""
 
 
+def _count(n: int, noun: str) -> str:
+    """``n`` and ``noun`` (a plural noun in "es", or a singular one taking "s"), singular for one."""
+    if noun.endswith("es"):
+        return f"{n} {noun[:-2] if n == 1 else noun}"
+    return f"{n} {noun if n == 1 else noun + 's'}"
+
+
 @world.command("generate", epilog=EPILOG)
 @click.option("--rooms", required=True, type=click.IntRange(1),
               help="Number of rooms (offices and corridors); with --campus, rooms a floor.")
@@ -47,9 +54,10 @@ def world_generate(rooms: int, seed: int, places: int | None, boxes: int, campus
 
         w = generate_world(rooms, seed, places, boxes, name)
     save_world(w, out)
-    summary = f"{len(w.places)} places, {len(w.rooms())} rooms, {len(w.connections)} connections, {len(w.boxes)} boxes"
+    summary = ", ".join(_count(n, noun) for n, noun in ((len(w.places), "place"), (len(w.rooms()), "room"),
+                                                         (len(w.connections), "connection"), (len(w.boxes), "boxes")))
     if campus:
-        summary = f"{buildings} buildings of {floors} floors, " + summary
+        summary = f"{_count(buildings, 'building')} of {_count(floors, 'floor')}, " + summary
     click.echo(f"wrote {out}: {summary}")
 
 
@@ -69,6 +77,8 @@ def world_show(world_file: str, as_json: bool) -> None:
     for key, value in summary.items():
         if key == "stacks":
             value = "; ".join(" ".join(s) for s in value) or "-"
+        elif key == "kinds":
+            value = ", ".join(f"{kind} {count}" for kind, count in value.items())
         click.echo(f"{key:>15}: {value}")
 
 

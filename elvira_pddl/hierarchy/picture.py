@@ -16,7 +16,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from elvira_pddl.atoms import Action
+from elvira_pddl.atoms import ACTION_SIGNATURES, Action
 from elvira_pddl.errors import BadInput, UsageError
 from elvira_pddl.figures import legend_outside, pyplot, save_figure
 from elvira_pddl.fileio import read_json
@@ -50,6 +50,11 @@ def read_plan_file(path: str | Path, world: World) -> list[Action]:
     plan = [tuple(step) for step in data]
     known = set(world.places) | set(world.boxes)
     for i, step in enumerate(plan, 1):
+        signature = ACTION_SIGNATURES.get(step[0])
+        if signature is None or len(signature) != len(step) - 1:
+            expected = (f"{step[0]} takes {len(signature)} arguments" if signature is not None
+                        else f"actions are {', '.join(ACTION_SIGNATURES)}")
+            raise BadInput(f"{path}: step {i} ({' '.join(step)}) is not an action of the domain ({expected})")
         unknown = [x for x in step[1:] if x not in known]
         if unknown:
             raise BadInput(f"{path}: step {i} {' '.join(step)}: {unknown[0]!r} is not a place or box of "
