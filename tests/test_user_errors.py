@@ -93,6 +93,16 @@ def test_box_counts_that_hold_are_kept(tmp_path: Path) -> None:
     assert all(len(t["goal"]) == 2 for t in json.loads(out.read_text())["tasks"])  # a tower of 3: two `on` atoms
 
 
+@pytest.mark.parametrize("option", [["--hierarchy", "groups"], ["--refinement", "whole"], ["--window", "3"]])
+def test_hpwa_options_with_flat_planning_are_a_contradiction(option: list[str]) -> None:
+    task = ["plan", TINY, "--tasks", TINY_TASKS, "--task", "t3-fetch-b2-to-r2-d0", "--method", "flat"]
+    code, out, err = run([*task, *option])
+    assert one_line(code, err, 2).endswith(f"{option[0]} is for --method hpwa: flat planning uses no hierarchy")
+    assert out == ""
+    code, out, _ = run(task)  # the defaults are no contradiction
+    assert code == 0 and out
+
+
 def test_a_task_file_without_tasks_is_said_so(tmp_path: Path) -> None:
     tasks = tmp_path / "t.json"
     tasks.write_text(json.dumps({"format": "elvira-tasks", "tasks": []}))

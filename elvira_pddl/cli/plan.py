@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import click
+from click.core import ParameterSource
 
 from elvira_pddl.cli.help import GOAL_EPILOG, PLAN_EPILOG
 from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
@@ -61,12 +62,17 @@ def plan(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task_n
     from elvira_pddl.searches import make_engine
     from elvira_pddl.world import load_world
 
+    chosen = PlanMethod(method)
+    if chosen is PlanMethod.FLAT:
+        context = click.get_current_context()
+        for option in ("hierarchy", "refinement", "window"):
+            if context.get_parameter_source(option) is ParameterSource.COMMANDLINE:
+                raise UsageError(f"--{option} is for --method hpwa: flat planning uses no hierarchy")
     engine = make_engine(engine_name, search)  # first: an engine that starts helpers starts them while we load
     world = load_world(world_file)
     goal = read_goal(world, goals, tasks_file, task_name)
     if not goal:
         raise UsageError("no goal: give --goal or --tasks/--task")
-    chosen = PlanMethod(method)
     h = resolve_hierarchy(world, hierarchy) if chosen is PlanMethod.HPWA else None
     left = max(1e-3, timeout - seconds_since_command_start())  # the limit is the whole command's: start-up and loading too
     result = plan_task(world, goal, engine, h, chosen, timeout=left, prune=not no_prune,
