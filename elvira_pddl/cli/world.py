@@ -56,7 +56,7 @@ def world_generate(rooms: int, seed: int, places: int | None, boxes: int, campus
     save_world(w, out)
     summary = ", ".join(_count(n, noun) for n, noun in ((len(w.places), "place"), (len(w.rooms()), "room"),
                                                          (len(w.connections), "connection"), (len(w.boxes), "boxes")))
-    if campus:
+    if buildings is not None and floors is not None:  # a campus
         summary = f"{_count(buildings, 'building')} of {_count(floors, 'floor')}, " + summary
     click.echo(f"wrote {out}: {summary}")
 
