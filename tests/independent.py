@@ -12,6 +12,18 @@ Everything here works from PDDL *text* (as ``elvira-pddl export --no-costs`` wri
 * ``solve_pyperplan``: pyperplan's own greedy best-first search with h^FF (or breadth-first search).
 * ``world_plan_length``: metres driven by a plan, from the world JSON's connection lengths (straight-line
   distance when a connection has no length, as the world format says).
+
+The last section gives the checks the tests share, one call per accepted plan. They take the PDDL text from
+the project's exporter (``export_pddl``: the text *is* the problem a plan claims to solve) and leave the verdict
+to the validators above, never to the project's simulator or planner:
+
+* ``check_problem_plan``: a plan of a ``PlanningProblem`` (engines, portfolios, reordering, improvement),
+  applied by pyperplan (and tarski on request) to the problem's STRIPS export.
+* ``check_world_plan``: a world-id plan of a goal (flat planning, HPWA, the GA's and life-long runs' plans, the
+  CLI's ``plan --json``), applied to the FULL ground problem (all places, all boxes, level 0, as
+  ``export WORLD --goal ... --no-costs`` writes it) by pyperplan and tarski, and simulated in world ids from the
+  world JSON; with ``cost``, the metres the plan drives must be that cost. (A world too big to ground whole is
+  checked on the plan's scope, as ``plans.check`` restricts it; the simulation still runs on the whole world.)
 """
 
 from __future__ import annotations
@@ -266,3 +278,81 @@ def simulate_world_plan(world_json: dict, plan: Iterable[Step], goal: Iterable[S
             raise PlanInvalid(f"unknown goal predicate {pred}")
         if not ok:
             raise PlanInvalid(f"goal atom ({pred} {' '.join(args)}) does not hold")
+
+
+# --------------------------------------------------------------------------- the shared checks of accepted plans
+#: above this many ground operators pyperplan's full grounding takes seconds: such problems are checked by tarski
+#: (which grounds only the plan's steps) and the world-id simulation
+PYPERPLAN_MAX_OPERATORS = 20_000
+_EXPORT_CACHE: dict[str, tuple[str, str, dict[str, str]]] = {}
+
+
+def strips_texts(problem) -> tuple[str, str]:
+    """The domain and problem texts of a ``PlanningProblem`` in the STRIPS profile (validity ignores costs)."""
+    from dataclasses import replace
+
+    from elvira_pddl.domains.pddl import PddlProfile, export_pddl
+
+    return export_pddl(replace(problem, use_costs=False), PddlProfile.STRIPS)
+
+
+def _operator_estimate(n_locations: int, n_edges: int, n_boxes: int) -> int:
+    return 2 * n_edges + 2 * n_boxes * n_locations + 2 * n_boxes * n_boxes * n_locations
+
+
+def check_problem_plan(problem, plan: Iterable[Step], tarski: bool = False) -> None:
+    """``plan`` (PDDL names) solves ``problem`` (a ``PlanningProblem``): pyperplan on its STRIPS export, tarski
+    as well with ``tarski`` (or instead, when the problem is too big to ground whole)."""
+    steps = [tuple(s) for s in plan]
+    domain, text = strips_texts(problem)
+    big = _operator_estimate(len(problem.locations), len(problem.edges), len(problem.boxes)) > PYPERPLAN_MAX_OPERATORS
+    if not big:
+        validate_pyperplan(domain, text, steps)
+    if tarski or big:
+        validate_tarski(domain, text, steps)
+
+
+def full_export(world, goal: Iterable[Sequence[str]]) -> tuple[str, str, dict[str, str]]:
+    """The FULL ground STRIPS export of ``goal`` on ``world`` (all places, all boxes, level 0) and its names
+    (PDDL name -> world id), as ``export WORLD --goal ... --no-costs`` writes them; once per world and goal."""
+    from elvira_pddl.domains.compile import compile_ground
+
+    goal = tuple(tuple(a) for a in goal)
+    key = hashlib.sha256(json.dumps([world.to_dict(), goal], sort_keys=True).encode()).hexdigest()
+    if key not in _EXPORT_CACHE:
+        compiled = compile_ground(world, goal, use_costs=False)
+        _EXPORT_CACHE[key] = (*strips_texts(compiled.problem), dict(compiled.to_id))
+    return _EXPORT_CACHE[key]
+
+
+def scope_export(world, goal: Iterable[Sequence[str]], plan: list[Step]) -> tuple[str, str, dict[str, str]]:
+    """The STRIPS export of the ground problem restricted to the plan's scope (``plans.check.scope_problem``: the
+    places and stacks the plan and the goal name; the same verdict as the full problem), for worlds too big to
+    ground whole."""
+    from elvira_pddl.plans.check import scope_problem
+
+    scoped = scope_problem(world, [tuple(a) for a in goal], [tuple(s) for s in plan])
+    return (*strips_texts(scoped.problem), dict(scoped.to_id))
+
+
+def check_world_plan(world, goal: Iterable[Sequence[str]], plan: Iterable[Step], cost: float | None = None,
+                     tarski: bool = False) -> None:
+    """``plan`` (world ids) reaches ``goal`` from ``world``'s state: pyperplan (and tarski with ``tarski``) on
+    the full ground export, and a direct simulation from the world JSON; with ``cost``, the plan drives that
+    many metres. A world too big for pyperplan's full grounding is checked on the plan's scope instead
+    (``scope_export``); the simulation always runs on the whole world."""
+    goal = [tuple(a) for a in goal]
+    steps = [tuple(s) for s in plan]
+    world_json = json.loads(json.dumps(world.to_dict()))
+    big = _operator_estimate(len(world_json["places"]), len(world_json["connections"]),
+                             len(world_json.get("boxes", []))) > PYPERPLAN_MAX_OPERATORS
+    domain, problem, names = scope_export(world, goal, steps) if big else full_export(world, goal)
+    in_names = plan_to_names(steps, names)
+    validate_pyperplan(domain, problem, in_names)
+    if tarski:
+        validate_tarski(domain, problem, in_names)
+    simulate_world_plan(world_json, steps, goal)
+    if cost is not None:
+        driven = world_plan_length(world_json, steps)
+        if not math.isclose(cost, driven, rel_tol=1e-9, abs_tol=1e-3):
+            raise PlanInvalid(f"the reported cost {cost} is not the {driven} metres the plan drives")

@@ -179,6 +179,7 @@ def test_pyperplan_solves_the_exported_problem(generated, seed):
             for options in (CONFIGS["flat"], CONFIGS["rooms-window"]):
                 code, out = plan_json(path, task.goal, *options)
                 assert code == 0 and len(out["plan"]) >= len(shortest)
+                check_solved(world_json, (domain, problem, names), out, task.goal)
 
 
 def test_groups_hierarchy_is_deeper_than_rooms_on_the_8_room_world(generated):
@@ -188,8 +189,10 @@ def test_groups_hierarchy_is_deeper_than_rooms_on_the_8_room_world(generated):
     world = load_world(generated[105][0])
     assert rooms_hierarchy(world).depth == 3
     assert groups_hierarchy(world).depth == 4
-    code, out = plan_json(generated[105][0], generated[105][2][0].goal, "--hierarchy", "groups")
+    path, world_json, tasks, exports = generated[105]
+    code, out = plan_json(path, tasks[0].goal, "--hierarchy", "groups")
     assert code == 0
+    check_solved(world_json, exports[0], out, tasks[0].goal)
     assert [r["level"] for r in out["levels"]] == [2, 1, 0]
 
 
@@ -264,7 +267,7 @@ def test_no_costs_and_optimal_search_plans_validate(handmade, fast_cli):
 
 def test_optimal_flat_is_no_worse_than_any_other_method(handmade, fast_cli):
     """A* with LM-cut on the full problem with action costs: nothing may beat its cost (metres + manipulations)."""
-    path, _, goals, _ = handmade
+    path, world_json, goals, exports = handmade
     goal = goals["conjunction"]
 
     def metric(out):
@@ -272,9 +275,11 @@ def test_optimal_flat_is_no_worse_than_any_other_method(handmade, fast_cli):
 
     code, best = plan_json(path, goal, "--method", "flat", "--search", "optimal")
     assert code == 0
+    check_solved(world_json, exports["conjunction"], best, goal)
     for label in ("flat", "rooms-window", "groups-whole"):
         code, out = plan_json(path, goal, *CONFIGS[label])
         assert code == 0
+        check_solved(world_json, exports["conjunction"], out, goal)
         # each move's cost is rounded to centimetres separately: allow that rounding
         assert metric(out) >= metric(best) - len(out["plan"]), label
 

@@ -9,7 +9,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import pytest
-from independent import validate_pyperplan
+from independent import check_problem_plan, validate_pyperplan
 
 from elvira_pddl.domains.pddl import domain_pddl, problem_pddl
 from elvira_pddl.domains.problem import PlanningProblem
@@ -75,6 +75,7 @@ def _check_plan(problem: PlanningProblem, plan: list) -> None:
     validate_with_up(problem, plan)
     if not problem.use_costs:  # pyperplan ignores action costs
         validate_pyperplan(domain_pddl(False), problem_pddl(problem), plan)
+    check_problem_plan(problem, plan, tarski=True)  # validity does not depend on costs: the STRIPS export
 
 
 @pytest.mark.parametrize("use_costs", [False, True], ids=["unit", "costs"])
@@ -100,16 +101,25 @@ def test_optimal_search_gives_the_same_cost_from_both_engines(problem_name, use_
     up = UpEngine("optimal").solve(problem, timeout=60)
     assert fast.solved and up.solved
     assert fast.planner_cost == up.planner_cost
+    check_problem_plan(problem, fast.plan)
+    check_problem_plan(problem, up.plan)
+
+
+def _optimal_cost(problem: PlanningProblem) -> float | None:
+    """The optimal search's cost, once its plan is checked independently."""
+    result = FastEngine("optimal").solve(problem)
+    check_problem_plan(problem, result.plan)
+    return result.planner_cost
 
 
 def test_optimal_costs_are_the_known_optima():
     # buried: 2 unstacks, 2 put-downs, pick-up and put-down of g; walk p1-p3, p3-p5, back along the line
     # (220 + 200 + 420) with costs, back by the shortcut (2 + 2 + 1 moves) without
-    assert FastEngine("optimal").solve(SOLVABLE["buried"]).planner_cost == 6 + 840
-    assert FastEngine("optimal").solve(_variant(SOLVABLE["buried"], False)).planner_cost == 6 + 5
+    assert _optimal_cost(SOLVABLE["buried"]) == 6 + 840
+    assert _optimal_cost(_variant(SOLVABLE["buried"], False)) == 6 + 5
     # the shortcut p1-p5 (500) is dearer than the line (420) with costs, cheaper in steps without
-    assert FastEngine("optimal").solve(_problem("n", goal=[("robot-at", "p5")])).planner_cost == 420
-    assert FastEngine("optimal").solve(_problem("n", goal=[("robot-at", "p5")], use_costs=False)).planner_cost == 1
+    assert _optimal_cost(_problem("n", goal=[("robot-at", "p5")])) == 420
+    assert _optimal_cost(_problem("n", goal=[("robot-at", "p5")], use_costs=False)) == 1
 
 
 @pytest.mark.parametrize("problem_name", list(UNSOLVABLE))
@@ -140,7 +150,9 @@ def test_tiny_timeout_on_a_hard_problem_stops_the_planner(engine_name):
     # A limited call first: the up engine's fork server (long-lived by design, as multiprocessing's resource
     # tracker) is then running and ready, so the call below meets the limit in the planner, not while the
     # server is still loading (a call that starts after its limit is stopped later, once it has started).
-    assert ENGINES[engine_name]("optimal").solve(SOLVABLE["navigation"], timeout=60).solved
+    warm = ENGINES[engine_name]("optimal").solve(SOLVABLE["navigation"], timeout=60)
+    assert warm.solved
+    check_problem_plan(SOLVABLE["navigation"], warm.plan)
     before = {child.pid for child in psutil.Process().children(recursive=True)}  # e.g. multiprocessing's tracker
     seen: dict = {}
     stop = threading.Event()
@@ -183,6 +195,7 @@ def test_concurrent_calls_from_threads(engine_name):
     assert [r.planner_cost for r in results] == expected
     for problem, result in zip(problems, results):
         simulate(problem, result.plan)
+        check_problem_plan(problem, result.plan)
 
 
 def _tagged_problem(tag: str) -> PlanningProblem:
@@ -193,13 +206,13 @@ def _tagged_problem(tag: str) -> PlanningProblem:
                            ((f"{tag}b", f"{tag}a"),), (("on", f"{tag}a", f"{tag}b"), ("robot-at", places[4])))
 
 
-def _solve_in_process(args: tuple[str, PlanningProblem]) -> str:
+def _solve_in_process(args: tuple[str, PlanningProblem]) -> tuple[str, list]:
     engine_name, problem = args
     result = get_engine(engine_name, "optimal").solve(problem, timeout=60)
     if not result.solved:
-        return f"{result.status.value}: {result.message}"
+        return f"{result.status.value}: {result.message}", []
     simulate(problem, result.plan)
-    return "ok"
+    return "ok", [tuple(step) for step in result.plan]
 
 
 @pytest.mark.parametrize("engine_name", list(ENGINES))
@@ -208,7 +221,9 @@ def test_parallel_calls_in_separate_processes(engine_name):
     problems = [_tagged_problem(tag) for tag in ("u", "v", "w") * 4]
     with ProcessPoolExecutor(max_workers=3, mp_context=multiprocessing.get_context("spawn")) as pool:
         results = list(pool.map(_solve_in_process, [(engine_name, p) for p in problems]))
-    assert results == ["ok"] * len(problems)
+    assert [verdict for verdict, _ in results] == ["ok"] * len(problems)
+    for problem, (_, plan) in zip(problems, results):  # each plan solves its own task (names are tagged)
+        check_problem_plan(problem, plan)
 
 
 @pytest.mark.parametrize("planner", [PrivateSasFastDownward, PrivateSasFastDownwardOptimal])
@@ -221,7 +236,9 @@ def test_registry_names_and_errors():
     assert ENGINE_NAMES == ("inprocess", "fast", "up")
     assert isinstance(get_engine("fast"), FastEngine)
     assert isinstance(get_engine("up", "optimal"), UpEngine)
-    assert get_engine("fast", "astar(blind())").solve(SOLVABLE["stack"]).solved
+    blind = get_engine("fast", "astar(blind())").solve(SOLVABLE["stack"])
+    assert blind.solved
+    check_problem_plan(SOLVABLE["stack"], blind.plan)
     with pytest.raises(UsageError, match="unknown engine 'ff'"):
         get_engine("ff")
     with pytest.raises(UsageError, match="unknown search"):
@@ -246,9 +263,11 @@ def test_fast_engine_measures_the_cpu_time_of_the_planner_process():
     assert result.cpu_time_s is not None and result.cpu_time_s >= process
     solved = FastEngine().solve(SOLVABLE["buried"], timeout=60)
     assert solved.solved and 0 < solved.stats["process_cpu_s"] <= solved.cpu_s
+    check_problem_plan(SOLVABLE["buried"], solved.plan)
     # the UP engine runs its planner out of our sight: its CPU figure falls back to the wall time
     up = UpEngine().solve(SOLVABLE["navigation"], timeout=60)
     assert up.cpu_time_s is None and up.cpu_s == up.planning_time_s
+    check_problem_plan(SOLVABLE["navigation"], up.plan)
 
 
 def test_without_a_pidfd_the_planner_still_runs_and_stops(monkeypatch):

@@ -161,6 +161,7 @@ def test_a_detour_door(refinement, tmp_path):
         check_valid(data, goal, result, tmp_path)
         check_records(result, h)
         best = plan_task(world, goal, get_engine("fast", "optimal"), None, "flat")
+        check_valid(data, goal, best, tmp_path)
         assert result.cost >= best.cost - 0.05  # nothing beats the optimum; HPWA may pay the detour
 
 
@@ -224,13 +225,15 @@ def test_d_groups_hierarchy_and_window_sizes(tmp_path):
 
 
 @BOTH
-def test_e_goals_already_satisfied(refinement):
-    world = World.from_dict(stacks_world())
+def test_e_goals_already_satisfied(refinement, tmp_path):
+    data = stacks_world()
+    world = World.from_dict(data)
     for goal in [(("on", "b2", "b1"),), (("box-at", "b3", "c-p"), ("robot-at", "a-c")), (("hand-empty",),),
                  (("clear", "b3"), ("on-floor", "b4"))]:
         result, h = hpwa(world, goal, refinement=refinement)
         assert result.status is PlanStatus.SOLVED
         assert result.plan == [] and result.cost == 0
+        check_valid(data, goal, result, tmp_path)  # the empty plan: the goal holds in the initial state
         assert sum(r.calls for r in result.levels) == 0
         check_records(result, h)
 
@@ -297,12 +300,14 @@ def test_cache_is_cleared_when_the_world_version_changes():
     hits = cache.hits
     again, _ = hpwa(changed, goal, rooms_hierarchy(changed), cache=cache)
     assert again.solved and again.plan == first.plan
+    ind.check_world_plan(changed, goal, again.plan, cost=again.cost, tarski=True)
     assert cache.hits == hits and again.stats["cached"] == 0
     assert cache.world_version == changed.version
     # a real change: the robot elsewhere; nothing from before may be reused
     moved = changed.with_changes(robot="c-c")
     third, _ = hpwa(moved, goal, rooms_hierarchy(moved), cache=cache)
     assert third.solved and third.stats["cached"] == 0
+    ind.check_world_plan(moved, goal, third.plan, cost=third.cost, tarski=True)
     assert ("move", "a-c", "a-d") not in third.plan
 
 
@@ -316,6 +321,9 @@ def test_cache_is_not_shared_between_searches():
     plan_task(world, goal, FAST, h, "hpwa", validate=False, cache=cache)
     shared = plan_task(world, goal, optimal, h, "hpwa", validate=False, cache=cache)
     assert shared.cost == pytest.approx(fresh.cost)
+    for result in (fresh, shared):
+        assert result.solved, result.message
+        ind.check_world_plan(world, goal, result.plan, cost=result.cost, tarski=True)
 
 
 # --------------------------------------------------------------------------- the chunk goal keeps the task's targets
@@ -355,3 +363,4 @@ def test_room_named_like_a_box():
     world = World.from_dict(data)
     result, _ = hpwa(world, (("box-at", "b1", "p1"),))
     assert result.solved
+    ind.check_world_plan(world, (("box-at", "b1", "p1"),), result.plan, cost=result.cost, tarski=True)

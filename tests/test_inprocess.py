@@ -1,6 +1,6 @@
 """The in-process engine on box-domain problems: against Fast Downward on random problems (verdict, plan, cost,
-counters), plans checked by the simulator and by unified-planning's validator, its fallbacks, its bounds, the
-SAS+ task it shares with the Fast Downward path, and the registry."""
+counters), plans checked by the simulator, by pyperplan on the problem's PDDL and by unified-planning's validator,
+its fallbacks, its bounds, the SAS+ task it shares with the Fast Downward path, and the registry."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+import independent as ind
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -76,6 +77,7 @@ def _same_as_fast_downward(problem: PlanningProblem, search: str) -> None:
     assert mine.status is reference.status, mine.message
     if mine.solved:
         simulate(problem, mine.plan)
+        ind.check_problem_plan(problem, mine.plan)  # Fast Downward's plan too: they are the same
         assert mine.planner_cost == (plan_cost(problem, mine.plan) if problem.use_costs else len(mine.plan))
         assert mine.planner_cost <= 1.02 * reference.planner_cost
         # the same search step for step: the same plan and the same counters
@@ -110,6 +112,7 @@ def _raced_against_fast_downward(problem: PlanningProblem) -> PlanResult:
         return mine
     simulate(problem, mine.plan)
     validate_with_up(problem, mine.plan)
+    ind.check_problem_plan(problem, mine.plan)
     assert mine.planner_cost == (plan_cost(problem, mine.plan) if problem.use_costs else len(mine.plan))
     if mine.stats["optimal"]:
         assert reference.planner_cost is not None and mine.planner_cost <= reference.planner_cost
@@ -142,8 +145,11 @@ def test_on_a_small_state_space_the_blind_search_ends_the_race_with_an_optimal_p
     mine = _raced_against_fast_downward(problem)
     assert mine.stats["optimal"] == 1.0 and mine.stats["evaluated"] < 789
     optimal = FastEngine("astar(blind())").solve(problem, timeout=60)
-    assert mine.planner_cost == optimal.planner_cost < FastEngine("wastar").solve(problem, timeout=60).planner_cost
+    weighted = FastEngine("wastar").solve(problem, timeout=60)
+    assert mine.planner_cost == optimal.planner_cost < weighted.planner_cost
     exact = InProcessEngine(exact=True).solve(problem, timeout=60)
+    for result in (optimal, weighted, exact):
+        ind.check_problem_plan(problem, result.plan)
     assert exact.stats["optimal"] == 0.0 and exact.stats["blind_expanded"] == 0 and exact.stats["evaluated"] == 789
 
 
@@ -200,6 +206,8 @@ def test_concurrent_calls_from_threads_give_the_sequential_answers():
     problems = [dataclasses.replace(p, use_costs=c) for p in SOLVABLE.values() for c in (False, True)] * 3
     engine = InProcessEngine()
     expected = [engine.solve(p).plan for p in problems]
+    for problem, plan in list(zip(problems, expected))[:len(SOLVABLE) * 2]:  # the first round: each problem once
+        ind.check_problem_plan(problem, plan)
     with ThreadPoolExecutor(max_workers=4) as pool:
         results = list(pool.map(lambda p: engine.solve(p, timeout=60), problems))
     assert [r.plan for r in results] == expected
@@ -209,6 +217,7 @@ def test_searches_it_does_not_run_go_to_fast_downward():
     problem = SOLVABLE["buried"]
     result = InProcessEngine("optimal").solve(problem, timeout=60)
     assert result.fallback is Fallback.SEARCH and result.solved
+    ind.check_problem_plan(problem, result.plan)
     assert result.planner_cost == FastEngine("optimal").solve(problem, timeout=60).planner_cost
     assert "process_cpu_s" in result.stats  # Fast Downward's own process did the work
     assert InProcessEngine("astar(blind())").solve(problem).fallback is Fallback.SEARCH
@@ -222,6 +231,7 @@ def test_problems_above_the_size_threshold_go_to_fast_downward():
     result = engine.solve(problem, timeout=60)
     assert result.fallback is Fallback.SIZE and result.solved
     simulate(problem, result.plan)
+    ind.check_problem_plan(problem, result.plan)
     assert InProcessEngine(max_actions=problem.ground_action_count()).fallback_reason(problem) is None
 
 
@@ -229,6 +239,7 @@ def test_without_the_compiled_search_problems_go_to_fast_downward(monkeypatch):
     monkeypatch.setattr(native, "_search", None)
     result = InProcessEngine().solve(SOLVABLE["holding"], timeout=60)
     assert result.fallback is Fallback.UNAVAILABLE and result.solved
+    ind.check_problem_plan(SOLVABLE["holding"], result.plan)
 
 
 @needs_native
@@ -312,4 +323,5 @@ def test_hpwa_and_flat_planning_report_cpu_time_with_the_in_process_engine(line_
     for method, hierarchy in (("flat", None), ("hpwa", rooms_hierarchy(line_world))):
         result = plan_task(line_world, goal, InProcessEngine(), hierarchy, method)
         assert result.solved, result.message
+        ind.check_world_plan(line_world, goal, result.plan, cost=result.cost)
         assert result.cpu_time_s is not None and 0 < result.cpu_time_s <= result.planning_time_s + 0.01

@@ -1,7 +1,8 @@
 """Multi-box tasks: drawing them, the search portfolio that solves them, plan improvement, stacking pairs.
 
-Plans are checked independently: a direct simulation in world ids from the world JSON (``independent.py``) and
-unified-planning's validator, never only with our own simulator.
+Plans are checked independently: pyperplan on the PDDL of the problem they solve (the full ground export for a
+world's plan), a direct simulation in world ids from the world JSON (``independent.py``) and unified-planning's
+validator, never only with our own simulator.
 """
 
 from __future__ import annotations
@@ -126,9 +127,11 @@ def test_routes_become_shortest_and_useless_manipulations_go() -> None:
             ("pick-up", "y", "c"), ("put-down", "y", "c"), ("pick-up", "x", "c"), ("move", "c", "b"),
             ("move", "b", "a"), ("move", "a", "d"), ("put-down", "x", "d")]
     simulate(problem, plan)
+    ind.check_problem_plan(problem, plan)
     better = improve_plan(problem, plan)
     simulate(problem, better)
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert better == [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "c"), ("move", "c", "d"),
                       ("put-down", "x", "d")]
     assert metric_cost(problem, better) < metric_cost(problem, plan)
@@ -145,6 +148,7 @@ def test_improvement_never_makes_a_plan_dearer_on_real_subproblems() -> None:
         problem = compile_ground(OFFICE, task.goal, boxes=relevant_boxes(OFFICE, task.goal), prune_sites=True).problem
         result = engine.solve(problem, 60)
         assert result.solved
+        ind.check_problem_plan(problem, result.plan)
         better = improve_plan(problem, result.plan)
         validate_with_up(problem, better)
         assert metric_cost(problem, better) <= metric_cost(problem, result.plan)
@@ -182,6 +186,7 @@ def test_a_stage_that_does_not_finish_hands_on_and_the_cheaper_plan_wins() -> No
                                 "test")
     result = portfolio.solve(problem, 10.0)
     assert result.solved and result.plan == long
+    ind.check_problem_plan(problem, result.plan)
     assert result.stats["stage"] == 1.0 and result.stats["expanded"] == 15.0
     assert result.cpu_time_s == pytest.approx(0.3, abs=0.05)
     assert result.stats["process_cpu_s"] == pytest.approx(0.15)
@@ -192,7 +197,9 @@ def test_a_stage_that_does_not_finish_hands_on_and_the_cheaper_plan_wins() -> No
 def test_a_stage_without_a_budget_shares_the_time_left() -> None:
     slow, fast = _Scripted([_result(PlanStatus.TIMEOUT)]), _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
     portfolio = PortfolioEngine(((slow, fast),), (Stage(("a", "b")),), "test")
-    assert portfolio.solve(_corridor(), 8.0).solved
+    answer = portfolio.solve(_corridor(), 8.0)
+    assert answer.solved
+    ind.check_problem_plan(_corridor(), answer.plan)
     assert slow.limits == [pytest.approx(4.0, abs=0.05)]
     assert fast.limits[0] == pytest.approx(8.0, abs=0.1)  # the last search of the stage gets all that is left
 
@@ -213,7 +220,9 @@ def test_a_memory_budget_replaces_the_stage_time_where_the_engine_caps_memory() 
     handed_on = _Capped([_result(PlanStatus.SOLVED, _corridor_plan())], caps=False)
     plain = _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
     portfolio = PortfolioEngine(((capped, handed_on, plain),), (Stage(("a", "b", "c"), 0.5, memory_mb=1.0),), "t")
-    assert portfolio.solve(_corridor(), 30.0).solved
+    answer = portfolio.solve(_corridor(), 30.0)
+    assert answer.solved
+    ind.check_problem_plan(_corridor(), answer.plan)
     assert capped.limits == [pytest.approx(30.0, abs=0.1)]  # no time budget of its own: the memory is the budget
     assert handed_on.limits == [0.5 * MEMORY_SAFETY]  # a search the engine cannot cap: a generous time net
     assert plain.limits == [0.5]  # an engine without a memory cap: the stage's seconds
@@ -302,11 +311,12 @@ def test_hpwa_improves_the_plan_it_stitched_and_says_by_how_much() -> None:
     for task in tasks:
         result = plan_task(world, task.goal, engine, hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
         assert result.solved and result.stats["validated"] == 1.0
-        ind.simulate_world_plan(world.to_dict(), result.plan, task.goal)
+        ind.check_world_plan(world, task.goal, result.plan, cost=result.cost)
         gained += result.stats["improved"]
         assert result.stats["improved"] >= 0.0
         unimproved = plan_task(world, task.goal, plain, hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
         assert unimproved.stats["improved"] == 0.0  # no stage improves: neither does HPWA
+        ind.check_world_plan(world, task.goal, unimproved.plan, cost=unimproved.cost)
         assert result.cost is not None and unimproved.cost is not None and result.cost <= unimproved.cost + 1e-6
     assert gained > 0.0
 
@@ -320,7 +330,7 @@ def test_hpwa_solves_multi_box_tasks_with_the_default_search(kind: TaskKind, tmp
         result = plan_task(world, tasks[0].goal, engine, hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
         assert result.solved, result.message
         assert result.stats["validated"] == 1.0
-        ind.simulate_world_plan(json.loads(json.dumps(world.to_dict())), result.plan, tasks[0].goal)
+        ind.check_world_plan(world, tasks[0].goal, result.plan, cost=result.cost)
 
 
 def test_the_default_search_solves_five_boxes_where_weighted_a_star_alone_does_not() -> None:
@@ -335,9 +345,10 @@ def test_the_default_search_solves_five_boxes_where_weighted_a_star_alone_does_n
     answer = make_engine("fast").solve(top, 60.0)
     assert answer.solved and answer.stats["stage"] == 1.0
     simulate(top, answer.plan)
+    ind.check_problem_plan(top, answer.plan)
     result = plan_task(world, task.goal, make_engine("fast"), hierarchy, PlanMethod.HPWA, timeout=120, validate=True)
     assert result.solved, result.message
-    ind.simulate_world_plan(world.to_dict(), result.plan, task.goal)
+    ind.check_world_plan(world, task.goal, result.plan, cost=result.cost)
 
 
 @dataclass
@@ -361,4 +372,6 @@ def test_a_portfolio_out_of_time_answers_timeout_not_a_stages_error() -> None:
     failing, later = _SlowError([_result(PlanStatus.ERROR)], seconds=0.0), _Scripted([_result(PlanStatus.SOLVED,
                                                                                               _corridor_plan())])
     portfolio = PortfolioEngine(((failing,), (later,)), (Stage(("a",), 1.0), Stage(("b",))), "test")
-    assert portfolio.solve(_corridor(), 10.0).solved
+    answer = portfolio.solve(_corridor(), 10.0)
+    assert answer.solved
+    ind.check_problem_plan(_corridor(), answer.plan)

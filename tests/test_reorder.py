@@ -2,7 +2,8 @@
 
 The property tests draw small worlds (random trees with random edge costs, stacks, a box in the hand or not, goals
 on boxes and the robot's place), plan them with unit-cost greedy search (which ignores distances, so its orders
-leave room), and check that reordering keeps a valid plan that is never dearer; the fixed cases are validated with
+leave room), and check that reordering keeps a valid plan that is never dearer; every plan, given or made, is
+checked by pyperplan on the problem's PDDL (``independent.check_problem_plan``), the fixed cases' results by
 unified-planning's validator as well.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import independent as ind
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -47,14 +49,19 @@ def test_or_opt_serves_the_near_box_first() -> None:
     far_first = _with_moves(problem, [("pick-up", "y", "l3"), ("put-down", "y", "l4"),
                                       ("pick-up", "x", "l1"), ("put-down", "x", "l2")])
     simulate(problem, far_first)
+    ind.check_problem_plan(problem, far_first)
     better = reorder_manipulations(problem, far_first, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l1"), ("put-down", "x", "l2"),
                                                       ("pick-up", "y", "l3"), ("put-down", "y", "l4")]
     assert metric_cost(problem, better) == 404 < metric_cost(problem, far_first) == 804
     # routes and elimination alone cannot change the order: the reordering is what improve_plan adds
-    assert metric_cost(problem, improve_plan(problem, far_first, reorder=False)) == 804
-    assert metric_cost(problem, improve_plan(problem, far_first)) == 404
+    unordered, improved = improve_plan(problem, far_first, reorder=False), improve_plan(problem, far_first)
+    ind.check_problem_plan(problem, unordered)
+    ind.check_problem_plan(problem, improved)
+    assert metric_cost(problem, unordered) == 804
+    assert metric_cost(problem, improved) == 404
 
 
 def test_a_stopover_is_dropped_and_the_box_carried_straight_on() -> None:
@@ -64,8 +71,10 @@ def test_a_stopover_is_dropped_and_the_box_carried_straight_on() -> None:
     detour = _with_moves(problem, [("pick-up", "x", "l1"), ("put-down", "x", "l4"), ("pick-up", "y", "l4"),
                                    ("put-down", "y", "l5"), ("pick-up", "x", "l4"), ("put-down", "x", "l2")])
     simulate(problem, detour)
+    ind.check_problem_plan(problem, detour)
     better = reorder_manipulations(problem, detour, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l1"), ("put-down", "x", "l2"),
                                                       ("pick-up", "y", "l4"), ("put-down", "y", "l5")]
     assert metric_cost(problem, better) == 404 < metric_cost(problem, detour)
@@ -79,14 +88,17 @@ def test_a_tower_is_built_where_most_of_its_boxes_are() -> None:
     to_x = _with_moves(problem, [("pick-up", "y", "l1"), ("stack", "y", "x", "l5"), ("pick-up", "z", "l1"),
                                  ("stack", "z", "y", "l5")])
     simulate(problem, to_x)
+    ind.check_problem_plan(problem, to_x)
     better = reorder_manipulations(problem, to_x, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l5"), ("put-down", "x", "l1"),
                                                       ("pick-up", "y", "l1"), ("stack", "y", "x", "l1"),
                                                       ("pick-up", "z", "l1"), ("stack", "z", "y", "l1")]
     assert metric_cost(problem, better) == 906 < metric_cost(problem, to_x) == 1304
     # where the goal fixes the tower's place, it stays
     fixed = replace(problem, goal=problem.goal + (("box-at", "x", "l5"),))
+    ind.check_problem_plan(fixed, to_x)
     assert reorder_manipulations(fixed, to_x, edge_costs(fixed)) == to_x
 
 
@@ -108,8 +120,10 @@ def test_a_base_move_is_judged_with_its_stopovers_dropped() -> None:
             ("stack", "b3", "b0", "l0"), ("move", "l0", "l1"), ("pick-up", "b1", "l1"), ("move", "l1", "l0"),
             ("stack", "b1", "b3", "l0")]
     simulate(problem, plan)
+    ind.check_problem_plan(problem, plan)
     better = reorder_manipulations(problem, plan, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert metric_cost(problem, better) == 21 < metric_cost(problem, plan) == 29
 
 
@@ -122,8 +136,10 @@ def test_a_stopover_is_moved_to_where_the_robot_comes_back() -> None:
                                  ("pick-up", "x", "l0"), ("put-down", "x", "l1"), ("pick-up", "z", "l0"),
                                  ("stack", "z", "x", "l1")])
     simulate(problem, plan)
+    ind.check_problem_plan(problem, plan)
     better = reorder_manipulations(problem, plan, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert [s for s in better if s[0] != "move"] == [("put-down", "z", "l1"), ("unstack", "y", "x", "l0"),
                                                       ("put-down", "y", "l0"), ("pick-up", "x", "l0"),
                                                       ("put-down", "x", "l1"), ("pick-up", "z", "l1"),
@@ -143,8 +159,10 @@ def test_a_tower_of_boxes_from_far_apart_is_built_between_them() -> None:
     at_x = [*moves["c", "b"], ("pick-up", "y", "b"), *moves["b", "a"], ("stack", "y", "x", "a"), *moves["a", "d"],
             ("pick-up", "z", "d"), *moves["d", "a"], ("stack", "z", "y", "a")]
     simulate(problem, at_x)
+    ind.check_problem_plan(problem, at_x)
     better = reorder_manipulations(problem, at_x, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert {s[-1] for s in better if s[0] == "stack"} == {"c"}
     assert metric_cost(problem, better) == 606 < metric_cost(problem, at_x) == 704
 
@@ -157,8 +175,10 @@ def test_a_box_is_taken_along_and_set_down_until_its_turn() -> None:
     plan = _with_moves(problem, [("pick-up", "z", "l2"), ("stack", "z", "x", "l2"), ("pick-up", "y", "l0"),
                                  ("stack", "y", "z", "l2")])
     simulate(problem, plan)
+    ind.check_problem_plan(problem, plan)
     better = reorder_manipulations(problem, plan, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert [s for s in better if s[0] != "move"] == [("pick-up", "y", "l0"), ("put-down", "y", "l2"),
                                                       ("pick-up", "z", "l2"), ("stack", "z", "x", "l2"),
                                                       ("pick-up", "y", "l2"), ("stack", "y", "z", "l2")]
@@ -172,8 +192,10 @@ def test_a_base_the_plan_carries_is_set_down_where_the_tower_is_best() -> None:
     plan = _with_moves(problem, [("pick-up", "x", "l0"), ("put-down", "x", "l2"), ("pick-up", "y", "l4"),
                                  ("stack", "y", "x", "l2"), ("pick-up", "z", "l4"), ("stack", "z", "y", "l2")])
     simulate(problem, plan)
+    ind.check_problem_plan(problem, plan)
     better = reorder_manipulations(problem, plan, edge_costs(problem))
     validate_with_up(problem, better)
+    ind.check_problem_plan(problem, better)
     assert [s for s in better if s[0] != "move"] == [("pick-up", "x", "l0"), ("put-down", "x", "l4"),
                                                       ("pick-up", "y", "l4"), ("stack", "y", "x", "l4"),
                                                       ("pick-up", "z", "l4"), ("stack", "z", "y", "l4")]
@@ -183,6 +205,7 @@ def test_a_base_the_plan_carries_is_set_down_where_the_tower_is_best() -> None:
 def test_a_plan_without_a_better_order_comes_back_unchanged() -> None:
     problem = _line(4, boxes=("x",), robot="l0", on_floor=(("x", "l1"),), on=(), goal=(("box-at", "x", "l3"),))
     plan = _with_moves(problem, [("pick-up", "x", "l1"), ("put-down", "x", "l3")])
+    ind.check_problem_plan(problem, plan)
     assert reorder_manipulations(problem, plan, edge_costs(problem)) == plan
 
 
@@ -226,11 +249,14 @@ def test_reordering_keeps_a_plan_and_never_makes_it_dearer(problem: PlanningProb
     if not found.solved:  # e.g. a box to stack on one that must stay in the hand: nothing to reorder
         return
     simulate(problem, found.plan)
+    ind.check_problem_plan(problem, found.plan)
     costs = edge_costs(problem)
     reordered = reorder_manipulations(problem, found.plan, costs)
     simulate(problem, reordered)
+    ind.check_problem_plan(problem, reordered)
     improved = improve_plan(problem, found.plan)
     simulate(problem, improved)
+    ind.check_problem_plan(problem, improved)
     assert metric_cost(problem, reordered) <= metric_cost(problem, found.plan)
     assert metric_cost(problem, improved) <= metric_cost(problem, found.plan)
     # only the boxes the plan moved are moved
