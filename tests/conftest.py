@@ -1,8 +1,11 @@
-"""Shared fixtures: small generated worlds and hand-made ones."""
+"""Shared fixtures: small generated worlds and hand-made ones; the GA's fitness with its plans checked
+independently (``independent.check_world_plan``)."""
 
 from __future__ import annotations
 
 import copy
+import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -53,3 +56,33 @@ def line_world() -> World:
 def small_world() -> World:
     """A generated 6-room office with 6 boxes."""
     return generate_world(6, seed=11, n_boxes=6)
+
+
+if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path
+    sys.path.insert(0, str(Path(__file__).parent))
+import independent as ind  # noqa: E402
+
+
+@pytest.fixture
+def evaluator_plans_checked(monkeypatch) -> Iterator[list]:
+    """Every plan the GA's fitness (``HierarchyEvaluator.plan``) reports solved is checked independently on the
+    world it planned on, up to ``EVALUATOR_CHECKS`` plans (the first ones: deterministic; a whole GA run
+    plans far more, the same way); yields the list of checked plans."""
+    from elvira_pddl.optimize.fitness import HierarchyEvaluator
+
+    checked: list = []
+    original = HierarchyEvaluator.plan
+
+    def plan(self, hierarchy, task, timeout=None):
+        result = original(self, hierarchy, task, timeout)
+        if result.solved and len(checked) < EVALUATOR_CHECKS:
+            ind.check_world_plan(self.plan_world, task.goal, result.plan, cost=result.cost)
+            checked.append(result.plan)
+        return result
+
+    monkeypatch.setattr(HierarchyEvaluator, "plan", plan)
+    yield checked
+
+
+#: how many of the GA's fitness plans ``evaluator_plans_checked`` checks per test
+EVALUATOR_CHECKS = 40

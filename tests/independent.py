@@ -22,7 +22,8 @@ to the validators above, never to the project's simulator or planner:
 * ``check_world_plan``: a world-id plan of a goal (flat planning, HPWA, the GA's and life-long runs' plans, the
   CLI's ``plan --json``), applied to the FULL ground problem (all places, all boxes, level 0, as
   ``export WORLD --goal ... --no-costs`` writes it) by pyperplan and tarski, and simulated in world ids from the
-  world JSON; with ``cost``, the metres the plan drives must be that cost. (A world too big to ground whole is
+  world JSON; with ``cost``, the metres the plan drives must be that cost; ``checked_planner`` wraps a
+  ``(world, goal) -> plan`` planner (a robot's missions) so that each plan it gives is checked so. (A world too big to ground whole is
   checked on the plan's scope, as ``plans.check`` restricts it; the simulation still runs on the whole world.)
 """
 
@@ -34,7 +35,7 @@ import io
 import json
 import logging
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 Step = Sequence[str]
@@ -281,9 +282,9 @@ def simulate_world_plan(world_json: dict, plan: Iterable[Step], goal: Iterable[S
 
 
 # --------------------------------------------------------------------------- the shared checks of accepted plans
-#: above this many ground operators pyperplan's full grounding takes seconds: such problems are checked by tarski
-#: (which grounds only the plan's steps) and the world-id simulation
-PYPERPLAN_MAX_OPERATORS = 20_000
+#: above this many ground operators pyperplan's full grounding takes over half a second (once per world and goal):
+#: a world's plan is then checked on its scope, a ``PlanningProblem``'s plan by tarski (which grounds only the steps)
+PYPERPLAN_MAX_OPERATORS = 50_000
 _EXPORT_CACHE: dict[str, tuple[str, str, dict[str, str]]] = {}
 
 
@@ -356,3 +357,17 @@ def check_world_plan(world, goal: Iterable[Sequence[str]], plan: Iterable[Step],
         driven = world_plan_length(world_json, steps)
         if not math.isclose(cost, driven, rel_tol=1e-9, abs_tol=1e-3):
             raise PlanInvalid(f"the reported cost {cost} is not the {driven} metres the plan drives")
+
+
+def checked_planner(planner: Callable, checked: list | None = None) -> Callable:
+    """A ``(world, goal) -> plan | None`` planner whose every plan is checked independently on the world and
+    goal it was asked for (appended to ``checked`` when given)."""
+    def plan(world, goal):
+        found = planner(world, goal)
+        if found is not None:
+            check_world_plan(world, goal, found)
+            if checked is not None:
+                checked.append(found)
+        return found
+
+    return plan

@@ -1,4 +1,8 @@
-"""The robot's missions: segments, re-planning when an action vanished, and the operator's restore."""
+"""The robot's missions: segments, re-planning when an action vanished, and the operator's restore.
+
+The missions' planners are wrapped by ``independent.checked_planner``: every plan a mission is given is checked
+independently on the world and goal it was made for.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ import itertools
 import networkx as nx
 import numpy as np
 import pytest
+from independent import checked_planner
 from worlds import two_rooms as _two_rooms
 
 from elvira_pddl.domains.problem import Action, Atom
@@ -27,15 +32,19 @@ def two_rooms() -> World:
                   {"id": "y1", "colour": "green", "at": "b2"}])
 
 
-def shortest_route(world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
+def _shortest_route(world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
     """A navigation-only planner: the shortest path to the goal's place."""
     path = nx.shortest_path(to_networkx(world.graph()), world.robot, goal[0][1], weight="length")
     return [("move", a, b) for a, b in itertools.pairwise(path)]
 
 
-def fast_downward(world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
+def _fast_downward(world: World, goal: tuple[Atom, ...]) -> list[Action] | None:
     result = plan_task(world, goal, get_engine("fast"), flat_hierarchy(world), "flat", validate=False)
     return result.plan if result.solved else None
+
+
+shortest_route = checked_planner(_shortest_route)
+fast_downward = checked_planner(_fast_downward)
 
 
 TRUTH = TrueDurations()  # 0.5 m/s everywhere, 10 s per manipulation, no noise

@@ -1,4 +1,8 @@
-"""A short simulated run end to end: CSV, plots, RESULT line, and a resume after a kill giving the same result."""
+"""A short simulated run end to end: CSV, plots, RESULT line, and a resume after a kill giving the same result.
+
+Every plan the robot is given in the run is checked independently on the world and goal it was made for
+(``independent.checked_planner``).
+"""
 
 from __future__ import annotations
 
@@ -14,6 +18,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from independent import checked_planner
 
 from elvira_pddl.cli.simulate import simulate
 from elvira_pddl.errors import UsageError
@@ -32,9 +37,18 @@ SAME = ("steps.csv", "history.jsonl", "events.jsonl")
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    from elvira_pddl.lifelong.simulation import Simulation
+
     out = tmp_path_factory.mktemp("run") / "out"
-    result = CliRunner().invoke(simulate, [*ARGS, "--out", str(out)], catch_exceptions=False)
+    checked: list = []
+    original = Simulation._plan
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Simulation, "_plan",
+                      lambda self, world, goal: checked_planner(lambda w, g: original(self, w, g), checked)(world,
+                                                                                                          goal))
+        result = CliRunner().invoke(simulate, [*ARGS, "--out", str(out)], catch_exceptions=False)
     assert result.exit_code == 0, result.output
+    assert checked, "the robot planned"
     return out, result.output
 
 

@@ -1,9 +1,14 @@
-"""The optimizer wired to the real planner: fitness parts, baselines, checkpoint/resume, CLI."""
+"""The optimizer wired to the real planner: fitness parts, baselines, checkpoint/resume, CLI.
+
+The plans the fitness scores are checked independently (the ``evaluator_plans_checked`` fixture of conftest.py:
+pyperplan on the full ground export and a simulation from the world JSON), as are the plans made here.
+"""
 
 from __future__ import annotations
 
 import json
 
+import independent as ind
 import pytest
 from click.testing import CliRunner
 from worlds import saved_history
@@ -20,6 +25,7 @@ from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator, effo
 from elvira_pddl.optimize.run import OptimizeSettings, run_optimize, tasks_from_history
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.searches import make_engine
+from elvira_pddl.world import load_world
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +48,7 @@ def test_tasks_and_frequencies_from_history(setting):
         assert t.frequency == pytest.approx(counts[t.goal] / len(records))
 
 
-def test_fitness_parts_and_cost_kinds(setting):
+def test_fitness_parts_and_cost_kinds(setting, evaluator_plans_checked):
     world, records, _ = setting
     tasks = tasks_from_history(records)
     model = ExecutionCostModel.learn(records, world)
@@ -68,11 +74,14 @@ def test_fitness_parts_and_cost_kinds(setting):
     for t in tasks:
         plan = plan_task(learned, t.goal, engine, rooms, "hpwa", refinement=config.refinement, window=config.window,
                          validate=False)
+        assert plan.solved, plan.message
+        ind.check_world_plan(learned, t.goal, plan.plan, cost=plan.cost)
         expected_h += t.frequency * model.estimate(plan.plan)
         expected_effort += t.frequency * effort_seconds(plan)
     assert by_kind["time"].execution_s == pytest.approx(expected_h)
     # effort is deterministic: the same on a second evaluation
     assert by_kind["effort"].planning_s == pytest.approx(expected_effort)
+    assert evaluator_plans_checked, "the fitness planned"
 
 
 def test_planning_on_learned_costs_avoids_a_slow_corridor():
@@ -96,6 +105,8 @@ def test_planning_on_learned_costs_avoids_a_slow_corridor():
     by_time = plan_task(model.learned_world(), goal, get_engine("fast", "optimal"), method="flat")
     assert [s[2] for s in by_distance.plan] == ["d", "b"]
     assert [s[2] for s in by_time.plan] == ["c", "b"]
+    ind.check_world_plan(world, goal, by_distance.plan, cost=by_distance.cost)
+    ind.check_world_plan(model.learned_world(), goal, by_time.plan, cost=by_time.cost)
     assert model.estimate(by_time.plan) < model.estimate(by_distance.plan)
 
 
@@ -113,7 +124,7 @@ def _settings(tmp_path, generations, resume=False):
     )
 
 
-def test_resumed_run_continues_like_an_uninterrupted_one(setting, tmp_path):
+def test_resumed_run_continues_like_an_uninterrupted_one(setting, tmp_path, evaluator_plans_checked):
     world, records, _ = setting
     straight = run_optimize(world, records, _settings(tmp_path / "a", 4))
     first = run_optimize(world, records, _settings(tmp_path / "b", 2))
@@ -129,6 +140,8 @@ def test_resumed_run_continues_like_an_uninterrupted_one(setting, tmp_path):
     goal = straight.tasks[0].goal
     result = plan_task(world, goal, get_engine("fast"), h, "hpwa")
     assert result.solved and result.stats.get("validated") == 1.0
+    ind.check_world_plan(world, goal, result.plan, cost=result.cost)
+    assert evaluator_plans_checked, "the GA planned"
 
 
 def test_optimize_cli_json_plot_and_bad_history_lines(setting, tmp_path):
@@ -154,6 +167,9 @@ def test_optimize_cli_json_plot_and_bad_history_lines(setting, tmp_path):
     again = CliRunner().invoke(main, ["plan", str(folder / "w.json"), "--hierarchy", str(out), "--goal",
                                       "(robot-at r1-c)", "--json"])
     assert again.exit_code == 0 and json.loads(again.stdout)["status"] == "solved"
+    planned = json.loads(again.stdout)
+    ind.check_world_plan(load_world(folder / "w.json"), (("robot-at", "r1-c"),), planned["plan"],
+                         cost=planned["cost"])
 
 
 def test_optimize_cli_errors(setting, tmp_path):
@@ -187,7 +203,7 @@ def test_history_generate_cli(tmp_path, setting):
     assert bad.exit_code == 2
 
 
-def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting):
+def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting, evaluator_plans_checked):
     from elvira_pddl.optimize.context import FitnessContext
     from elvira_pddl.optimize.jobs import Baseline
     from elvira_pddl.optimize.pool import EvaluationPool
@@ -208,9 +224,10 @@ def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting):
         assert again[0] is not first and again[0].planning_s > 0
         assert [t["plan_length"] for t in again[0].extra["tasks"]] == [t["plan_length"] for t in first.extra["tasks"]]
         assert len(pool._local.cache) == warm and pool._local.cache.hits == hits  # measured on a cache of its own
+    assert evaluator_plans_checked
 
 
-def test_optimize_remeasures_the_best_it_reports(setting, tmp_path):
+def test_optimize_remeasures_the_best_it_reports(setting, tmp_path, evaluator_plans_checked):
     world, records, _ = setting
     settings = OptimizeSettings(generations=3, seed=2, workers=1, ga=GAConfig(population_size=6, remeasure=2),
                                 fitness=FitnessConfig(cost="planning"))
@@ -221,9 +238,10 @@ def test_optimize_remeasures_the_best_it_reports(setting, tmp_path):
     assert result.reference == min(result.baselines, key=lambda n: (result.baselines[n].cost, n))
     beside = result.best_evaluation.extra["reference_cost"]
     assert beside > 0 and result.to_json()["reference"] == {"name": result.reference, "cost_beside_best": beside}
+    assert evaluator_plans_checked
 
 
-def test_a_capped_evaluation_stops_early_at_the_cap(setting):
+def test_a_capped_evaluation_stops_early_at_the_cap(setting, evaluator_plans_checked):
     world, records, _ = setting
     tasks = tasks_from_history(records)
     model = ExecutionCostModel.learn(records, world)
@@ -231,6 +249,7 @@ def test_a_capped_evaluation_stops_early_at_the_cap(setting):
     hierarchy = baseline_hierarchies(evaluator.plan_world)["rooms"]
     full = evaluator.evaluate(hierarchy)
     assert not full.extra.get("capped") and full.cost > 0
+    assert len(evaluator_plans_checked) == sum(t["status"] == "solved" for t in full.extra["tasks"]) > 0
     assert not evaluator.evaluate(hierarchy, cap=100 * full.cost).extra.get("capped")
     cut = evaluator.evaluate(hierarchy, cap=full.cost / 1000)
     assert cut.extra["capped"] and cut.cost == full.cost / 1000

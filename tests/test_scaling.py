@@ -11,6 +11,8 @@ import networkx as nx
 import numpy as np
 import pytest
 
+import independent as ind
+
 from elvira_pddl.campus import generate_campus
 from elvira_pddl.domains.compile import compile_ground
 from elvira_pddl.domains.semantics import InvalidPlan, simulate
@@ -85,18 +87,29 @@ def _scoped_verdict(world: World, goal, plan) -> bool:
     return True
 
 
+def _independent_verdict(world: World, goal, plan) -> bool:
+    try:
+        ind.check_world_plan(world, goal, plan)
+    except ind.PlanInvalid:
+        return False
+    return True
+
+
 @pytest.mark.parametrize("seed", [1, 2])
 def test_the_scoped_check_agrees_with_the_whole_problem(seed: int) -> None:
-    """Valid plans pass both; each mutation of them gets the same verdict from both (and UP's validator)."""
+    """Valid plans pass both; each mutation of them gets the same verdict from both (and UP's validator), and
+    from pyperplan on the full ground export."""
     tasks = random_tasks(WORLD, 3, np.random.default_rng(seed), max_boxes=3)
     agreed = rejected = 0
     for task in tasks:
         result = plan_task(WORLD, task.goal, ENGINE, rooms_hierarchy(WORLD), PlanMethod.HPWA, validate=False)
         assert result.solved
         assert _scoped_verdict(WORLD, task.goal, result.plan) and _full_verdict(WORLD, task.goal, result.plan)
+        ind.check_world_plan(WORLD, task.goal, result.plan, cost=result.cost)
         for variant in _mutations(result.plan)[:40]:
             verdict = _full_verdict(WORLD, task.goal, variant)
             assert _scoped_verdict(WORLD, task.goal, variant) == verdict, variant
+            assert _independent_verdict(WORLD, task.goal, variant) == verdict, variant
             agreed += 1
             rejected += not verdict
     assert agreed > 50 and rejected > 20
@@ -113,6 +126,7 @@ def test_a_box_the_plan_never_names_still_counts() -> None:
     goal = (("holding", under.id),)
     assert not _full_verdict(WORLD, goal, plan)
     assert not _scoped_verdict(WORLD, goal, plan)
+    assert not _independent_verdict(WORLD, goal, plan)
     scope = scope_problem(WORLD, goal, plan).problem
     assert on_top.id in scope.boxes and len(scope.locations) < len(WORLD.places)
 
@@ -127,6 +141,7 @@ def test_the_scope_is_small_on_a_large_world() -> None:
     assert scope.boxes == ()
     names = world.pddl_names()
     validate_with_up(scope, [tuple(names.get(x, x) for x in s) for s in result.plan])
+    ind.check_world_plan(world, goal, result.plan, cost=result.cost)
 
 
 def test_unknown_objects_in_a_plan_are_invalid() -> None:
