@@ -1,11 +1,13 @@
 """The box domain's task built straight into the compiled search (``planner.boxtask``) is the task
 ``sas.sas_task`` builds: the same compiled operators, initial state and goal, the same actions for every
-operator index, the same plans and counters; malformed problems are refused as ``sas_task`` refuses them."""
+operator index, the same plans and counters (each plan checked by pyperplan on the problem's PDDL); malformed
+problems are refused as ``sas_task`` refuses them."""
 
 from __future__ import annotations
 
 import dataclasses
 
+import independent as ind
 import pytest
 from hypothesis import HealthCheck, given, settings
 from test_engines import SOLVABLE, UNSOLVABLE
@@ -65,6 +67,8 @@ def test_random_problems_are_solved_as_the_sas_task_is(problem):
         assert result.stats["blind_expanded"] == reference.blind_expanded
         assert result.planner_cost == reference.cost
         assert result.plan == [tuple(reference_task.operators[i].name.split()) for i in reference.plan]
+        if result.solved:
+            ind.check_problem_plan(problem, result.plan)
 
 
 def test_a_cached_task_serves_other_initial_states_and_goals():
@@ -87,6 +91,7 @@ def test_many_boxes_and_stacks_compile_to_the_sas_task():
     _check_same_task(problem)
     result = InProcessEngine(exact=True).solve(problem)
     assert result.solved
+    ind.check_problem_plan(problem, result.plan)
 
 
 @pytest.mark.parametrize("change, message", [

@@ -6,6 +6,7 @@ import copy
 import json
 from pathlib import Path
 
+import independent as ind
 import pytest
 from click.testing import CliRunner
 
@@ -193,3 +194,4 @@ def test_plan_with_the_site_hierarchy(tmp_path: Path, campus: World) -> None:
     out = json.loads(result.output)
     assert out["status"] == "solved" and out["stats"]["validated"] == 1.0
     assert [lv["level"] for lv in out["levels"]] == [3, 2, 1, 0]
+    ind.check_world_plan(campus, [("box-at", "b1", "bld1-f2-r3-c")], out["plan"], cost=out["cost"])

@@ -15,7 +15,8 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli import main
 from elvira_pddl.generator import generate_world
-from elvira_pddl.world import save_world
+from elvira_pddl.tasks import load_tasks
+from elvira_pddl.world import World, load_world, save_world
 
 if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path
     sys.path.insert(0, str(Path(__file__).parent))
@@ -272,14 +273,17 @@ def test_plan_text_output_one_action_a_line(tmp_path):
         assert len(info) == 1 and info[0].startswith("; cost ") and f"{len(lines)} actions" in info[0]
         out = json.loads(cli("plan", TINY, "--goal", "(box-at b2 r2-p2)", "--json", *options).stdout)
         assert lines == ["(" + " ".join(step) + ")" for step in out["plan"]]
-        ind.simulate_world_plan(json.loads(TINY.read_text()), [line[1:-1].split() for line in lines],
-                                [("box-at", "b2", "r2-p2")])
+        ind.check_world_plan(load_world(TINY), [("box-at", "b2", "r2-p2")], [line[1:-1].split() for line in lines],
+                             cost=out["cost"])
 
 
 def test_plan_from_a_task_file():
     result = cli("plan", TINY, "--tasks", TINY_TASKS, "--task", "t2-goto-r1-p2")
     assert result.exit_code == 0
     assert result.stdout.splitlines()[-1].endswith(" r1-p2)")
+    world = load_world(TINY)
+    task = next(t for t in load_tasks(TINY_TASKS, world) if t.name == "t2-goto-r1-p2")
+    ind.check_world_plan(world, task.goal, [line[1:-1].split() for line in result.stdout.splitlines()])
 
 
 def test_plan_text_is_readable_with_ids_that_are_not_pddl_names(tmp_path):
@@ -294,3 +298,6 @@ def test_plan_text_is_readable_with_ids_that_are_not_pddl_names(tmp_path):
     for line in result.stdout.splitlines():
         m = ACTION_LINE.match(line)
         assert m and len(m.group(2).split()) == ARITY[m.group(1)], line
+    out = json.loads(cli("plan", path, "--goal", "(robot-at at)", "--json").stdout)
+    assert out["status"] == "solved" and len(out["plan"]) == len(result.stdout.splitlines())
+    ind.check_world_plan(World.from_dict(data), [("robot-at", "at")], out["plan"], cost=out["cost"])

@@ -7,6 +7,7 @@ scan of the sorted nodes meets it, its cost the length in centimetres.
 
 from __future__ import annotations
 
+import independent as ind
 import numpy as np
 import pytest
 
@@ -132,7 +133,8 @@ def test_relevant_boxes_are_the_stacks_of_the_named_boxes():
 
 def test_plans_are_those_of_cold_caches_and_valid():
     """HPWA and flat plans on an unseen world, multi-box tasks included, are the same with warm caches as
-    after every cache was dropped; unified-planning's validator accepts each."""
+    after every cache was dropped; unified-planning's validator accepts each, and pyperplan on the full ground
+    export with the simulation from the world JSON (``independent.check_world_plan``)."""
     w = generate_world(16, 77, n_boxes=10)
     rng = np.random.default_rng(5)
     tasks = random_tasks(w, 4, rng) + random_tasks(w, 3, rng, max_boxes=4)
@@ -155,6 +157,9 @@ def test_plans_are_those_of_cold_caches_and_valid():
     cold = plans()
     warm = plans()
     assert warm == cold
+    goals = {task.name: task.goal for task in tasks}
+    for name, _, plan in cold:
+        ind.check_world_plan(w, goals[name], plan)
 
 
 def test_sas_task_without_mutexes_differs_only_there(world):

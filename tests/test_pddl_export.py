@@ -12,7 +12,7 @@ from click.testing import CliRunner
 
 from elvira_pddl.cli import main
 from elvira_pddl.generator import generate_world
-from elvira_pddl.world import save_world
+from elvira_pddl.world import World, save_world
 
 if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path
     sys.path.insert(0, str(Path(__file__).parent))
@@ -222,3 +222,8 @@ def test_names_json_covers_every_object_with_a_group_named_like_a_box(tmp_path):
         assert name in names, name
     result = cli("plan", world, "--goal", "(box-at b1 r2-p2)", "--hierarchy", str(hierarchy))
     assert result.exit_code == 0, result.stderr
+    planned = cli("plan", world, "--goal", "(box-at b1 r2-p2)", "--hierarchy", str(hierarchy), "--json")
+    assert planned.exit_code == 0, planned.stderr
+    out = json.loads(planned.stdout)
+    assert [line[1:-1].split() for line in result.stdout.splitlines()] == out["plan"]
+    ind.check_world_plan(World.from_dict(tiny), [("box-at", "b1", "r2-p2")], out["plan"], cost=out["cost"])

@@ -8,6 +8,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import independent as ind
 import pytest
 from click.testing import CliRunner
 
@@ -60,6 +61,9 @@ def test_the_keys_are_the_same_solved_or_not(method, engine, tmp_path):
                                   "--method", method, "--engine", engine, "--json"])
     assert solved.exit_code == 0
     _check(json.loads(solved.stdout))
+    out = json.loads(solved.stdout)
+    ind.check_world_plan(load_world(ROOT / "problems" / "tiny.json"), [("on", "b1", "b3")], out["plan"],
+                         cost=out["cost"])
     unsolvable = runner.invoke(main, ["plan", str(_island(tmp_path)), "--goal", "(robot-at r2-p2)",
                                       "--method", method, "--engine", engine, "--json"])
     assert unsolvable.exit_code == 1

@@ -48,6 +48,7 @@ def test_plan_json(toy: tuple[Path, Path, Path]) -> None:
     assert {"status", "plan", "cost", "planning_time_s", "cpu_time_s", "stats", "method", "levels",
             "message"} <= set(data)
     assert data["status"] == "solved" and data["method"] == "flat" and data["cost"] == len(data["plan"])
+    validate_pddl_plan(d, p, data["plan"])
 
 
 def test_unsolvable_exit_1(tmp_path: Path) -> None:
@@ -99,6 +100,9 @@ def test_plan_imports_neither_unified_planning_nor_networkx(toy: tuple[Path, Pat
             "print(code, 'unified_planning' in sys.modules, 'networkx' in sys.modules, file=sys.stderr)\n")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
     assert run.stderr.strip().splitlines()[-1] == "0 False False"
+    steps = [line[1:-1].split() for line in run.stdout.splitlines() if LINE.match(line)]
+    assert steps and run.stdout.splitlines()[-1] == f"; cost = {len(steps)} (unit cost)"
+    validate_pddl_plan(d, p, steps)
 
 
 def test_export_prune(tmp_path: Path) -> None:
