@@ -1,5 +1,5 @@
-"""Shared fixtures: small generated worlds and hand-made ones; the GA's fitness with its plans checked
-independently (``independent.check_world_plan``)."""
+"""Shared fixtures: small generated worlds and hand-made ones; the GA's fitness and the history simulator with
+their plans checked independently (``independent.check_world_plan``)."""
 
 from __future__ import annotations
 
@@ -81,6 +81,19 @@ def evaluator_plans_checked(monkeypatch) -> Iterator[list]:
         return result
 
     monkeypatch.setattr(HierarchyEvaluator, "plan", plan)
+    yield checked
+
+
+@pytest.fixture
+def simulator_plans_checked(monkeypatch) -> Iterator[list]:
+    """Every plan ``methods.make_planner``'s planners give (the planner of ``history generate``) is checked
+    independently on the world and goal it was made for; yields the list of checked plans."""
+    from elvira_pddl import methods
+
+    checked: list = []
+    original = methods.make_planner
+    monkeypatch.setattr(methods, "make_planner",
+                        lambda *args, **kwargs: ind.checked_planner(original(*args, **kwargs), checked))
     yield checked
 
 

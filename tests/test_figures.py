@@ -8,6 +8,7 @@ import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import independent as ind
 import pytest
 from click.testing import CliRunner
 
@@ -264,6 +265,8 @@ def test_world_render_from_the_command_line_with_a_plan(tmp_path):
     planned = runner.invoke(main, ["plan", world, "--tasks", str(ROOT / "problems" / "tiny-tasks.json"),
                                    "--task", "t3-fetch-b2-to-r2-d0", "--json"])
     assert planned.exit_code == 0
+    out = json.loads(planned.stdout)
+    ind.check_world_plan(load_world(world), [("box-at", "b2", "r2-d0")], out["plan"], cost=out["cost"])
     (tmp_path / "plan.json").write_text(planned.stdout)
     for suffix in (".png", ".svg"):
         out = tmp_path / f"w{suffix}"

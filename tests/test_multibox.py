@@ -93,7 +93,7 @@ def test_exactly_k_boxes_and_only_one_box_kinds_by_default() -> None:
         random_tasks(OFFICE, 1, np.random.default_rng(1), max_boxes=11)
 
 
-def test_tasks_generate_and_history_max_boxes(tmp_path: Path) -> None:
+def test_tasks_generate_and_history_max_boxes(tmp_path: Path, simulator_plans_checked: list) -> None:
     world = tmp_path / "w.json"
     save_world(OFFICE, world)
     out = tmp_path / "t.json"
@@ -109,6 +109,7 @@ def test_tasks_generate_and_history_max_boxes(tmp_path: Path) -> None:
     records = read_history(history).records
     assert len(records) == 6 and max(len(r.goal) for r in records) >= 2
     assert all(r.outcome == "success" for r in records)
+    assert simulator_plans_checked, "the runs planned"
 
 
 # --------------------------------------------------------------------- plan improvement

@@ -186,7 +186,7 @@ def test_optimize_cli_errors(setting, tmp_path):
     assert resume.exit_code == 2 and "no checkpoint" in resume.stderr
 
 
-def test_history_generate_cli(tmp_path, setting):
+def test_history_generate_cli(tmp_path, setting, simulator_plans_checked):
     _, _, folder = setting
     out = tmp_path / "gen.jsonl"
     truth = tmp_path / "truth.json"
@@ -197,6 +197,7 @@ def test_history_generate_cli(tmp_path, setting):
     records = read_history(out)
     assert len(records.records) == 4 and not records.problems
     assert all(r.outcome == "success" for r in records.records)
+    assert len(simulator_plans_checked) == sum(bool(r.actions) for r in records.records)
     assert truth.exists()
     bad = CliRunner().invoke(main, ["history", "generate", str(folder / "w.json"), "--runs", "1", "--seed", "1",
                                     "--out", str(out)])

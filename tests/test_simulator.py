@@ -7,6 +7,7 @@ import itertools
 import networkx as nx
 import numpy as np
 import pytest
+from independent import check_world_plan, checked_planner
 from worlds import two_rooms as _two_rooms
 
 from elvira_pddl.domains.problem import Action, Atom
@@ -71,6 +72,7 @@ def test_navigation_moves_robot_and_times_moves_exactly() -> None:
     world = two_rooms()
     run = execute(world, navigate(world, "b2"), UNIT)
     assert run.world.robot == "b2" and world.robot == "a1"
+    check_world_plan(world, [("robot-at", "b2")], navigate(world, "b2"))
     assert run.durations == pytest.approx([8.0, 20.0, 8.0])
     assert run.total_s == pytest.approx(36.0)
     assert run.world.version == world.version + 1
@@ -95,6 +97,7 @@ def test_stacking_plan_moves_boxes() -> None:
     assert world.boxes["x2"].on == "x1"  # the input world is untouched
     assert run.durations[0] == 12.0 and run.durations[-1] == 11.0
     assert goal_holds(run.world, [("on", "x2", "y1"), ("clear", "x1"), ("robot-at", "b2")])
+    check_world_plan(world, [("on", "x2", "y1"), ("clear", "x1"), ("robot-at", "b2")], CARRY_X2)
 
 
 def test_pick_up_and_put_down() -> None:
@@ -102,6 +105,7 @@ def test_pick_up_and_put_down() -> None:
                            ("put-down", "x1", "a2")]
     run = execute(two_rooms(), plan, UNIT)
     assert run.world.boxes["x1"].at == "a2" and run.world.boxes["x2"].at == "a1"
+    check_world_plan(two_rooms(), [("box-at", "x1", "a2"), ("box-at", "x2", "a1"), ("on-floor", "x2")], plan)
     assert run.world.boxes["x2"].on is None and run.durations == pytest.approx([12.0, 9.0, 8.0, 8.0, 9.0])
 
 
@@ -228,8 +232,9 @@ TASKS = [
 
 def test_generate_history_is_seeded_and_consistent(tmp_path) -> None:
     world, truth = two_rooms(), TrueDurations.random(two_rooms(), np.random.default_rng(5))
-    records = generate_history(world, TASKS, 40, np.random.default_rng(9), simple_planner, truth,
-                               start_t=1000.0, gap_s=60.0)
+    checked: list = []  # every plan the runs execute, checked independently on the world it was made for
+    records = generate_history(world, TASKS, 40, np.random.default_rng(9), checked_planner(simple_planner, checked),
+                               truth, start_t=1000.0, gap_s=60.0)
     again = generate_history(world, TASKS, 40, np.random.default_rng(9), simple_planner, truth,
                              start_t=1000.0, gap_s=60.0)
     assert records == again and len(records) == 40
@@ -237,6 +242,7 @@ def test_generate_history_is_seeded_and_consistent(tmp_path) -> None:
     for before, after in itertools.pairwise(records):
         assert after.t == pytest.approx(before.t + before.duration_s + 60.0)
     assert {r.outcome for r in records} == {"success"}
+    assert len(checked) == sum(bool(r.actions) for r in records) > 0
     stacked = [r for r in records if r.task == "x2-on-y1"]
     assert stacked[0].actions and [a.action[0] for a in stacked[0].actions][-1] == "stack"
     assert all(not r.actions for r in stacked[1:])  # the goal holds from then on

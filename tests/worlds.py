@@ -15,16 +15,17 @@ from elvira_pddl.methods import make_planner
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.world import World, save_world
+from independent import checked_planner
 
 
 def saved_history(folder: Path, rooms: int, world_seed: int, tasks: int) -> tuple[World, list[HistoryRecord]]:
-    """A generated world of ``rooms`` rooms and 4 boxes, 12 simulated runs of ``tasks`` random tasks, saved as
-    ``folder/w.json`` and ``folder/h.jsonl``."""
+    """A generated world of ``rooms`` rooms and 4 boxes, 12 simulated runs of ``tasks`` random tasks (each plan
+    checked independently), saved as ``folder/w.json`` and ``folder/h.jsonl``."""
     world = generate_world(rooms, world_seed, n_boxes=4)
     rng = np.random.default_rng(3)
     drawn = random_tasks(world, tasks, rng)
     truth = TrueDurations.random(world, rng)
-    records = generate_history(world, drawn, 12, rng, make_planner(get_engine("fast")), truth)
+    records = generate_history(world, drawn, 12, rng, checked_planner(make_planner(get_engine("fast"))), truth)
     save_world(world, folder / "w.json")
     write_history(folder / "h.jsonl", records)
     return world, records
