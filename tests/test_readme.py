@@ -5,7 +5,8 @@ folder that sees the repository's ``problems/``; so is the ``elvira-pddl`` comma
 Commands that run long get a smaller budget (``CHEAPER``: same command, fewer runs or generations); a command
 ending in ``> FILE`` has its stdout saved to FILE. The JSON
 samples of the file formats are loaded by the loaders they document, and the task sample is planned on the world
-sample with the hierarchy sample.
+sample with the hierarchy sample. Every plan a ``plan`` or ``pddl plan`` command prints is checked independently
+(``independent.check_world_plan``; unified-planning's validator on the original PDDL files for ``pddl plan``).
 """
 
 from __future__ import annotations
@@ -17,11 +18,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import independent as ind
 import pytest
 
 from elvira_pddl.hierarchy.builders import load_hierarchy
-from elvira_pddl.tasks import load_tasks
-from elvira_pddl.world import World
+from elvira_pddl.tasks import load_tasks, parse_atom
+from elvira_pddl.world import World, load_world
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the shared data beside the repository (benchmark maps, Taskography problems), which some commands use
@@ -51,12 +53,46 @@ def _first_line_command() -> str:
     return first.split("&&")[-1].strip().removeprefix(".venv/bin/")
 
 
-def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    """Run one README command in ``cwd``; a trailing ``> FILE`` saves its stdout there, as a shell would."""
+def _argv(command: str, cwd: Path) -> list[str]:
+    """A README command as it is run in ``cwd``."""
     for long, short in CHEAPER.items():
         command = command.replace(long, short)
-    command = command.replace("/tmp/", f"{cwd}/tmp/").replace("../shared/", f"{SHARED}/")
-    argv = shlex.split(command)
+    return shlex.split(command.replace("/tmp/", f"{cwd}/tmp/").replace("../shared/", f"{SHARED}/"))
+
+
+def _option(argv: list[str], name: str) -> list[str]:
+    return [argv[i + 1] for i, x in enumerate(argv[:-1]) if x == name]
+
+
+def _check_printed_plan(command: str, run: subprocess.CompletedProcess[str], cwd: Path) -> None:
+    """A successful ``plan`` or ``pddl plan`` command's plan solves its task (checked independently)."""
+    argv = _argv(command, cwd)
+    if argv[-2:-1] == [">"]:
+        argv = argv[:-2]
+    steps = [line[1:-1].split() for line in run.stdout.splitlines() if line.startswith("(")]
+    if argv[1:3] == ["pddl", "plan"]:
+        from elvira_pddl.pddl.validate import validate_pddl_plan
+
+        validate_pddl_plan(cwd / argv[3], cwd / argv[4], steps)
+        return
+    if argv[1] != "plan":
+        return
+    world = load_world(cwd / argv[2])
+    goal = [parse_atom(text, world) for text in _option(argv, "--goal")]
+    for tasks, name in zip(_option(argv, "--tasks"), _option(argv, "--task")):
+        goal += next(t.goal for t in load_tasks(cwd / tasks, world) if t.name == name)
+    assert goal, command
+    if "--json" in argv:
+        out = json.loads(run.stdout)
+        ind.check_world_plan(world, goal, out["plan"], cost=out["cost"])
+    else:
+        assert steps, run.stdout
+        ind.check_world_plan(world, goal, steps)
+
+
+def _run(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """Run one README command in ``cwd``; a trailing ``> FILE`` saves its stdout there, as a shell would."""
+    argv = _argv(command, cwd)
     assert argv[0] == "elvira-pddl"
     target = None
     if len(argv) > 2 and argv[-2] == ">":
@@ -84,6 +120,7 @@ def test_first_line_command(scratch: Path) -> None:
     run = _run(_first_line_command(), scratch)
     assert run.returncode == 0, run.stderr
     assert run.stdout.startswith("(")
+    _check_printed_plan(_first_line_command(), run, scratch)
 
 
 @pytest.mark.parametrize("index", range(len(_command_blocks())))
@@ -94,6 +131,7 @@ def test_command_block(scratch: Path, index: int) -> None:
     for command in block:
         run = _run(command, scratch)
         assert run.returncode == 0, f"{command}: {run.stderr}"
+        _check_printed_plan(command, run, scratch)
 
 
 def test_file_samples_load_and_plan(tmp_path: Path) -> None:
@@ -106,6 +144,7 @@ def test_file_samples_load_and_plan(tmp_path: Path) -> None:
     tasks = load_tasks(tmp_path / "tasks.json", world)
     hierarchy = load_hierarchy(world, tmp_path / "hierarchy.json")
     assert tasks and hierarchy.depth >= 2
-    run = _run(f"elvira-pddl plan world.json --tasks tasks.json --task {tasks[0].name} --hierarchy hierarchy.json",
-               tmp_path)
+    command = f"elvira-pddl plan world.json --tasks tasks.json --task {tasks[0].name} --hierarchy hierarchy.json"
+    run = _run(command, tmp_path)
     assert run.returncode == 0, run.stderr
+    _check_printed_plan(command, run, tmp_path)
