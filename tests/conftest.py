@@ -60,7 +60,7 @@ def small_world() -> World:
 
 if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path
     sys.path.insert(0, str(Path(__file__).parent))
-import independent as ind  # noqa: E402
+import independent as ind
 
 
 @pytest.fixture

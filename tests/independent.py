@@ -318,15 +318,15 @@ def full_export(world, goal: Iterable[Sequence[str]]) -> tuple[str, str, dict[st
     (PDDL name -> world id), as ``export WORLD --goal ... --no-costs`` writes them; once per world and goal."""
     from elvira_pddl.domains.compile import compile_ground
 
-    goal = tuple(tuple(a) for a in goal)
-    key = hashlib.sha256(json.dumps([world.to_dict(), goal], sort_keys=True).encode()).hexdigest()
+    atoms = tuple(tuple(str(x) for x in a) for a in goal)
+    key = hashlib.sha256(json.dumps([world.to_dict(), atoms], sort_keys=True).encode()).hexdigest()
     if key not in _EXPORT_CACHE:
-        compiled = compile_ground(world, goal, use_costs=False)
+        compiled = compile_ground(world, atoms, use_costs=False)
         _EXPORT_CACHE[key] = (*strips_texts(compiled.problem), dict(compiled.to_id))
     return _EXPORT_CACHE[key]
 
 
-def scope_export(world, goal: Iterable[Sequence[str]], plan: list[Step]) -> tuple[str, str, dict[str, str]]:
+def scope_export(world, goal: Iterable[Sequence[str]], plan: Sequence[Step]) -> tuple[str, str, dict[str, str]]:
     """The STRIPS export of the ground problem restricted to the plan's scope (``plans.check.scope_problem``: the
     places and stacks the plan and the goal name; the same verdict as the full problem), for worlds too big to
     ground whole."""

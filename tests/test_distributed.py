@@ -95,9 +95,11 @@ class _Killer:
 optimize_run_open = optimize_run.open_evaluator
 
 
-def test_local_pool_local_1_and_local_2_with_a_killed_worker_give_the_same_run(setting, monkeypatch) -> None:
+def test_local_pool_local_1_and_local_2_with_a_killed_worker_give_the_same_run(setting, monkeypatch,
+                                                                           evaluator_plans_checked) -> None:
     world, records, _ = setting
     reference = run_optimize(world, records, _settings(None))
+    assert evaluator_plans_checked, "the in-process run's fitness plans are checked; the cluster runs must match it"
     bests = [r.best_cost for r in reference.records]
     assert bests == sorted(bests, reverse=True) and bests[-1] < bests[0], "the best improves: a meaningful run"
     one = run_optimize(world, records, _settings("local:1"))

@@ -4,6 +4,7 @@ its fallbacks, its bounds, the SAS+ task it shares with the Fast Downward path, 
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import subprocess
 import sys
@@ -308,10 +309,16 @@ def test_the_in_process_and_fast_engines_do_not_import_unified_planning():
             "from elvira_pddl.planner.registry import get_engine\n"
             "p = PlanningProblem('t', ('a', 'b'), (('a', 'b', 5),), ('x',), 'a', (('x', 'a'),), (),\n"
             "                    (('box-at', 'x', 'b'),))\n"
-            "assert get_engine('inprocess').solve(p).solved and get_engine('fast').solve(p).solved\n"
-            "print('unified_planning' in sys.modules)\n")
+            "a, b = get_engine('inprocess').solve(p), get_engine('fast').solve(p)\n"
+            "assert a.solved and b.solved\n"
+            "print('unified_planning' in sys.modules)\n"
+            "print(repr(a.plan)); print(repr(b.plan))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    flag, *plans = out.stdout.strip().splitlines()
+    assert flag == "False"
+    problem = PlanningProblem("t", ("a", "b"), (("a", "b", 5),), ("x",), "a", (("x", "a"),), (), (("box-at", "x", "b"),))
+    for plan in plans:
+        ind.check_problem_plan(problem, ast.literal_eval(plan))
 
 
 @needs_native

@@ -7,11 +7,10 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import independent as ind
 import networkx as nx
 import numpy as np
 import pytest
-
-import independent as ind
 
 from elvira_pddl.campus import generate_campus
 from elvira_pddl.domains.compile import compile_ground

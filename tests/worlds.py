@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from independent import checked_planner
 
 from elvira_pddl.execution.history_gen import generate_history
 from elvira_pddl.execution.truth import TrueDurations
@@ -15,7 +16,6 @@ from elvira_pddl.methods import make_planner
 from elvira_pddl.planner.registry import get_engine
 from elvira_pddl.taskgen import random_tasks
 from elvira_pddl.world import World, save_world
-from independent import checked_planner
 
 
 def saved_history(folder: Path, rooms: int, world_seed: int, tasks: int) -> tuple[World, list[HistoryRecord]]:
