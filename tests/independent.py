@@ -330,9 +330,13 @@ def scope_export(world, goal: Iterable[Sequence[str]], plan: Sequence[Step]) -> 
     """The STRIPS export of the ground problem restricted to the plan's scope (``plans.check.scope_problem``: the
     places and stacks the plan and the goal name; the same verdict as the full problem), for worlds too big to
     ground whole."""
+    from elvira_pddl.domains.semantics import InvalidPlan
     from elvira_pddl.plans.check import scope_problem
 
-    scoped = scope_problem(world, [tuple(a) for a in goal], [tuple(s) for s in plan])
+    try:
+        scoped = scope_problem(world, [tuple(a) for a in goal], [tuple(s) for s in plan])
+    except InvalidPlan as exc:  # a step that names no action or object of the world has no scope
+        raise PlanInvalid(str(exc)) from None
     return (*strips_texts(scoped.problem), dict(scoped.to_id))
 
 
