@@ -282,9 +282,10 @@ def simulate_world_plan(world_json: dict, plan: Iterable[Step], goal: Iterable[S
 
 
 # --------------------------------------------------------------------------- the shared checks of accepted plans
-#: above this many ground operators pyperplan's full grounding takes over half a second (once per world and goal):
-#: a world's plan is then checked on its scope, a ``PlanningProblem``'s plan by tarski (which grounds only the steps)
-PYPERPLAN_MAX_OPERATORS = 50_000
+#: above this many ground operators pyperplan's full grounding takes over a fifth of a second (once per world and
+#: goal): a world's plan is then checked on its scope, a ``PlanningProblem``'s plan by tarski (which grounds only
+#: the plan's steps)
+PYPERPLAN_MAX_OPERATORS = 20_000
 _EXPORT_CACHE: dict[str, tuple[str, str, dict[str, str]]] = {}
 
 
@@ -306,7 +307,8 @@ def check_problem_plan(problem, plan: Iterable[Step], tarski: bool = False) -> N
     as well with ``tarski`` (or instead, when the problem is too big to ground whole)."""
     steps = [tuple(s) for s in plan]
     domain, text = strips_texts(problem)
-    big = _operator_estimate(len(problem.locations), len(problem.edges), len(problem.boxes)) > PYPERPLAN_MAX_OPERATORS
+    grounded = _operator_estimate(len(problem.locations), len(problem.edges), len(problem.boxes))
+    big = grounded > PYPERPLAN_MAX_OPERATORS
     if not big:
         validate_pyperplan(domain, text, steps)
     if tarski or big:
