@@ -20,6 +20,11 @@ mean over the variants. OpenCV runs on one thread, so that CPU time is the work 
 
 ``--param NAME=VALUE`` overrides a field of ``SegmentationParams`` (the ablations of docs/anchoring.md).
 
+``--json FILE`` also writes every score (written atomically): ``{"furnished", "seed", "params", "maps": {NAME:
+SCORE}, "variants": {VARIANT: {NAME: SCORE}}}`` with ``SCORE = {"precision", "recall", "segments", "rooms",
+"cpu"}`` (percent, counts, CPU seconds); ``bench/segmentation_diff.py A.json B.json`` puts two such files side by
+side, per map and per variant (the ablations' tables).
+
 ``--large SIZE`` scores one SIZE x SIZE map instead: a mosaic (``elvira_pddl.anchoring.mosaic``) of the maps,
 ``--gap`` pixels apart (default 20, 1 m), scored against the same mosaic of their ground truths, and ends with
 ``RESULT large=<SIZE> precision=<%> recall=<%> rooms=<segments>/<rooms> working_resolution=<m per pixel>
@@ -61,6 +66,7 @@ from elvira_pddl.anchoring.scoring import (
 )
 from elvira_pddl.anchoring.variants import Variant, standard_variants
 from elvira_pddl.errors import BadInput, ElviraError
+from elvira_pddl.fileio import write_json_atomic
 from elvira_pddl.progress import Progress, progress_style
 
 GT_SUFFIX = "_gt_segmentation.png"
@@ -185,6 +191,12 @@ def run_large(pairs: list[tuple[str, Path, Path]], size: int, gap: int, resoluti
             f"cpu={cpu:.1f} max_rss_mb={peak:.0f}")
 
 
+def score_record(score: MapScore) -> dict[str, float]:
+    """One score as ``--json`` writes it."""
+    return {"precision": round(score.precision, 3), "recall": round(score.recall, 3), "segments": score.segments,
+            "rooms": score.rooms, "cpu": round(score.cpu, 4)}
+
+
 def mean(values: list[float]) -> float:
     return sum(values) / len(values)
 
@@ -207,6 +219,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--large", type=int, metavar="SIZE",
                         help="score one SIZE x SIZE mosaic of the maps instead (see the module doc)")
     parser.add_argument("--gap", type=int, default=20, help="pixels between the tiles of --large (default 20)")
+    parser.add_argument("--json", type=Path, metavar="FILE",
+                        help="also write every score, per map and per variant, to FILE (see the module doc)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)  # CPU time is the measure on a shared machine: no OpenCV worker threads spinning
@@ -229,6 +243,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return exc.exit_code
         return 0
+    names = [name for name, _, _ in pairs]
     plain: list[MapScore] = []
     robust: dict[str, list[MapScore]] = {}
     variants = standard_variants() if args.robustness else {}
@@ -267,10 +282,20 @@ def main(argv: list[str] | None = None) -> int:
     line = f"RESULT maps={len(plain)} precision={mean([s.precision for s in plain]):.1f} " \
            f"recall={mean([s.recall for s in plain]):.1f} "
     if robust:
-        variants = [r for runs in robust.values() for r in runs]
-        line += f"robust_precision={mean([r.precision for r in variants]):.1f} " \
-                f"robust_recall={mean([r.recall for r in variants]):.1f} variants={len(robust)} "
+        scored = [r for runs in robust.values() for r in runs]
+        line += f"robust_precision={mean([r.precision for r in scored]):.1f} " \
+                f"robust_recall={mean([r.recall for r in scored]):.1f} variants={len(robust)} "
     print(line + f"seconds_per_map={mean([s.seconds for s in plain]):.2f} cpu_per_map={mean([s.cpu for s in plain]):.2f}")
+    if args.json is not None:
+        record = {"furnished": args.furnished, "seed": args.seed, "params": args.param,
+                  "maps": {name: score_record(s) for name, s in zip(names, plain)},
+                  "variants": {vname: {name: score_record(r) for name, r in zip(names, runs)}
+                               for vname, runs in robust.items()}}
+        try:
+            write_json_atomic(args.json, record)
+        except ElviraError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return exc.exit_code
     return 0
 
 
