@@ -18,7 +18,9 @@ exceeds the opening's length by ``jamb_extent``.
   closed. Gaps narrower than ``min_passage`` are holes in a wall and always closed.
 - ``merge_continuations`` merges two segments along a border (at least ``min_passage`` long) that is no
   doorway: the space widens on neither side (the segmentation cut a corridor or an open space where no doorway
-  is, typically because the corridor's width changes elsewhere and the level tree made two cores in it), or it
+  is, typically because the corridor's width changes elsewhere and the level tree made two cores in it; with
+  ``jamb_walls``, a side also counts as not widening when, seen from both sides, the space reaches past one end
+  of the border only, and less than a jamb's wall would: a bump on a wall such as a pillar joined to it), or it
   does not widen on one side whose segment leads on to others (a corridor meeting a wider one at a junction or
   a corner where its width steps). A dead end entered at its full width (a narrow room, a bay) is kept.
 """
@@ -56,6 +58,12 @@ def side_extent(seed: np.ndarray, side: np.ndarray, offset_px: float, dist: np.n
     that space behind a thin wall (or another part of the same region) is not seen through the wall. ``dist``
     is ``seed_distance(seed)`` when the caller has it already.
     """
+    return extent_px(side_ring(seed, side, offset_px, dist))
+
+
+def side_ring(seed: np.ndarray, side: np.ndarray, offset_px: float, dist: np.ndarray | None = None) -> np.ndarray:
+    """The pixels of ``side`` at ``offset_px`` from ``seed`` (within a pixel and a half) that ``side`` connects
+    to it through pixels within ``offset_px`` of it (``side_extent`` measures their extent)."""
     if dist is None:
         dist = seed_distance(seed)
     near = side & (dist <= offset_px)
@@ -64,7 +72,31 @@ def side_extent(seed: np.ndarray, side: np.ndarray, offset_px: float, dist: np.n
     touching = np.zeros(count, bool)
     touching[parts[seed]] = True
     touching[0] = False
-    return extent_px(near & touching[parts] & (dist > offset_px - 1.5))
+    return near & touching[parts] & (dist > offset_px - 1.5)
+
+
+def end_reach(seed: np.ndarray, ring: np.ndarray) -> tuple[float, float]:
+    """How far (pixels) the pixels of ``ring`` reach past each end of the line of pixels ``seed``, measured along
+    the line's direction (its principal axis); 0 past an end that they do not pass, (0, 0) for an empty ring."""
+    rows, cols = np.nonzero(seed)
+    rr, rc = np.nonzero(ring)
+    if len(rows) < 2 or len(rr) == 0:
+        return 0.0, 0.0
+    points = np.stack([rows, cols], axis=1).astype(np.float64)
+    centre = points.mean(axis=0)
+    axis = np.linalg.svd(points - centre, full_matrices=False)[2][0]
+    along = (points - centre) @ axis
+    reach = (np.stack([rr, rc], axis=1) - centre) @ axis
+    return max(0.0, float(along.min() - reach.min())), max(0.0, float(reach.max() - along.max()))
+
+
+def jambed(reach: tuple[float, float], offset_px: float, widen_px: float) -> bool:
+    """Whether the space on one side of an opening, reaching ``reach`` pixels past its two ends at ``offset_px``
+    from it, shows door jambs: past both ends by half of ``widen_px`` (a wall on both sides of the opening), or
+    past one end by at least ``offset_px - widen_px / 2`` (the jamb's wall runs on beside the space for the whole
+    offset, as a partition does beside a door in a room's corner). A bump on a wall (a pillar or a bin joined to
+    it, a cabinet) lets the space reach past one end by its own depth only."""
+    return min(reach) >= widen_px / 2 or max(reach) >= offset_px - widen_px / 2
 
 
 def seed_distance(seed: np.ndarray) -> np.ndarray:
@@ -284,7 +316,12 @@ def merge_continuations(
             if length < shortest or root(a) == root(b):
                 continue
             dist = seed_distance(seed)
-            narrow = [side_extent(seed, window == side, offset, dist) < length + widen for side in (a, b)]
+            rings = [side_ring(seed, window == side, offset, dist) for side in (a, b)]
+            narrow = [extent_px(ring) < length + widen for ring in rings]
+            if params.jamb_walls and not all(narrow) and not any(
+                    jambed(end_reach(seed, ring), offset, widen) for ring in rings):
+                # the space widens past a bump on a wall, not past door jambs: a cut, as if it widened nowhere
+                narrow = [True, True]
             # a side that keeps the border's width continues the space beyond when it leads on to other
             # segments (a corridor), not when it is a dead end (a narrow room or bay entered at full width)
             leads_on = params.join_branches and any(

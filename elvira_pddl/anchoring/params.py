@@ -91,6 +91,13 @@ class SegmentationParams:
     #: behind it. Measured and left off: +0.6-0.7 precision on one map (a hall's corridor stub kept apart from a
     #: room), -0.6-0.7 recall on another, no gain over the robustness variants (-0.1 recall).
     corridor_side: bool = False
+    #: A border across which the space widens is only a doorway when, seen from one side at least, the space at
+    #: ``jamb_offset`` reaches past both of its ends by half of ``jamb_extent`` (jambs at both ends) or past one
+    #: end by at least ``jamb_offset`` less half of ``jamb_extent`` (one jamb whose wall runs on beside the space,
+    #: a door in a room's corner); otherwise the widening comes from a bump on a wall (a pillar or a bin that a
+    #: turned or coarse grid joins to the wall, a cabinet) and the border is merged as a cut. Off: any widening by
+    #: ``jamb_extent`` makes a doorway.
+    jamb_walls: bool = True
     #: Close a gap in a straight wall line (wall pieces at least ``sqrt(min_room_area)`` long on both sides of it,
     #: at most twice ``passage_max`` apart, the gap at most ``wall_thickness`` thick across, the free space on
     #: one side running along the wall past it) when a space beside it is a dead end that this gap alone opens,

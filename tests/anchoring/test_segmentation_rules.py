@@ -2,7 +2,8 @@
 doorway (``enclosed_areas``, off by default), a corridor opening into a hall and a T junction of two corridors
 (``branch_width``, off by default), a narrow aisle given up in the clean-up (``regrow_inside``), and a hall's
 segment reaching up a corridor to a room's door (``corridor_side``, off by default), and a room entered at its
-full width through a gap in a straight corridor wall (``wall_gap_rooms``, on by default)."""
+full width through a gap in a straight corridor wall (``wall_gap_rooms``, on by default), and a corridor cut at a
+pillar joined to its wall (``jamb_walls``, on by default)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from elvira_pddl.anchoring.gridmap import OccupancyGrid
 from elvira_pddl.anchoring.params import SegmentationParams
 from elvira_pddl.anchoring.rooms import border_pairs, distance_metres, segment_rooms, tidy
 from elvira_pddl.anchoring.wall_gaps import wall_gap_lines
+from elvira_pddl.anchoring.walls import AlignedFrame
 
 RES = 0.05
 
@@ -221,3 +223,90 @@ def test_a_hall_behind_a_wide_gap_in_a_corridor_wall_stays_open() -> None:
     narrow[_px(3.2) :, _px(8) : _px(10.8)] = False
     lines = wall_gap_lines(narrow, find_doorways(narrow, RES, SegmentationParams()), RES, SegmentationParams())
     assert lines[_px(3) : _px(3.2), _px(11.2) : _px(13.8)].any()
+
+
+_JAMB_WALLS, _NO_JAMB_WALLS = SegmentationParams(), replace(SegmentationParams(), jamb_walls=False)
+
+
+def _merged(labels: np.ndarray, params: SegmentationParams, a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """Whether ``merge_continuations`` gives the points ``a`` and ``b`` (x, y in metres) one segment."""
+    merged = merge_continuations(labels, border_pairs(labels), RES, params)
+    return bool(merged[_px(a[1]), _px(a[0])] == merged[_px(b[1]), _px(b[0])])
+
+
+def _corridor_with_bump(depth: float) -> np.ndarray:
+    """A 2.4 m corridor (y 1-3.4) cut in two segments at x = 6 m, where a 0.45 m wide bump ``depth`` deep stands
+    against its north wall (a pillar or a bin that the grid joins to the wall): the border runs from the bump's
+    tip to the south wall."""
+    labels = np.zeros((_px(4.4), _px(12)), np.uint16)
+    labels[_px(1) : _px(3.4), _px(0.5) : _px(6)] = 1
+    labels[_px(1) : _px(3.4), _px(6) : _px(11.5)] = 2
+    labels[_px(1) : _px(1 + depth), _px(5.55) : _px(6.45)] = 0  # the bump, centred on the cut
+    return labels
+
+
+def test_a_corridor_cut_at_a_bump_on_its_wall_is_merged() -> None:
+    # past the 0.6 m bump the corridor's space at 1 m from the 1.8 m border reaches 2.4 m across: it widens by
+    # more than ``jamb_extent`` on both sides, like a doorway's, but past one end only and by the bump's depth
+    labels = _corridor_with_bump(0.6)
+    assert _merged(labels, _JAMB_WALLS, (2, 2), (10, 2))
+    assert not _merged(labels, _NO_JAMB_WALLS, (2, 2), (10, 2))
+
+
+def test_a_door_in_a_rooms_corner_and_a_door_between_jambs_stay_doorways() -> None:
+    # two 4 m rooms side by side, y 1-5, with a 0.15 m partition at x = 5 m from y = 2.2 m down: the 1.2 m opening
+    # between them is flush with the north wall (one jamb on both sides), and the partition runs on for 2.8 m
+    corner = np.zeros((_px(6), _px(10.5)), np.uint16)
+    corner[_px(1) : _px(5), _px(1) : _px(5)] = 1
+    corner[_px(1) : _px(5), _px(5.15) : _px(9.15)] = 2
+    corner[_px(1) : _px(2.2), _px(5) : _px(5.15)] = 1
+    for params in (_JAMB_WALLS, _NO_JAMB_WALLS):
+        assert not _merged(corner, params, (3, 3), (7, 3))
+    # the same opening in the middle of the partition (jambs at both ends)
+    middle = corner.copy()
+    middle[_px(1) : _px(2.2), _px(5) : _px(5.15)] = 0
+    middle[_px(2.4) : _px(3.6), _px(5) : _px(5.15)] = 1
+    for params in (_JAMB_WALLS, _NO_JAMB_WALLS):
+        assert not _merged(middle, params, (3, 3), (7, 3))
+    # a stub of wall half across the corridor runs on past the space's reach at ``jamb_offset``: a jamb, the
+    # 1.2 m border beside it stays a doorway
+    assert not _merged(_corridor_with_bump(1.2), _JAMB_WALLS, (2, 2.8), (10, 2.8))
+
+
+def _bins_by_a_corridor_wall() -> np.ndarray:
+    """A 13 m corridor (y 4.575-6.925) between two rows of three offices with 0.9 m doors; two 0.45 m bins stand
+    0.05 m (a pixel) off its north wall, which a turned grid joins to the wall."""
+    free = np.zeros((_px(12), _px(14)), bool)
+    _box(free, 0.5, 0.5, 13.5, 11.5)
+    for y in (4.5, 7.0):
+        free[_px(y - 0.075) : _px(y + 0.075), :] = False
+        for x in (2.5, 6.75, 11.25):
+            _box(free, x - 0.45, y - 0.15, x + 0.45, y + 0.15)
+    for x in (4.5, 9.0):
+        free[:, _px(x - 0.075) : _px(x + 0.075)] &= np.arange(free.shape[0])[:, None] >= _px(4.5)
+        free[_px(7.0) :, _px(x - 0.075) : _px(x + 0.075)] = False
+    for x in (4.0, 9.5):
+        free[_px(4.625) : _px(5.075), _px(x) : _px(x + 0.45)] = False
+    return free
+
+
+def test_a_corridor_with_bins_by_its_wall_is_one_segment_however_the_map_is_turned() -> None:
+    drawn = _bins_by_a_corridor_wall()
+    corridor = [(1.5, 5.75), (6.75, 5.75), (12.5, 5.75)]
+    offices = [(2.5, 2.5), (6.75, 2.5), (11.25, 2.5), (2.5, 9), (6.75, 9), (11.25, 9)]
+    split_without = 0
+    for angle in (0.0, 23.0, 61.0):
+        frame = AlignedFrame.turning(drawn.shape, angle)
+        free = frame.to_canvas(drawn)
+        for params in (_JAMB_WALLS, _NO_JAMB_WALLS):
+            labels = segment_rooms(OccupancyGrid(free, RES), params).labels
+            found = []
+            for x, y in corridor + offices:
+                row, col = frame.canvas_point(y / RES, x / RES)
+                found.append(int(labels[round(row), round(col)]))
+            if params.jamb_walls:
+                assert len(set(found[:3])) == 1, (angle, found)
+                assert len(set(found)) == 1 + len(offices), (angle, found)  # every office apart
+            else:
+                split_without += len(set(found[:3])) > 1
+    assert split_without  # without the rule the corridor is cut at a bin at some angle
