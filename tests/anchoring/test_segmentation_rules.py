@@ -228,7 +228,7 @@ def test_a_hall_behind_a_wide_gap_in_a_corridor_wall_stays_open() -> None:
 _JAMB_WALLS, _NO_JAMB_WALLS = SegmentationParams(), replace(SegmentationParams(), jamb_walls=False)
 
 
-def _merged(labels: np.ndarray, params: SegmentationParams, a: tuple[float, float], b: tuple[float, float]) -> bool:
+def _one_segment(labels: np.ndarray, params: SegmentationParams, a: tuple[float, float], b: tuple[float, float]) -> bool:
     """Whether ``merge_continuations`` gives the points ``a`` and ``b`` (x, y in metres) one segment."""
     merged = merge_continuations(labels, border_pairs(labels), RES, params)
     return bool(merged[_px(a[1]), _px(a[0])] == merged[_px(b[1]), _px(b[0])])
@@ -245,12 +245,12 @@ def _corridor_with_bump(depth: float) -> np.ndarray:
     return labels
 
 
-def test_a_corridor_cut_at_a_bump_on_its_wall_is_merged() -> None:
+def test_a_corridor_cut_at_a_bump_on_its_wall_is_one_segment() -> None:
     # past the 0.6 m bump the corridor's space at 1 m from the 1.8 m border reaches 2.4 m across: it widens by
     # more than ``jamb_extent`` on both sides, like a doorway's, but past one end only and by the bump's depth
     labels = _corridor_with_bump(0.6)
-    assert _merged(labels, _JAMB_WALLS, (2, 2), (10, 2))
-    assert not _merged(labels, _NO_JAMB_WALLS, (2, 2), (10, 2))
+    assert _one_segment(labels, _JAMB_WALLS, (2, 2), (10, 2))
+    assert not _one_segment(labels, _NO_JAMB_WALLS, (2, 2), (10, 2))
 
 
 def test_a_door_in_a_rooms_corner_and_a_door_between_jambs_stay_doorways() -> None:
@@ -261,16 +261,16 @@ def test_a_door_in_a_rooms_corner_and_a_door_between_jambs_stay_doorways() -> No
     corner[_px(1) : _px(5), _px(5.15) : _px(9.15)] = 2
     corner[_px(1) : _px(2.2), _px(5) : _px(5.15)] = 1
     for params in (_JAMB_WALLS, _NO_JAMB_WALLS):
-        assert not _merged(corner, params, (3, 3), (7, 3))
+        assert not _one_segment(corner, params, (3, 3), (7, 3))
     # the same opening in the middle of the partition (jambs at both ends)
     middle = corner.copy()
     middle[_px(1) : _px(2.2), _px(5) : _px(5.15)] = 0
     middle[_px(2.4) : _px(3.6), _px(5) : _px(5.15)] = 1
     for params in (_JAMB_WALLS, _NO_JAMB_WALLS):
-        assert not _merged(middle, params, (3, 3), (7, 3))
+        assert not _one_segment(middle, params, (3, 3), (7, 3))
     # a stub of wall half across the corridor runs on past the space's reach at ``jamb_offset``: a jamb, the
     # 1.2 m border beside it stays a doorway
-    assert not _merged(_corridor_with_bump(1.2), _JAMB_WALLS, (2, 2.8), (10, 2.8))
+    assert not _one_segment(_corridor_with_bump(1.2), _JAMB_WALLS, (2, 2.8), (10, 2.8))
 
 
 def _bins_by_a_corridor_wall() -> np.ndarray:
