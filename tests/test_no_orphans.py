@@ -123,3 +123,32 @@ def test_the_time_limit_holds_for_the_whole_command(engine: str) -> None:
     elapsed = time.monotonic() - start
     assert run.returncode == 4, run.stderr
     assert elapsed < 2 + 1.5, f"{engine}: {elapsed:.2f} s for --timeout 2"
+
+
+_SWALLOWED = """
+import os, signal, time, weakref
+from elvira_pddl.cli.group import LazyGroup
+group = LazyGroup(name="t")
+@group.command()
+def go():
+    class Thing: pass
+    thing = Thing()
+    def callback(_ref):  # the signal's handler runs here, inside a weakref callback, where Python swallows errors
+        os.kill(os.getpid(), signal.SIG{name})
+        for _ in range(200_000): pass
+    ref = weakref.ref(thing, callback)
+    del thing
+    time.sleep(5)
+    print("finished as if never signalled")
+group.main(args=["go"])
+"""
+
+
+@pytest.mark.parametrize(("name", "code", "message"), [("TERM", 143, "terminated"), ("INT", 130, "interrupted")])
+def test_a_signal_landing_in_a_weakref_callback_still_stops_the_command(name: str, code: int, message: str) -> None:
+    start = time.perf_counter()
+    run = subprocess.run([sys.executable, "-c", _SWALLOWED.format(name=name)], capture_output=True, text=True,
+                         timeout=60, check=False)
+    assert run.returncode == code, run.stderr
+    assert run.stdout == "" and time.perf_counter() - start < 4.5
+    assert run.stderr.strip() == f"elvira-pddl: error: {message}"  # one line: no "Exception ignored" traceback
