@@ -128,6 +128,7 @@ def test_the_time_limit_holds_for_the_whole_command(engine: str) -> None:
 _SWALLOWED = """
 import os, signal, time, weakref
 from elvira_pddl.cli.group import LazyGroup
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal (started in the background, ignored)
 group = LazyGroup(name="t")
 @group.command()
 def go():
