@@ -20,7 +20,9 @@ exceeds the opening's length by ``jamb_extent``.
   doorway: the space widens on neither side (the segmentation cut a corridor or an open space where no doorway
   is, typically because the corridor's width changes elsewhere and the level tree made two cores in it; with
   ``jamb_walls``, a side also counts as not widening when, seen from both sides, the space reaches past one end
-  of the border only, and less than a jamb's wall would: a bump on a wall such as a pillar joined to it), or it
+  of the border only, and less than a jamb's wall would: a bump on a wall such as a pillar joined to it; with
+  ``passage_jambs``, also when it reaches past one end only across a passage that keeps the border's width on
+  both sides and leads on beyond it on both, a corridor cut where it bends), or it
   does not widen on one side whose segment leads on to others (a corridor meeting a wider one at a junction or
   a corner where its width steps). A dead end entered at its full width (a narrow room, a bay) is kept.
 """
@@ -90,13 +92,14 @@ def end_reach(seed: np.ndarray, ring: np.ndarray) -> tuple[float, float]:
     return max(0.0, float(along.min() - reach.min())), max(0.0, float(reach.max() - along.max()))
 
 
-def jambed(reach: tuple[float, float], offset_px: float, widen_px: float) -> bool:
+def jambed(reach: tuple[float, float], offset_px: float, widen_px: float, one_jamb: bool = True) -> bool:
     """Whether the space on one side of an opening, reaching ``reach`` pixels past its two ends at ``offset_px``
     from it, shows door jambs: past both ends by half of ``widen_px`` (a wall on both sides of the opening), or
     past one end by at least ``offset_px - widen_px / 2`` (the jamb's wall runs on beside the space for the whole
-    offset, as a partition does beside a door in a room's corner). A bump on a wall (a pillar or a bin joined to
-    it, a cabinet) lets the space reach past one end by its own depth only."""
-    return min(reach) >= widen_px / 2 or max(reach) >= offset_px - widen_px / 2
+    offset, as a partition does beside a door in a room's corner; not when ``one_jamb`` is false: across a
+    corridor's bend the outer wall runs on past one end as a jamb's would). A bump on a wall (a pillar or a bin
+    joined to it, a cabinet) lets the space reach past one end by its own depth only."""
+    return min(reach) >= widen_px / 2 or (one_jamb and max(reach) >= offset_px - widen_px / 2)
 
 
 def seed_distance(seed: np.ndarray) -> np.ndarray:
@@ -280,7 +283,10 @@ def merge_continuations(
     level tree's own test for a passage, ``leveltree.CoreSelector.is_room``) when ``params.branch_width`` is
     set; when ``params.corridor_side`` is set, the side that keeps the border's width must be a corridor of about
     that width: the widest disc in it within the border's length plus ``jamb_offset`` of the border at most the
-    border's length over ``narrowing`` (not a hall whose flood ran into a corridor's mouth).
+    border's length over ``narrowing`` (not a hall whose flood ran into a corridor's mouth). With
+    ``params.passage_jambs`` and ``clearance``, a border at least ``narrowing`` times the widest disc's diameter
+    of both sides within its length, between two segments that both lead on to others, needs jambs past both
+    ends to be a doorway (``jambed`` without its one-jamb case).
     """
     sides = labels if sides is None else sides
     if params.jamb_offset <= 0:
@@ -318,8 +324,14 @@ def merge_continuations(
             dist = seed_distance(seed)
             rings = [side_ring(seed, window == side, offset, dist) for side in (a, b)]
             narrow = [extent_px(ring) < length + widen for ring in rings]
+            # the one-jamb case does not hold across a passage that keeps the border's width on both sides and
+            # leads on beyond it on both (a corridor cut where it bends or turns a corner)
+            one_jamb = not (params.jamb_walls and params.passage_jambs and clearance is not None
+                            and not all(narrow) and len(neighbours[a]) > 1 and len(neighbours[b]) > 1
+                            and all(length >= params.narrowing * widest_near(seed, (r0, c0), sides, side, clearance,
+                                                                             length) for side in (a, b)))
             if params.jamb_walls and not all(narrow) and not any(
-                    jambed(end_reach(seed, ring), offset, widen) for ring in rings):
+                    jambed(end_reach(seed, ring), offset, widen, one_jamb) for ring in rings):
                 # the space widens past a bump on a wall, not past door jambs: a cut, as if it widened nowhere
                 narrow = [True, True]
             # a side that keeps the border's width continues the space beyond when it leads on to other

@@ -98,6 +98,14 @@ class SegmentationParams:
     #: turned or coarse grid joins to the wall, a cabinet) and the border is merged as a cut. Off: any widening by
     #: ``jamb_extent`` makes a doorway.
     jamb_walls: bool = True
+    #: ... but the one-jamb case does not count across a passage: when the border is at least ``narrowing`` times
+    #: the widest disc's diameter of *both* sides within the border's length of it (the level tree's test for a
+    #: passage: the space keeps about the border's width on both sides) and both segments lead on to further
+    #: segments, only jambs past both ends make a doorway (a corridor cut where it bends or turns a corner, whose
+    #: outer wall runs on past one end like a jamb's); otherwise it is merged as a cut. A door in a room's corner
+    #: is narrower than the room's disc, a wide opening into a dead-end room leads on on one side only: both
+    #: keep the one-jamb case. Off: the one-jamb case holds for every border.
+    passage_jambs: bool = True
     #: Close a gap in a straight wall line (wall pieces at least ``sqrt(min_room_area)`` long on both sides of it,
     #: at most twice ``passage_max`` apart, the gap at most ``wall_thickness`` thick across, the free space on
     #: one side running along the wall past it) when a space beside it is a dead end that this gap alone opens,

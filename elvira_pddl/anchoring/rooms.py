@@ -139,7 +139,9 @@ def segment_free(free: np.ndarray, res: float, params: SegmentationParams, sourc
     grow(labels, space)  # ... which then join one of them
     labels[~free] = 0
     wide = dist >= params.door_halfwidth
-    clearance = dist / res if params.branch_width or params.corridor_side else None
+    clearance = None
+    if params.branch_width or params.corridor_side or (params.jamb_walls and params.passage_jambs):
+        clearance = np.divide(dist, res, out=dist)  # in pixels, in place: no second float image of the map's size
     del dist
     inside = open_space if params.regrow_inside else None
     labels = tidy(labels, free, params.min_fragment_area / res**2, params.min_area / res**2, wide, space, inside)

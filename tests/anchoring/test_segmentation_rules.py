@@ -2,8 +2,9 @@
 doorway (``enclosed_areas``, off by default), a corridor opening into a hall and a T junction of two corridors
 (``branch_width``, off by default), a narrow aisle given up in the clean-up (``regrow_inside``), and a hall's
 segment reaching up a corridor to a room's door (``corridor_side``, off by default), and a room entered at its
-full width through a gap in a straight corridor wall (``wall_gap_rooms``, on by default), and a corridor cut at a
-pillar joined to its wall (``jamb_walls``, on by default)."""
+full width through a gap in a straight corridor wall (``wall_gap_rooms``, on by default), a corridor cut at a
+pillar joined to its wall (``jamb_walls``, on by default), and a corridor cut where it turns a corner, whose
+outer wall runs on past the cut's end like a jamb's (``passage_jambs``, on by default)."""
 
 from __future__ import annotations
 
@@ -310,3 +311,68 @@ def test_a_corridor_with_bins_by_its_wall_is_one_segment_however_the_map_is_turn
             else:
                 split_without += len(set(found[:3])) > 1
     assert split_without  # without the rule the corridor is cut at a bin at some angle
+
+
+_NO_PASSAGE_JAMBS = replace(SegmentationParams(), passage_jambs=False)
+
+
+def _merged_with_clearance(labels: np.ndarray, params: SegmentationParams, a: tuple[float, float],
+                           b: tuple[float, float]) -> bool:
+    """Whether ``merge_continuations``, given the free space's clearance, gives the points ``a`` and ``b`` (x, y
+    in metres) one segment."""
+    clearance = distance_metres(labels > 0, RES) / RES
+    merged = merge_continuations(labels, border_pairs(labels), RES, params, None, clearance)
+    return bool(merged[_px(a[1]), _px(a[0])] == merged[_px(b[1]), _px(b[0])])
+
+
+def _corridor_bend() -> np.ndarray:
+    """A 3 m corridor (x 6-9 m, down to y = 8 m: segment 1) that turns a corner into a 2.5 m corridor (y 8-10.5 m,
+    x 1-9 m: segment 2, with the corner square), cut at y = 8 m from the end of a 0.6 m lip of the inner wall
+    (x 6-6.6 m) to the outer wall; each corridor leads on to an office through a 0.9 m door (segments 3 and 4)."""
+    labels = np.zeros((_px(15), _px(13)), np.uint16)
+    labels[_px(1) : _px(8), _px(6) : _px(9)] = 1
+    labels[_px(7.85) : _px(8), _px(6) : _px(6.6)] = 0  # the lip
+    labels[_px(8) : _px(10.5), _px(1) : _px(9)] = 2
+    labels[_px(2) : _px(6), _px(9.15) : _px(12)] = 3
+    labels[_px(3) : _px(3.9), _px(9) : _px(9.15)] = 3
+    labels[_px(10.65) : _px(14), _px(1) : _px(5)] = 4
+    labels[_px(10.5) : _px(10.65), _px(2) : _px(2.9)] = 4
+    return labels
+
+
+def test_a_corridor_cut_where_it_turns_a_corner_is_one_segment() -> None:
+    # beyond the 2.4 m cut the space widens on both sides: past the lip by 0.6 m above it, and below it past the
+    # lip's end by the whole 1 m, along the other corridor, as the space beside a jamb whose wall runs on would;
+    # but the cut is at least 0.7 times the widest disc on both sides (3 m above, 2.9 m in the corner) and both
+    # segments lead on to offices: a passage, not a door
+    labels = _corridor_bend()
+    assert _merged_with_clearance(labels, _JAMB_WALLS, (7.5, 4), (3, 9.25))
+    assert not _merged_with_clearance(labels, _NO_PASSAGE_JAMBS, (7.5, 4), (3, 9.25))
+    # the offices stay apart from the corridor
+    for office in ((10.5, 4), (3, 12)):
+        assert not _merged_with_clearance(labels, _JAMB_WALLS, office, (7.5, 4))
+
+
+def test_a_door_or_a_wide_opening_in_a_rooms_corner_stays_a_doorway_across_passages() -> None:
+    # the 1.2 m door in the corner of two 4 m rooms, both rooms leading on to a corridor (y 5.15-7) through
+    # doors: the door is narrower than 0.7 times either room's widest disc, so the one-jamb case holds
+    corner = np.zeros((_px(8), _px(10.5)), np.uint16)
+    corner[_px(1) : _px(5), _px(1) : _px(5)] = 1
+    corner[_px(1) : _px(5), _px(5.15) : _px(9.15)] = 2
+    corner[_px(1) : _px(2.2), _px(5) : _px(5.15)] = 1
+    corner[_px(5.15) : _px(7), _px(1) : _px(9.15)] = 3
+    corner[_px(5) : _px(5.15), _px(2) : _px(2.9)] = 1
+    corner[_px(5) : _px(5.15), _px(7) : _px(7.9)] = 2
+    for params in (_JAMB_WALLS, _NO_PASSAGE_JAMBS):
+        assert not _merged_with_clearance(corner, params, (3, 3), (7, 3))
+    # two 3 m rooms (x 1-4 and 4.15-7.15, y 1-8) open to each other through 2.4 m at the north wall, wider than
+    # 0.7 times their 3 m disc; the west room is a dead end (the east one has a door to a corridor, y 9.15-11):
+    # the opening leads on on one side only, so it stays a doorway
+    wide = np.zeros((_px(12), _px(8.5)), np.uint16)
+    wide[_px(1) : _px(8), _px(1) : _px(4)] = 1
+    wide[_px(1) : _px(8), _px(4.15) : _px(7.15)] = 2
+    wide[_px(1) : _px(3.4), _px(4) : _px(4.15)] = 1
+    wide[_px(9.15) : _px(11), _px(1) : _px(7.15)] = 3
+    wide[_px(8) : _px(9.15), _px(5) : _px(5.9)] = 2
+    for params in (_JAMB_WALLS, _NO_PASSAGE_JAMBS):
+        assert not _merged_with_clearance(wide, params, (2.5, 5), (5.5, 5))
