@@ -15,6 +15,16 @@ class UsageError(ElviraError):
     exit_code = 2
 
 
+class UnknownSearch(UsageError):
+    """A search an engine does not run (exit 2): ``names`` are those it does, ``strings`` says that it also takes
+    Fast Downward search strings, ``where`` names the engine in the message when it matters."""
+
+    def __init__(self, search: str, names: tuple[str, ...], strings: bool = False, where: str = "") -> None:
+        self.search, self.names, self.strings, self.where = search, names, strings, where
+        tail = " or a Fast Downward search string" if strings else ""
+        super().__init__(f"unknown search {search!r}{where}: use {', '.join(names)}{tail}")
+
+
 class OutputError(ElviraError):
     """An output the command was asked to write cannot be written there (exit 2): a folder, a device, a link,
     a read-only folder, a full device."""

@@ -130,13 +130,8 @@ class Progress:
         if self._finished:
             return
         self._finished = True
-        if status is not None:
-            self.status = status
-        if self._bar is not None:
-            self._bar.update(self._task, completed=self.completed, status=self.status, amount=self._amount_text())
-        elif self.style is not ProgressStyle.QUIET:
-            self._write(self.line())
-            self._done_written = True
+        self._last_line = None  # the last line is always written
+        self.update(self.completed, status)
 
     def log(self, message: str) -> None:
         """A line of its own (above the bar on a terminal)."""

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 from elvira_pddl.domains.improve import edge_costs, improve_plan, metric_cost
 from elvira_pddl.domains.problem import Action, PlanningProblem
-from elvira_pddl.errors import UsageError
+from elvira_pddl.errors import UnknownSearch, UsageError
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planner.registry import get_engine
 
@@ -212,7 +212,7 @@ def _stage_engine(engine: str, search: str, memory_mb: float | None = None) -> E
     for name in (search, GREEDY_FD) if search == "greedy" else (search,):
         try:
             made = get_engine(engine, name)
-        except UsageError:
+        except UnknownSearch:  # the engine does not run it
             continue
         if memory_mb is not None and dataclasses.is_dataclass(made) and hasattr(made, "max_memory_mb"):
             made = dataclasses.replace(made, max_memory_mb=memory_mb)  # type: ignore[type-var]
@@ -228,11 +228,8 @@ def make_engine(engine: str, search: str = DEFAULT_SEARCH) -> Engine:
     if stages is None:
         try:
             return get_engine(engine, search)
-        except UsageError as exc:  # the engine knows its own searches; the portfolios are ours
-            head, sep, names = str(exc).partition(": use ")
-            if not sep or not head.startswith(f"unknown search {search!r}"):
-                raise
-            raise UsageError(f"{head}: use {', '.join(PORTFOLIOS)}, {names}") from None
+        except UnknownSearch as exc:  # the engine knows its own searches; the portfolios are ours
+            raise UnknownSearch(search, (*PORTFOLIOS, *exc.names), exc.strings, exc.where) from None
     return portfolio_engine(engine, stages, search)
 
 

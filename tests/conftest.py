@@ -4,10 +4,10 @@ their plans checked independently (``independent.check_world_plan``)."""
 from __future__ import annotations
 
 import copy
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+import independent as ind
 import pytest
 
 from elvira_pddl.generator import generate_world
@@ -58,9 +58,6 @@ def small_world() -> World:
     return generate_world(6, seed=11, n_boxes=6)
 
 
-if str(Path(__file__).parent) not in sys.path:  # pytest --import-mode=importlib leaves tests/ off sys.path
-    sys.path.insert(0, str(Path(__file__).parent))
-import independent as ind
 
 
 @pytest.fixture

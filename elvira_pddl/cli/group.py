@@ -44,36 +44,29 @@ def _on_sigterm(signum: int, frame: object) -> None:
     raise Terminated
 
 
-#: the signal to send again for an interruption that Python swallowed (see ``_redeliver``)
+#: the signal to send again for an interruption that Python swallowed (see ``_redelivering``)
 _REDELIVER = {Terminated: signal.SIGTERM, KeyboardInterrupt: signal.SIGINT}
 
 
-def _redeliver(unraisable: Any) -> bool:
-    """Whether ``unraisable`` (what ``sys.unraisablehook`` gets) was an interruption, now sent again.
+def _redelivering(previous_hook: Callable[[Any], object]) -> Callable[[Any], None]:
+    """``sys.unraisablehook`` while a command runs (``previous_hook``: the hook it replaces).
 
     A signal that lands while Python runs a weakref callback, a ``__del__`` or the garbage collector raises its
     exception there, where Python cannot let it propagate: it prints it as "Exception ignored" and goes on, so the
     command would finish as if never signalled (exit 0). The signal is sent again instead, silently, a moment
     later from another thread (sent from here, its handler would run here again), to land in the command's own
-    code and unwind it.
+    code and unwind it. Every other unraisable exception goes to ``previous_hook``.
     """
-    for kind, signum in _REDELIVER.items():
-        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, kind):
-            import threading
-
-            resend = threading.Timer(0.01, os.kill, (os.getpid(), signum))
-            resend.daemon = True
-            resend.start()
-            return True
-    return False
-
-
-def _redelivering(previous_hook: Callable[[Any], object]) -> Callable[[Any], None]:
-    """``sys.unraisablehook`` while a command runs: interruptions sent again (``_redeliver``), every other
-    unraisable exception to ``previous_hook``, the hook it replaces."""
     def hook(unraisable: Any) -> None:
-        if not _redeliver(unraisable):
-            previous_hook(unraisable)
+        for kind, signum in _REDELIVER.items():
+            if unraisable.exc_type is not None and issubclass(unraisable.exc_type, kind):
+                import threading
+
+                resend = threading.Timer(0.01, os.kill, (os.getpid(), signum))
+                resend.daemon = True
+                resend.start()
+                return
+        previous_hook(unraisable)
     return hook
 
 

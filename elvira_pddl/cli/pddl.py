@@ -52,8 +52,8 @@ def plan_command(domain_file: str, problem_file: str, mapping_file: str | None, 
     """Plan PROBLEM of DOMAIN: one (action arg ...) a line, then a '; cost = N' line."""
     from elvira_pddl.cli.options import check_distinct_outputs
     from elvira_pddl.lifetime import seconds_since_command_start
-    from elvira_pddl.pddl.engine import check_search
     from elvira_pddl.pddl.planning import plan_files
+    from elvira_pddl.planner.inprocess_engine import check_search
 
     check_search(search)
     check_distinct_outputs({"--out": out_file},

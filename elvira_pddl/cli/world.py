@@ -16,11 +16,9 @@ def world() -> None:
     """Generate, inspect, draw and convert world files."""
 
 
-def _count(n: int, noun: str) -> str:
-    """``n`` and ``noun`` (a plural noun in "es", or a singular one taking "s"), singular for one."""
-    if noun.endswith("es"):
-        return f"{n} {noun[:-2] if n == 1 else noun}"
-    return f"{n} {noun if n == 1 else noun + 's'}"
+def _count(n: int, noun: str, plural: str = "") -> str:
+    """``n`` and ``noun``, in the plural (``plural``, or ``noun`` + "s") unless ``n`` is 1."""
+    return f"{n} {noun if n == 1 else plural or noun + 's'}"
 
 
 @world.command("generate", epilog=EPILOG)
@@ -54,8 +52,9 @@ def world_generate(rooms: int, seed: int, places: int | None, boxes: int, campus
 
         w = generate_world(rooms, seed, places, boxes, name)
     save_world(w, out)
-    summary = ", ".join(_count(n, noun) for n, noun in ((len(w.places), "place"), (len(w.rooms()), "room"),
-                                                         (len(w.connections), "connection"), (len(w.boxes), "boxes")))
+    summary = ", ".join(_count(*counted) for counted in ((len(w.places), "place"), (len(w.rooms()), "room"),
+                                                         (len(w.connections), "connection"),
+                                                         (len(w.boxes), "box", "boxes")))
     if buildings is not None and floors is not None:  # a campus
         summary = f"{_count(buildings, 'building')} of {_count(floors, 'floor')}, " + summary
     click.echo(f"wrote {out}: {summary}")

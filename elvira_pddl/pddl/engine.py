@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import time
 
-from elvira_pddl.errors import PlannerFailure, UsageError
-from elvira_pddl.planner import fdlog, native
+from elvira_pddl.errors import PlannerFailure
+from elvira_pddl.planner import native
 from elvira_pddl.planner.base import Fallback, PlanResult, PlanStatus
 from elvira_pddl.planner.downward import run_downward
-from elvira_pddl.planner.fast_engine import KILL_MARGIN_S, SEARCHES, search_string
+from elvira_pddl.planner.fast_engine import KILL_MARGIN_S, run_result, search_string
 from elvira_pddl.planner.inprocess_engine import IN_PROCESS_SEARCHES, MAX_ACTIONS
 from elvira_pddl.planner.sastask import SasTask, sas_task_text
 
@@ -23,13 +23,6 @@ DEFAULT_SEARCH = "wastar"
 
 _STATUS = {native.SearchStatus.SOLVED: PlanStatus.SOLVED, native.SearchStatus.UNSOLVABLE: PlanStatus.UNSOLVABLE,
            native.SearchStatus.TIMEOUT: PlanStatus.TIMEOUT}
-
-
-def check_search(search: str) -> None:
-    """``UsageError`` for a search that is neither a name this module runs nor a Fast Downward search string."""
-    if search not in IN_PROCESS_SEARCHES and search not in SEARCHES and "(" not in search:
-        names = ", ".join(dict.fromkeys([*IN_PROCESS_SEARCHES, *SEARCHES]))
-        raise UsageError(f"unknown search {search!r}: use {names} or a Fast Downward search string")
 
 
 def solve_task(task: SasTask, timeout: float | None, search: str = DEFAULT_SEARCH) -> PlanResult:
@@ -73,19 +66,7 @@ def _solve_on_downward(task: SasTask, timeout: float | None, search: str) -> Pla
         run = run_downward(text, search_string(search, limit), None if limit is None else limit + KILL_MARGIN_S)
     except (OSError, PlannerFailure) as exc:
         return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start, message=str(exc))
-    log = fdlog.parse_search_log(run.stdout, run.exit_code)
-    stats = log.stats()
-    if not run.killed and run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:
-        result = PlanResult(PlanStatus.SOLVED, plan=run.plan, planner_cost=log.plan_cost, stats=stats)
-    elif run.killed or log.timed_out:
-        result = PlanResult(PlanStatus.TIMEOUT, stats=stats, message="time limit reached")
-    elif log.unsolvable:
-        result = PlanResult(PlanStatus.UNSOLVABLE, stats=stats)
-    else:
-        reason = fdlog.error_line(run.stderr) or fdlog.error_line(run.stdout)
-        if run.exit_code in (fdlog.EXIT_SEARCH_INPUT_ERROR, fdlog.EXIT_SEARCH_UNSUPPORTED):
-            raise UsageError(f"Fast Downward cannot run this search: {reason}")
-        result = PlanResult(PlanStatus.ERROR, stats=stats, message=f"downward exited with {run.exit_code}: {reason}")
+    result = run_result(run)
     result.planning_time_s = time.perf_counter() - start
     if run.cpu_s is not None:
         result.stats["process_cpu_s"] = run.cpu_s

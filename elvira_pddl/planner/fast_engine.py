@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass
 
 from elvira_pddl.domains.problem import PlanningProblem
-from elvira_pddl.errors import PlannerFailure, UsageError
+from elvira_pddl.errors import PlannerFailure, UnknownSearch, UsageError
 from elvira_pddl.planner import fdlog
 from elvira_pddl.planner.base import PlanResult, PlanStatus
 from elvira_pddl.planner.downward import DownwardRun, run_downward
@@ -59,7 +59,7 @@ class FastEngine:
 
     def __post_init__(self) -> None:
         if self.search not in SEARCHES and "(" not in self.search:
-            raise UsageError(f"unknown search {self.search!r}: use {', '.join(SEARCHES)} or a search string")
+            raise UnknownSearch(self.search, tuple(SEARCHES), strings=True)
 
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         """Plan for ``problem``; statuses from downward's exit code and log (see ``fdlog``).
@@ -81,7 +81,7 @@ class FastEngine:
             run = run_downward(sas, search_string(self.search, timeout), kill_after)
         except (OSError, PlannerFailure) as exc:
             return PlanResult(PlanStatus.ERROR, planning_time_s=time.perf_counter() - start, message=str(exc))
-        result = _result(run)
+        result = run_result(run)
         result.planning_time_s = time.perf_counter() - start
         if run.cpu_s is not None:
             result.stats["process_cpu_s"] = run.cpu_s
@@ -89,7 +89,9 @@ class FastEngine:
         return result
 
 
-def _result(run: DownwardRun) -> PlanResult:
+def run_result(run: DownwardRun) -> PlanResult:
+    """The outcome of a ``downward`` run, from its exit code and log (times are the caller's to set);
+    ``UsageError`` when Fast Downward cannot run the search it was given."""
     log = fdlog.parse_search_log(run.stdout, run.exit_code)
     stats = log.stats()
     if not run.killed and run.exit_code in fdlog.EXIT_PLAN_FOUND_CODES and run.plan is not None:

@@ -22,7 +22,7 @@ import time
 from dataclasses import dataclass
 
 from elvira_pddl.domains.problem import PlanningProblem
-from elvira_pddl.errors import UsageError
+from elvira_pddl.errors import UnknownSearch
 from elvira_pddl.planner import boxtask, native
 from elvira_pddl.planner.base import Fallback, PlanResult, PlanStatus
 from elvira_pddl.planner.fast_engine import SEARCHES, FastEngine
@@ -47,6 +47,12 @@ _STATUS = {
 }
 
 
+def check_search(search: str) -> None:
+    """``UnknownSearch`` unless ``search`` runs in process or on Fast Downward (a name, or a search string)."""
+    if search not in IN_PROCESS_SEARCHES and search not in SEARCHES and "(" not in search:
+        raise UnknownSearch(search, tuple(dict.fromkeys([*IN_PROCESS_SEARCHES, *SEARCHES])), strings=True)
+
+
 @dataclass
 class InProcessEngine:
     """``Engine`` on the compiled in-process search; ``search`` is "wastar", "greedy", or a search for Fast
@@ -60,9 +66,7 @@ class InProcessEngine:
     exact: bool = False
 
     def __post_init__(self) -> None:
-        if self.search not in IN_PROCESS_SEARCHES and self.search not in SEARCHES and "(" not in self.search:
-            names = ", ".join(sorted(set(IN_PROCESS_SEARCHES) | set(SEARCHES)))
-            raise UsageError(f"unknown search {self.search!r}: use {names} or a search string")
+        check_search(self.search)
         self._fast: FastEngine | None = None
 
     def fallback_reason(self, problem: PlanningProblem) -> Fallback | None:

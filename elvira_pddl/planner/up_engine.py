@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection
 
 from elvira_pddl.domains.problem import PlanningProblem
-from elvira_pddl.errors import UsageError
+from elvira_pddl.errors import UnknownSearch
 from elvira_pddl.planner.base import PlanResult, PlanStatus
 from elvira_pddl.planner.fast_engine import GREEDY, WASTAR
 from elvira_pddl.planner.up_forkserver import forkserver
@@ -50,7 +50,7 @@ class UpEngine:
 
     def __post_init__(self) -> None:
         if self.search not in UP_PLANNERS:
-            raise UsageError(f"unknown search {self.search!r} for the up engine: use {', '.join(UP_PLANNERS)}")
+            raise UnknownSearch(self.search, tuple(UP_PLANNERS), where=" for the up engine")
 
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         """Plan for ``problem`` with UP; a fresh UP planner per call (UP keeps the running process on it), in a
