@@ -119,18 +119,37 @@ class PortfolioEngine:
     engines: tuple[tuple[Engine, ...], ...]
     stages: tuple[Stage, ...]
     search: str
+    #: the first stage run (``from_stage``): the stages before it are skipped
+    start: int = 0
     name: str = field(init=False)
 
     def __post_init__(self) -> None:
         if not self.stages or len(self.stages) != len(self.engines) or not all(self.engines):
             raise ValueError("a portfolio needs at least one stage, and engines for every search of each stage")
+        if not 0 <= self.start < len(self.stages):
+            raise ValueError(f"a portfolio of {len(self.stages)} stages has no stage {self.start}")
         self.name = self.engines[0][0].name
+
+    @property
+    def cache_key(self) -> str:
+        """What tells this portfolio's answers from another's in a subproblem cache: its search, and the stage
+        it starts at."""
+        return self.search if self.start == 0 else f"{self.search}@{self.start}"
+
+    def from_stage(self, stage: int) -> PortfolioEngine:
+        """This portfolio starting at ``stage`` (0-based, as ``stats["stage"]`` counts; never earlier than it
+        starts now): for a caller that knows the stages before it would fail on its next problem, as HPWA's
+        ``whole`` refinement does below a level that an earlier stage did not solve (``hpwa.refine``)."""
+        stage = min(max(stage, self.start), len(self.stages) - 1)
+        return self if stage == self.start else dataclasses.replace(self, start=stage)
 
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         start = time.perf_counter()
         tally = _Tally()
         last = PlanResult(PlanStatus.TIMEOUT, message="no stage ran")
         for index, (stage, engines) in enumerate(zip(self.stages, self.engines)):
+            if index < self.start:
+                continue
             solved: list[PlanResult] = []
             for position, engine in enumerate(engines):
                 left = None if timeout is None else timeout - (time.perf_counter() - start)

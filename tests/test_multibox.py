@@ -35,11 +35,12 @@ from elvira_pddl.errors import BadInput, UsageError
 from elvira_pddl.generator import generate_world
 from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
+from elvira_pddl.hpwa.cache import engine_key
 from elvira_pddl.history import read_history
 from elvira_pddl.methods import plan_task
-from elvira_pddl.planner.base import PlanResult, PlanStatus
+from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB, InProcessEngine
-from elvira_pddl.plans.records import PlanMethod
+from elvira_pddl.plans.records import PlanMethod, Refinement
 from elvira_pddl.searches import (
     GREEDY_BUDGET_MB,
     MEMORY_SAFETY,
@@ -376,3 +377,59 @@ def test_a_portfolio_out_of_time_answers_timeout_not_a_stages_error() -> None:
     answer = portfolio.solve(_corridor(), 10.0)
     assert answer.solved
     ind.check_problem_plan(_corridor(), answer.plan)
+
+
+# --------------------------------------------------------------------- a portfolio started at a later stage
+def test_a_portfolio_from_a_later_stage_skips_the_stages_before_and_counts_stages_as_before() -> None:
+    first = _Scripted([])
+    second = _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
+    portfolio = PortfolioEngine(((first,), (second,)), (Stage(("a",), 1.0), Stage(("b",))), "test")
+    later = portfolio.from_stage(1)
+    assert later is not portfolio and later.start == 1 and portfolio.start == 0
+    answer = later.solve(_corridor(), 10.0)
+    assert answer.solved and answer.stats["stage"] == 1.0 and first.limits == [] and len(second.limits) == 1
+    ind.check_problem_plan(_corridor(), answer.plan)
+    # never earlier than it starts, never past its last stage; its answers are cached apart from the whole one's
+    assert later.from_stage(0) is later and later.from_stage(5).start == 1 and portfolio.from_stage(0) is portfolio
+    assert engine_key(later) != engine_key(portfolio) and engine_key(portfolio) == "scripted:test"
+    with pytest.raises(ValueError):
+        PortfolioEngine(((first,),), (Stage(("a",)),), "test", start=1)
+
+
+@dataclass
+class _Counting:
+    """An engine that forwards to ``inner`` and counts its calls."""
+
+    inner: Engine
+    calls: int = 0
+
+    @property
+    def name(self) -> str:
+        return self.inner.name
+
+    def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
+        self.calls += 1
+        return self.inner.solve(problem, timeout)
+
+
+@pytest.mark.parametrize("refinement", [Refinement.WHOLE, Refinement.WINDOW])
+def test_hpwa_whole_starts_lower_levels_at_the_stage_that_answered_above(refinement: Refinement) -> None:
+    """A 5-box task on a 53-room office: weighted A* does not solve its rooms level within its memory budget and
+    greedy search does. With ``whole`` the places level starts at greedy search; ``window``'s chunks, smaller
+    goals, run the whole portfolio."""
+    world = World.from_dict(json.loads((Path(__file__).parents[1] / "problems" / "elvira-end.json").read_text()))
+    task = random_tasks(world, 1, np.random.default_rng(11), max_boxes=5, min_boxes=5, kinds=[TaskKind.MOVE])[0]
+    auto = make_engine("inprocess")
+    assert isinstance(auto, PortfolioEngine)
+    wastar = _Counting(auto.engines[0][0])
+    portfolio = replace(auto, engines=((wastar,), *auto.engines[1:]))
+    result = plan_task(world, task.goal, portfolio, rooms_hierarchy(world), PlanMethod.HPWA, timeout=120,
+                       refinement=refinement, validate=True)
+    assert result.solved, result.message
+    ind.check_world_plan(world, task.goal, result.plan, cost=result.cost)
+    top, places = result.levels[0], result.levels[-1]
+    assert top.level == 1 and top.calls == 1 and places.level == 0
+    if refinement is Refinement.WHOLE:
+        assert places.calls == 1 and wastar.calls == 1  # the rooms level's call only
+    else:
+        assert wastar.calls == 1 + places.calls  # every chunk starts with weighted A*

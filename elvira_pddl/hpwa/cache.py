@@ -13,8 +13,9 @@ from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 
 
 def engine_key(engine: Engine) -> str:
-    """What distinguishes one engine's answers from another's: name and search configuration."""
-    return f"{engine.name}:{getattr(engine, 'search', '')}"
+    """What distinguishes one engine's answers from another's: name and search configuration (an engine's
+    ``cache_key`` when it has one, else its ``search``)."""
+    return f"{engine.name}:{getattr(engine, 'cache_key', getattr(engine, 'search', ''))}"
 
 
 class SubproblemCache:

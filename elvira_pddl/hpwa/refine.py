@@ -5,6 +5,13 @@ refinements: ``whole`` plans the whole task once per level over those children; 
 above chunk by chunk (``chunks.py``), so every subproblem spans a few clusters however long the plan is. An
 unsolvable subproblem is widened: first by the neighbour clusters, then to the whole level, so HPWA never
 fails on a solvable task. Identical subproblems are solved once (``SubproblemCache``).
+
+With ``whole``, every level plans the same goal over a finer graph of the same part of the world. When an
+engine is a portfolio whose first stages did not solve a level (weighted A* ran out of its budget on a
+multi-box task, and greedy search answered), the levels below start at the stage that answered
+(``PortfolioEngine.from_stage``) instead of paying for the failing stages again on a larger problem: measured
+on five campuses' histories, three hierarchies each, a lower level needed the earlier stage back once in 700
+pairs of levels (bench/RESULTS.md). ``window``'s chunks plan other, smaller goals and keep the whole portfolio.
 """
 
 from __future__ import annotations
@@ -50,6 +57,8 @@ class _Context:
     deadline: float | None
     cache: SubproblemCache | None
     prune_sites: bool = True
+    #: start the next levels' calls at the portfolio stage that answered this one (``whole`` refinement)
+    keep_stage: bool = False
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
     cached_time: float = 0.0
@@ -144,7 +153,17 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     record.subproblems.append(SubproblemRecord.of(compiled.problem, result, cached, widened))
     if not result.solved:
         raise _Failed(result, len(nodes))
+    if ctx.keep_stage:
+        ctx.engine = _from_answering_stage(ctx.engine, result)
     return compiled.plan_ids(result.plan)
+
+
+def _from_answering_stage(engine: Engine, result: PlanResult) -> Engine:
+    """``engine`` starting at the stage that gave ``result`` when it is a portfolio (``from_stage``); else
+    ``engine``."""
+    from_stage = getattr(engine, "from_stage", None)
+    stage = result.stats.get("stage")
+    return engine if from_stage is None or stage is None else from_stage(int(stage))
 
 
 def _children(hierarchy: Hierarchy, level: int, clusters: Iterable[str]) -> set[str]:
@@ -268,7 +287,8 @@ def plan_hpwa(
         cache.check_version(world.version)
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
     ctx = _Context(world, hierarchy, engine, boxes, use_costs,
-                   None if timeout is None else start + timeout, cache, prune_sites=prune_sites)
+                   None if timeout is None else start + timeout, cache, prune_sites=prune_sites,
+                   keep_stage=Refinement(refinement) is Refinement.WHOLE)
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
     failed_level: int | None = None
