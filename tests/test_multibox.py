@@ -35,8 +35,8 @@ from elvira_pddl.errors import BadInput, UsageError
 from elvira_pddl.generator import generate_world
 from elvira_pddl.graphs import Graph
 from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
-from elvira_pddl.hpwa.cache import engine_key
 from elvira_pddl.history import read_history
+from elvira_pddl.hpwa.cache import engine_key
 from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB, InProcessEngine
