@@ -280,15 +280,18 @@ def plan_hpwa(
     window: int = 2,
     cache: SubproblemCache | None = None,
     prune_sites: bool = True,
+    carry_stage: bool = True,
 ) -> TaskPlan:
-    """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids."""
+    """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids. ``carry_stage``
+    (``whole`` refinement only): the levels below one that a later stage of a portfolio engine answered start
+    at that stage (see the module docstring)."""
     start, cpu_start = time.perf_counter(), time.thread_time()
     if cache is not None:
         cache.check_version(world.version)
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
     ctx = _Context(world, hierarchy, engine, boxes, use_costs,
                    None if timeout is None else start + timeout, cache, prune_sites=prune_sites,
-                   keep_stage=Refinement(refinement) is Refinement.WHOLE)
+                   keep_stage=carry_stage and Refinement(refinement) is Refinement.WHOLE)
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
     failed_level: int | None = None
