@@ -167,11 +167,39 @@ def append_line(path: PathLike, line: bytes) -> None:
         os.close(fd)
 
 
+BYTE_ORDER_MARK = "\ufeff"
+MAX_INTEGER_DIGITS = 308  # an integer of at most this many digits is below 1e308: a float holds it
+
+
+class NumberTooLarge(ValueError):
+    """A JSON integer too large for any number of ours (and for a float): refused while parsing, so that no
+    loader meets an ``OverflowError`` (nor Python's limit of 4,300 digits on integer conversion)."""
+
+    def __init__(self, digits: int) -> None:
+        super().__init__(f"a number of {digits} digits, more than {MAX_INTEGER_DIGITS}")
+
+
+def _parse_int(text: str) -> int:
+    digits = len(text.lstrip("-"))
+    if digits > MAX_INTEGER_DIGITS:
+        raise NumberTooLarge(digits)
+    return int(text)
+
+
+def loads_json(text: str | bytes) -> Any:
+    """``json.loads`` that refuses integers a float cannot hold (``NumberTooLarge``, a ``ValueError``) and
+    ignores a leading byte-order mark (RFC 8259 allows a parser to); the other errors are ``json.loads``'s."""
+    if isinstance(text, bytes):
+        text = text.decode("utf-8")
+    return json.loads(text.removeprefix(BYTE_ORDER_MARK), parse_int=_parse_int)
+
+
 def read_text(path: PathLike) -> str:
-    """A UTF-8 text file's content; ``BadInput`` with a one-line reason when it cannot be read."""
+    """A UTF-8 text file's content, without a leading byte-order mark (editors on Windows write one);
+    ``BadInput`` with a one-line reason when it cannot be read."""
     source = str(path)
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8").removeprefix(BYTE_ORDER_MARK)
     except IsADirectoryError:
         raise BadInput(f"{source}: is a folder, not a file") from None
     except OSError as exc:
@@ -183,9 +211,11 @@ def read_text(path: PathLike) -> str:
 def parse_json(text: str | bytes, source: str) -> Any:
     """Parse JSON text; ``BadInput`` naming ``source`` (and the line) when it is not valid JSON."""
     try:
-        return json.loads(text)
+        return loads_json(text)
     except json.JSONDecodeError as exc:
         raise BadInput(f"{source}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except NumberTooLarge as exc:
+        raise BadInput(f"{source}: not a usable JSON file ({exc})") from None
     except RecursionError:
         raise BadInput(f"{source}: JSON nested too deeply") from None
     except UnicodeDecodeError:

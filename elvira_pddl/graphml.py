@@ -27,7 +27,7 @@ from typing import Any
 from xml.sax.saxutils import escape, quoteattr
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import read_text, write_text_atomic
+from elvira_pddl.fileio import loads_json, read_text, write_text_atomic
 from elvira_pddl.world import FORMAT, FORMAT_VERSION, World
 
 NS = "http://graphml.graphdrawing.org/xmlns"
@@ -133,7 +133,7 @@ def _convert(text: str, kind: str, where: str) -> Any:
         if kind == "boolean":
             return text.strip().lower() in ("true", "1")
     except ValueError:
-        raise BadInput(f"{where}: {text!r} is not a GraphML {kind}") from None
+        raise BadInput(f"{where}: {text[:40]!r}{'...' if len(text) > 40 else ''} is not a GraphML {kind}") from None
     return text
 
 
@@ -168,8 +168,8 @@ class _Keys:
 
 def _stacks(value: Any, where: str) -> list[list[dict[str, str]]]:
     try:
-        stacks = json.loads(value)
-    except (TypeError, json.JSONDecodeError):
+        stacks = loads_json(value)
+    except (TypeError, ValueError):
         raise BadInput(f"{where}: 'stacks' is not a JSON list of stacks") from None
     if not isinstance(stacks, list) or not all(isinstance(s, list) and s for s in stacks):
         raise BadInput(f"{where}: 'stacks' must be a list of non-empty stacks")
@@ -183,8 +183,8 @@ def _stacks(value: Any, where: str) -> list[list[dict[str, str]]]:
 def _box_order(value: Any, ids: list[str]) -> dict[str, int]:
     """Box id -> its position in the world file, from ``box_order`` when it lists exactly these boxes."""
     try:
-        listed = json.loads(value) if isinstance(value, str) else None
-    except json.JSONDecodeError:
+        listed = loads_json(value) if isinstance(value, str) else None
+    except ValueError:
         listed = None
     if isinstance(listed, list) and sorted(map(str, listed)) == sorted(ids):
         return {str(b): k for k, b in enumerate(listed)}

@@ -16,7 +16,7 @@ from typing import Any
 
 from elvira_pddl.atoms import ACTION_SIGNATURES, Action, Atom
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import append_line, write_text_atomic
+from elvira_pddl.fileio import NumberTooLarge, append_line, loads_json, write_text_atomic
 from elvira_pddl.tasks import GoalKey, format_atom, goal_key, split_atom
 
 OUTCOMES = ("success", "failure", "aborted")
@@ -163,7 +163,10 @@ def _parse_line(raw: bytes, number: int, problems: list[tuple[int, str]]) -> His
         return None
     truncated = not raw.endswith(b"\n")
     try:
-        data = json.loads(raw.decode("utf-8"))
+        data = loads_json(raw)
+    except NumberTooLarge as exc:
+        problems.append((number, str(exc)))
+        return None
     except UnicodeDecodeError:
         problems.append((number, "not UTF-8 text"))
         return None

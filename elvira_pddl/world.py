@@ -199,7 +199,12 @@ def _ident(entry: Any, key: str, where: str) -> str:
 
 
 def _number(entry: Any, key: str, where: str, bound: float) -> float:
-    value = float(_need(entry, key, (int, float), where))
+    given = _need(entry, key, (int, float), where)
+    try:
+        value = float(given)
+    except OverflowError:  # an integer beyond any float (from GraphML, or a dictionary made in Python)
+        raise BadInput(f"{where}: {key!r} must be a finite number of at most {bound:g} in size, "
+                       f"got an integer of {len(str(abs(given))) if abs(given) < 10 ** 4000 else 'over 4000'} digits") from None
     if not math.isfinite(value) or abs(value) > bound:
         raise BadInput(f"{where}: {key!r} must be a finite number of at most {bound:g} in size, got {value!r}")
     return value

@@ -24,11 +24,13 @@ import yaml
 from elvira_pddl.anchoring.imageio import read_image
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_text
+from elvira_pddl.world import MAX_COORDINATE_M
 
 #: Grey value from which a pixel of a bare image is free (the benchmark's rule).
 BARE_FREE_GREY = 250
 MODES = ("trinary", "scale", "raw")
 IMAGE_SUFFIXES = (".png", ".pgm")
+YAML_SUFFIXES = (".yaml", ".yml")
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,15 @@ class OccupancyGrid:
     resolution: float
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     source: str = "map"
+
+    def __post_init__(self) -> None:
+        """``BadInput`` when part of the map lies farther than a world file's coordinates may (its places would
+        make a world that no command reads)."""
+        ox, oy, _ = self.origin
+        reach = math.hypot(*self.free.shape[:2]) * self.resolution
+        if max(abs(ox), abs(oy)) + reach > MAX_COORDINATE_M:
+            raise BadInput(f"{self.source}: the map reaches beyond {MAX_COORDINATE_M:g} m from (0, 0) "
+                           f"(origin {ox:g}, {oy:g}), farther than a world's coordinates may lie")
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -70,7 +81,7 @@ def load_map(path: str | Path, resolution: float | None = None) -> OccupancyGrid
     """Load a map_server YAML, or a bare PNG/PGM when ``resolution`` (metres per pixel) is given."""
     source = Path(path)
     suffix = source.suffix.lower()
-    if suffix in (".yaml", ".yml"):
+    if suffix in YAML_SUFFIXES:
         if resolution is not None:
             raise BadInput(f"{source}: the resolution comes from the YAML file; do not give one")
         return load_map_yaml(source)
@@ -93,9 +104,8 @@ def load_map_image(path: str | Path, resolution: float, origin: Any = (0.0, 0.0,
     )
 
 
-def load_map_yaml(path: str | Path) -> OccupancyGrid:
-    """A ROS map_server map: YAML metadata and the image it names (relative to the YAML's folder)."""
-    source = Path(path)
+def _read_meta(source: Path) -> dict[str, Any]:
+    """The keys of a map_server YAML, with ``image``, ``resolution`` and ``origin`` present."""
     text = read_text(source)
     try:
         meta = yaml.safe_load(text)
@@ -110,6 +120,29 @@ def load_map_yaml(path: str | Path) -> OccupancyGrid:
             raise BadInput(f"{source}: missing key {key!r}")
     if not isinstance(meta["image"], str) or not meta["image"].strip():
         raise BadInput(f"{source}: 'image' must be a file name")
+    return meta
+
+
+def _image_of(source: Path, meta: dict[str, Any]) -> Path:
+    image = Path(meta["image"])
+    return image if image.is_absolute() else source.parent / image
+
+
+def map_image(path: str | Path | None) -> Path | None:
+    """The image a map_server YAML names (relative to the YAML's folder), for commands that must not write over
+    it; None for a bare image, and for a YAML that cannot be read (loading it says why)."""
+    if path is None or Path(path).suffix.lower() not in YAML_SUFFIXES:
+        return None
+    try:
+        return _image_of(Path(path), _read_meta(Path(path)))
+    except BadInput:
+        return None
+
+
+def load_map_yaml(path: str | Path) -> OccupancyGrid:
+    """A ROS map_server map: YAML metadata and the image it names (relative to the YAML's folder)."""
+    source = Path(path)
+    meta = _read_meta(source)
     resolution = _positive(meta["resolution"], "resolution", str(source))
     origin = _origin(meta["origin"], str(source))
     negate = meta.get("negate", 0)
@@ -122,9 +155,9 @@ def load_map_yaml(path: str | Path) -> OccupancyGrid:
     mode = meta.get("mode", "trinary")
     if mode not in MODES:
         raise BadInput(f"{source}: mode {mode!r} is not one of {', '.join(MODES)}")
-    image = Path(meta["image"])
-    if not image.is_absolute():
-        image = source.parent / image
+    image = _image_of(source, meta)
+    if not image.is_file():
+        raise BadInput(f"{source}: its image {image} is {'a folder' if image.is_dir() else 'missing'}")
     # the rule applied to the 256 grey values once, then looked up: no float image of the map's size
     values = np.arange(256, dtype=np.float64)
     if mode == "raw":
@@ -151,12 +184,34 @@ def _read_grey(path: Path) -> np.ndarray:
     return raw
 
 
+MIN_RESOLUTION_M = 1.0e-4  # the range of anchor map's --resolution
+MAX_RESOLUTION_M = 10.0
+
+
+def _float(value: float) -> float:
+    """``value`` as a float; an integer beyond any float (YAML reads any number of digits) is infinite."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
 def _positive(value: Any, key: str, source: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise BadInput(f"{source}: {key!r} must be a number, got {value!r}")
-    if not math.isfinite(value) or value <= 0:
-        raise BadInput(f"{source}: {key!r} must be a positive number, got {value!r}")
-    return float(value)
+        raise BadInput(f"{source}: {key!r} must be a number, got {_shown(value)}")
+    number = _float(value)
+    if not math.isfinite(number) or number <= 0:
+        raise BadInput(f"{source}: {key!r} must be a positive number, got {_shown(value)}")
+    if not MIN_RESOLUTION_M <= number <= MAX_RESOLUTION_M:
+        raise BadInput(f"{source}: {key!r} must be from {MIN_RESOLUTION_M:g} to {MAX_RESOLUTION_M:g} metres per "
+                       f"pixel, got {_shown(value)}")
+    return number
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, cut to a readable length (a YAML number may have thousands of digits)."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _fraction(value: Any, key: str, source: str) -> float:
@@ -170,8 +225,8 @@ def _origin(value: Any, source: str) -> tuple[float, float, float]:
         raise BadInput(f"{source}: 'origin' must be [x, y, yaw], got {value!r}")
     numbers = []
     for item in value:
-        if isinstance(item, bool) or not isinstance(item, (int, float)) or not math.isfinite(item):
-            raise BadInput(f"{source}: 'origin' must hold finite numbers, got {value!r}")
+        if isinstance(item, bool) or not isinstance(item, (int, float)) or not math.isfinite(_float(item)):
+            raise BadInput(f"{source}: 'origin' must hold finite numbers, got {_shown(value)}")
         numbers.append(float(item))
     if len(numbers) == 2:
         numbers.append(0.0)

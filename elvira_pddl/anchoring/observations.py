@@ -25,7 +25,7 @@ import yaml
 
 from elvira_pddl.anchoring.boxes import DEFAULT_COLOURS, Camera, Colour
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import read_text
+from elvira_pddl.fileio import loads_json, read_text
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ def read_observations(path: str | Path) -> tuple[list[Frame], list[str]]:
 
 def _frame(text: str, folder: Path, number: int) -> Frame:
     try:
-        entry = json.loads(text)
+        entry = loads_json(text)
     except json.JSONDecodeError as exc:
         raise ValueError(f"not valid JSON ({exc.msg})") from None
     except RecursionError:

@@ -38,6 +38,7 @@ def map_command(
     map_path: Path, resolution: float | None, out: Path, render: Path | None, labels: Path | None, as_json: bool
 ) -> None:
     """Segment MAP (map_server YAML, or PNG/PGM with --resolution) into rooms and write the world."""
+    from elvira_pddl.anchoring.gridmap import map_image
     from elvira_pddl.anchoring.mapfile import anchor_map_file
     from elvira_pddl.anchoring.render import preview_path, save_labels, save_render
     from elvira_pddl.errors import UsageError
@@ -50,7 +51,7 @@ def map_command(
         raise UsageError(f"{labels}: --labels writes a 16-bit PNG: give it a name ending in .png")
     check_distinct_outputs({"--out": out, "--render": render, "--labels": labels,
                             "--labels' preview": preview_path(labels) if labels is not None else None},
-                           {"MAP": map_path})
+                           {"MAP": map_path, "MAP's image": map_image(map_path)})
     start = time.perf_counter()
     anchored = anchor_map_file(map_path, resolution)
     world = anchored.world
@@ -102,13 +103,15 @@ def boxes_command(
 
     from elvira_pddl.anchoring.anchors import AnchorStore, BoxAnchoring, box_ids, boxes_in_world
     from elvira_pddl.anchoring.boxes import BoxTracker
+    from elvira_pddl.anchoring.gridmap import map_image
     from elvira_pddl.anchoring.imageio import read_image
     from elvira_pddl.anchoring.mapfile import anchor_map_file, room_near
     from elvira_pddl.anchoring.observations import load_box_config, read_observations
     from elvira_pddl.errors import BadInput
     from elvira_pddl.world import load_world, save_world
 
-    check_distinct_outputs({"--out": out}, {"--observations": observations, "--config": config, "--map": map_path})
+    check_distinct_outputs({"--out": out}, {"WORLD": world_path, "--observations": observations, "--config": config,
+                                            "--map": map_path, "--map's image": map_image(map_path)})
     world = load_world(world_path)
     settings = load_box_config(config)
     frames, problems = read_observations(observations)

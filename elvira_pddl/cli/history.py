@@ -9,6 +9,7 @@ import click
 from click.core import ParameterSource
 
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
+from elvira_pddl.cli.options import check_distinct_outputs, hierarchy_input
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 from elvira_pddl.errors import UsageError
 
@@ -54,6 +55,8 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
         raise UsageError("give exactly one of --tasks FILE or --random-tasks N")
     if tasks_file and click.get_current_context().get_parameter_source("max_boxes") is ParameterSource.COMMANDLINE:
         raise UsageError("--max-boxes is for --random-tasks: the tasks of --tasks FILE are as written")
+    check_distinct_outputs({"--out": out, "--truth": truth_file},
+                           {"WORLD": world_file, "--tasks": tasks_file, "--hierarchy": hierarchy_input(hierarchy)})
     world = load_world(world_file)
     resolve_hierarchy(world, hierarchy)  # a bad --hierarchy fails here, before any run or the --truth file
     rng = np.random.default_rng(seed)

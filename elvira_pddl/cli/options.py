@@ -69,6 +69,14 @@ def check_distinct_outputs(outputs: dict[str, object], inputs: dict[str, object]
         seen[real] = name
 
 
+def hierarchy_input(hierarchy: str | None) -> str | None:
+    """``hierarchy`` (a --hierarchy value: a built-in name or a file) when it names an existing file, else None:
+    the input to name in ``check_distinct_outputs``."""
+    import os
+
+    return hierarchy if hierarchy is not None and os.path.isfile(hierarchy) else None
+
+
 def with_options(options: list[Callable]) -> Callable:
     """Apply several click options to a command, in order."""
     def wrap(f: Callable) -> Callable:

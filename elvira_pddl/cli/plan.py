@@ -11,7 +11,14 @@ import click
 from click.core import ParameterSource
 
 from elvira_pddl.cli.help import GOAL_EPILOG, PLAN_EPILOG
-from elvira_pddl.cli.options import goal_options, hierarchy_option, read_goal, with_options
+from elvira_pddl.cli.options import (
+    check_distinct_outputs,
+    goal_options,
+    hierarchy_input,
+    hierarchy_option,
+    read_goal,
+    with_options,
+)
 from elvira_pddl.cli.types import OUTPUT_FOLDER, FiniteFloat
 from elvira_pddl.domains.pddl import PddlProfile
 from elvira_pddl.errors import UsageError
@@ -119,6 +126,9 @@ def export(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task
     if no_costs and profile not in (None, PddlProfile.STRIPS.value):
         raise UsageError(f"--no-costs contradicts --profile {profile}")
     chosen = PddlProfile.STRIPS if no_costs else PddlProfile(profile or PddlProfile.COSTS.value)
+    out = Path(out_dir)
+    check_distinct_outputs({f"--out's {name}": out / name for name in ("domain.pddl", "problem.pddl", "names.json")},
+                           {"WORLD": world_file, "--tasks": tasks_file, "--hierarchy": hierarchy_input(hierarchy)})
     world = load_world(world_file)
     goal = read_goal(world, goals, tasks_file, task_name)
     h = resolve_hierarchy(world, hierarchy)
@@ -127,7 +137,6 @@ def export(world_file: str, goals: tuple[str, ...], tasks_file: str | None, task
     boxes = relevant_boxes(world, goal) if prune else None
     compiled = compile_level(world, h, level, goal, boxes=boxes, use_costs=chosen is not PddlProfile.STRIPS)
     domain, problem = export_pddl(compiled.problem, chosen)
-    out = Path(out_dir)
     write_text_atomic(out / "domain.pddl", domain)
     write_text_atomic(out / "problem.pddl", problem)
     write_json_atomic(out / "names.json", compiled.to_id)

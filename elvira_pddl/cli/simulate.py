@@ -53,7 +53,13 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
     """Run the life-long scenario: exploration, tasks and hierarchy optimization (repaired GA, restarted GA,
     rooms hierarchy); write one CSV row per optimizer step and the Figs. 10-11 plots; resumable."""
     from elvira_pddl.lifelong.scenario import build_scenario, scenario_config
-    from elvira_pddl.lifelong.simulation import RunOptions, Simulation, checkpoint_config, read_checkpoint
+    from elvira_pddl.lifelong.simulation import (
+        RunOptions,
+        Simulation,
+        checkpoint_clock,
+        checkpoint_config,
+        read_checkpoint,
+    )
     from elvira_pddl.progress import Progress, progress_style
 
     check_cluster(cluster, workers)
@@ -65,7 +71,7 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
             raise UsageError(f"--resume: no checkpoint in {out}")
         config = scenario_config(scenario_name or "elvira", **overrides)
     else:
-        saved = checkpoint_config(data)
+        saved = checkpoint_config(data, out)
         given = {"name": scenario_name, **overrides}
         for key, value in given.items():
             if key != "hours" and value is not None and value != getattr(saved, key):
@@ -75,8 +81,9 @@ def simulate(scenario_name: str | None, hours: float | None, speedup: float | No
     bar = Progress("simulate", config.hours * 3600.0, unit="simulated", style=progress_style(quiet),
                    format_amount=_clock)
     if data is not None:
-        bar.log(f"resuming {out} at simulated {_clock(data['scheduler']['now'])}")
-        bar.completed = float(data["scheduler"]["now"])
+        now = checkpoint_clock(data, out)
+        bar.log(f"resuming {out} at simulated {_clock(now)}")
+        bar.completed = now
 
     def progress(info: dict[str, Any]) -> None:
         bar.update(info["t_s"], _status(info))

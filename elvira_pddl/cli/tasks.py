@@ -6,6 +6,7 @@ import click
 from click.core import ParameterSource
 
 from elvira_pddl.cli.help import EPILOG
+from elvira_pddl.cli.options import check_distinct_outputs
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 from elvira_pddl.errors import UsageError
 
@@ -46,6 +47,7 @@ def tasks_generate(world_file: str, count: int, max_boxes: int, min_boxes: int, 
             raise UsageError("--min-boxes is for multi-box tasks: it needs --max-boxes 2 or more")
         if min_boxes > max_boxes:
             raise UsageError(f"--min-boxes {min_boxes} is more than --max-boxes {max_boxes}")
+    check_distinct_outputs({"--out": out}, {"WORLD": world_file})
     world = load_world(world_file)
     drawn = random_tasks(world, count, np.random.default_rng(seed), max_boxes=max_boxes, kinds=chosen,
                          min_boxes=min(min_boxes, max_boxes) if max_boxes >= 2 else 2)

@@ -7,6 +7,7 @@ import json
 import click
 
 from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
+from elvira_pddl.cli.options import check_distinct_outputs, hierarchy_input
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 from elvira_pddl.errors import UsageError
 
@@ -35,8 +36,14 @@ def _count(n: int, noun: str, plural: str = "") -> str:
 def world_generate(rooms: int, seed: int, places: int | None, boxes: int, campus: bool, buildings: int | None,
                    floors: int | None, name: str | None, out: str) -> None:
     """Generate a seeded office-building world, or with --campus a campus of buildings."""
-    from elvira_pddl.world import save_world
+    from elvira_pddl.errors import BadInput
+    from elvira_pddl.world import check_text, save_world
 
+    if name is not None:
+        try:
+            check_text(name, "--name")  # what the world file's reader checks: never write a world it refuses
+        except BadInput as exc:
+            raise UsageError(str(exc)) from None
     if campus:
         if buildings is None or floors is None:
             raise UsageError("--campus needs --buildings B and --floors F")
@@ -91,6 +98,7 @@ def world_graphml(world_file: str, out: str) -> None:
     from elvira_pddl.graphml import write_graphml
     from elvira_pddl.world import load_world
 
+    check_distinct_outputs({"--out": out}, {"WORLD": world_file})
     write_graphml(load_world(world_file), out)
     click.echo(f"wrote {out}")
 
@@ -104,6 +112,7 @@ def world_import_graphml(graphml_file: str, out: str) -> None:
     from elvira_pddl.graphml import read_graphml
     from elvira_pddl.world import save_world
 
+    check_distinct_outputs({"--out": out}, {"GRAPHML": graphml_file})
     w = read_graphml(graphml_file)
     save_world(w, out)
     click.echo(f"wrote {out}: {len(w.places)} places, {len(w.rooms())} rooms, {len(w.connections)} connections, "
@@ -129,6 +138,7 @@ def world_render(world_file: str, hierarchy: str, level: int, plan_file: str | N
     from elvira_pddl.world import load_world
 
     figure_format(out)
+    check_distinct_outputs({"--out": out}, {"WORLD": world_file, "--hierarchy": hierarchy_input(hierarchy), "--plan": plan_file})
     w = load_world(world_file)
     h = resolve_any_hierarchy(w, hierarchy)
     plan = read_plan_file(plan_file, w) if plan_file else None

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from elvira_pddl.errors import BadInput
-from elvira_pddl.fileio import append_line, read_text, write_text_atomic
+from elvira_pddl.fileio import append_line, loads_json, read_text, write_text_atomic
 from elvira_pddl.world import PLACE_KINDS, Box, Connection, Place, World
 
 
@@ -226,7 +226,7 @@ def read_event_log(path: str | Path) -> list[LoggedEvent]:
         if not line.strip():
             continue
         try:
-            entries.append(LoggedEvent.from_dict(json.loads(line)))
+            entries.append(LoggedEvent.from_dict(loads_json(line)))
         except (ValueError, KeyError, TypeError, RecursionError, BadInput) as exc:
             raise BadInput(f"{path}:{number}: bad event log line ({type(exc).__name__}: {exc})"[:300]) from None
     return entries

@@ -11,6 +11,7 @@ version for tests and demos. Everything is a deterministic function of the confi
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -23,6 +24,7 @@ from elvira_pddl.graphs import Graph, is_connected
 from elvira_pddl.lifelong.events import Event, MoveBox, RemoveBox, RemoveConnection, RemovePlace
 from elvira_pddl.lifelong.exploration import Batch, plan_exploration, scene_at
 from elvira_pddl.lifelong.paper_tasks import paper_tasks
+from elvira_pddl.optimize.kinds import CostKind
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World
 
@@ -61,8 +63,26 @@ class ScenarioConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ScenarioConfig:
-        known = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in data.items() if k in known})
+        """The config ``to_dict`` wrote; ``ValueError`` naming the field whose value is not of its type (a number
+        finite and >= 0): a checkpoint edited by hand fails here, not deep in a run."""
+        values = {}
+        for f in fields(cls):
+            if f.name not in data:
+                continue
+            value = data[f.name]
+            kind = type(f.default)
+            if kind is float and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            if type(value) is not kind or (kind in (int, float) and not 0 <= value < math.inf):
+                raise ValueError(f"config field {f.name!r} must be {_KINDS[kind]}, got {value!r}"[:200])
+            if f.name == "cost" and value not in COST_KINDS:
+                raise ValueError(f"config field 'cost' must be one of {', '.join(COST_KINDS)}, got {value!r}"[:200])
+            values[f.name] = value
+        return cls(**values)
+
+
+COST_KINDS = tuple(kind.value for kind in CostKind)
+_KINDS = {int: "an integer >= 0", float: "a finite number >= 0", bool: "true or false", str: "a string"}
 
 
 SCENARIOS: dict[str, ScenarioConfig] = {

@@ -20,6 +20,7 @@ with ``time`` (the default) the measured planning times differ from run to run.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -323,18 +324,29 @@ class Simulation:
         self.tasks = [_task_from(t) for t in data["tasks"]]
         self.requests = {k: int(v) for k, v in data["requests"].items()}
         self.first_command = {k: float(v) for k, v in data["first_command"].items()}
-        history = read_history(self.path("history")).records if self.path("history").exists() else []
-        self.history = history[: int(data["history_count"])]
-        write_history(self.path("history"), self.history)
-        self.events_logged = int(data["events_logged"])
-        truncate_event_log(self.path("events"), self.events_logged)
+        history_count, self.events_logged = _count(data["history_count"]), _count(data["events_logged"])
         self.mission = None if data["mission"] is None else Mission.from_dict(data["mission"])
         self.task_rng, self.noise_rng = rng_from_json(data["rngs"]["task"]), rng_from_json(data["rngs"]["noise"])
         self.optimizers.load_state(data["optimizers"], as_indexed(self.scene.graph()))
         self.rows = list(data["rows"])
+        if not all(isinstance(row, dict) for row in self.rows):
+            raise ValueError("'rows' must be a list of objects")
         self.world_changed = bool(data["world_changed"])
         self.replanned = int(data["replanned"])
         self.wall_s = float(data["wall_s"])
+        # the files are cut back to the checkpoint last, once all of it has been read: a checkpoint that is
+        # not usable leaves the history and the event log as they were
+        history = read_history(self.path("history")).records if self.path("history").exists() else []
+        self.history = history[:history_count]
+        write_history(self.path("history"), self.history)
+        truncate_event_log(self.path("events"), self.events_logged)
+
+
+def _count(value: Any) -> int:
+    """A count of a checkpoint: an integer >= 0 (``ValueError`` otherwise)."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ValueError(f"expected a count (an integer >= 0), got {value!r}"[:120])
+    return value
 
 
 def read_checkpoint(out: Path) -> dict[str, Any] | None:
@@ -348,7 +360,17 @@ def read_checkpoint(out: Path) -> dict[str, Any] | None:
     return data
 
 
-def checkpoint_config(data: dict[str, Any]) -> ScenarioConfig:
-    """The scenario config a checkpoint was made with."""
-    with structure_of("checkpoint", "life-long checkpoint"):
+def checkpoint_config(data: dict[str, Any], out: Path) -> ScenarioConfig:
+    """The scenario config the checkpoint in ``out`` was made with; ``BadInput`` naming it when unusable."""
+    with structure_of(str(out / FILES["checkpoint"]), "life-long checkpoint"):
         return ScenarioConfig.from_dict(data["config"])
+
+
+def checkpoint_clock(data: dict[str, Any], out: Path) -> float:
+    """The simulated time (seconds) the checkpoint in ``out`` was made at; ``BadInput`` naming it when unusable."""
+    path = out / FILES["checkpoint"]
+    with structure_of(str(path), "life-long checkpoint"):
+        now = float(data["scheduler"]["now"])
+    if not 0 <= now < math.inf:
+        raise BadInput(f"{path}: not a usable life-long checkpoint (its clock is {now!r})")
+    return now

@@ -17,6 +17,7 @@ import re
 from pathlib import Path
 
 from elvira_pddl.errors import BadInput
+from elvira_pddl.fileio import read_text
 from elvira_pddl.pddl.syntax import EQUALITY, OBJECT, ActionSchema, Atom, Domain, Problem
 
 _TOKEN = re.compile(r";[^\n]*|[()]|[^\s();]+")
@@ -91,13 +92,7 @@ class _Source:
 
 
 def _read(path: str | Path) -> tuple[str, str]:
-    name = str(path)
-    try:
-        return Path(path).read_text(encoding="utf-8"), name
-    except OSError as exc:
-        raise BadInput(f"{name}: cannot read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise BadInput(f"{name}: not a UTF-8 text file") from None
+    return read_text(path), str(path)  # a leading byte-order mark dropped, a folder named as such
 
 
 def _header(src: _Source, top: _List, kind: str) -> tuple[str, list]:

@@ -316,14 +316,18 @@ class GeneticOptimizer:
         ``on_generation`` or Ctrl-C, and return the best (individual, evaluation) found (None if none yet).
 
         A first Ctrl-C (SIGINT, main thread only) lets the current generation finish and then stops; a second
-        one, or a KeyboardInterrupt raised elsewhere, abandons the current generation (``step`` is atomic).
+        one abandons the current generation (``step`` is atomic) and is raised on (KeyboardInterrupt: the user
+        asked to stop at once); a KeyboardInterrupt raised elsewhere abandons the current generation and
+        returns the best so far.
         """
         start = time.perf_counter()
         interrupted = False
+        abandoned = False
 
         def on_sigint(signum: int, frame: Any) -> None:
-            nonlocal interrupted
+            nonlocal interrupted, abandoned
             if interrupted:
+                abandoned = True
                 raise KeyboardInterrupt
             interrupted = True
 
@@ -339,7 +343,8 @@ class GeneticOptimizer:
                 if on_generation is not None and on_generation(record):
                     break
         except KeyboardInterrupt:
-            pass
+            if abandoned:
+                raise
         finally:
             if main:
                 signal.signal(signal.SIGINT, signal.default_int_handler if previous is None else previous)
@@ -379,6 +384,8 @@ class GeneticOptimizer:
         opt.rng = rng_from_json(state["rng"])
         opt._set_ground_graph(ground)
         opt.population = [Individual.from_obj(x) for x in state["population"]]
+        if not opt.population:
+            raise ValueError("the population is empty")
         opt.remeasure = remeasure
         opt.reference = reference
         if opt.config.remeasure and remeasure is None:
