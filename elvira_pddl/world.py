@@ -298,11 +298,10 @@ def _parse_places(entries: list[Any], source: str) -> dict[str, Place]:
             if (type(pid) is str and type(room) is str and type(x) in _NUMBERS and type(y) in _NUMBERS
                     and type(kind) is str and kind in kinds and pid not in places and _plain(pid) and _plain(room)
                     and ((building is None and floor is None and "building" not in entry and "floor" not in entry)
-                         or (type(building) is str and type(floor) is int and _plain(building)))):
-                fx, fy = float(cast(float, x)), float(cast(float, y))
-                if abs(fx) <= MAX_COORDINATE_M and abs(fy) <= MAX_COORDINATE_M:
-                    places[pid] = Place(pid, fx, fy, room, kind, building, floor)
-                    continue
+                         or (type(building) is str and type(floor) is int and _plain(building)))
+                    and abs(cast(float, x)) <= MAX_COORDINATE_M and abs(cast(float, y)) <= MAX_COORDINATE_M):
+                places[pid] = Place(pid, float(cast(float, x)), float(cast(float, y)), room, kind, building, floor)
+                continue
         place = _parse_place(entry, places, f"{source}: places[{i}]")
         places[place.id] = place
     return places
@@ -331,10 +330,9 @@ def _parse_connections(entries: list[Any], places: dict[str, Place], source: str
             a, b, length = entry.get("a"), entry.get("b"), entry.get("length")
             if type(a) is str and type(b) is str and type(length) in _NUMBERS and a in places and b in places:
                 key = (a, b) if a < b else (b, a)
-                value = float(cast(float, length))
-                if a != b and key not in seen and 0 <= value <= MAX_LENGTH_M:
+                if a != b and key not in seen and 0 <= cast(float, length) <= MAX_LENGTH_M:  # an int of any size too
                     seen.add(key)
-                    connections.append(Connection(a, b, value))
+                    connections.append(Connection(a, b, float(cast(float, length))))
                     continue
         connections.append(_parse_connection(entry, places, seen, f"{source}: connections[{i}]"))
     return connections

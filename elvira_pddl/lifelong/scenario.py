@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -65,15 +65,15 @@ class ScenarioConfig:
     def from_dict(cls, data: dict[str, Any]) -> ScenarioConfig:
         """The config ``to_dict`` wrote; ``ValueError`` naming the field whose value is not of its type (a number
         finite and >= 0): a checkpoint edited by hand fails here, not deep in a run."""
-        values = {}
+        values: dict[str, Any] = {}
         for f in fields(cls):
             if f.name not in data:
                 continue
-            value = data[f.name]
-            kind = type(f.default)
+            value: Any = data[f.name]
+            kind: type = type(f.default)
             if kind is float and isinstance(value, int) and not isinstance(value, bool):
                 value = float(value)
-            if type(value) is not kind or (kind in (int, float) and not 0 <= value < math.inf):
+            if type(value) is not kind or (kind in (int, float) and not 0 <= cast(float, value) < math.inf):
                 raise ValueError(f"config field {f.name!r} must be {_KINDS[kind]}, got {value!r}"[:200])
             if f.name == "cost" and value not in COST_KINDS:
                 raise ValueError(f"config field 'cost' must be one of {', '.join(COST_KINDS)}, got {value!r}"[:200])

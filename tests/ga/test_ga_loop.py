@@ -222,6 +222,31 @@ def test_first_ctrl_c_finishes_the_generation() -> None:
     assert best == opt.best
 
 
+def test_a_second_ctrl_c_abandons_the_generation_and_stops_at_once() -> None:
+    """The first Ctrl-C asks to stop after the generation; a second one, during it, stops now (the command exits
+    130): the generation is abandoned whole and the KeyboardInterrupt goes on."""
+    ig = grid(6, 6)
+    toy = Toy(ig)
+    opt = GeneticOptimizer(ig, toy, np.random.default_rng(0))
+    opt.run(generations=2)
+    before = (list(opt.population), opt.generation, opt.rng.bit_generator.state)
+
+    def evaluate(batch: list[Individual]) -> list[Evaluation]:
+        os.kill(os.getpid(), signal.SIGINT)  # the first: finish this generation
+        os.kill(os.getpid(), signal.SIGINT)  # the second, before it is done: stop now
+        return toy(batch)
+
+    opt.evaluate = evaluate
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            opt.run(generations=5)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert (list(opt.population), opt.generation, opt.rng.bit_generator.state) == before
+
+
 def test_interrupted_step_is_atomic() -> None:
     ig = grid(6, 6)
     toy = Toy(ig)
