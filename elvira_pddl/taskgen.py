@@ -51,6 +51,8 @@ class TaskKind(enum.StrEnum):
 
 
 SINGLE_KINDS = (TaskKind.STACK, TaskKind.FETCH, TaskKind.GOTO)
+DRY_ATTEMPTS = 20_000  # draws in a row without a new task after which the world is taken to have no more
+# (about 0.5 s; without it, asking a small world for many more tasks than it has took 50 draws per task asked)
 MULTI_KINDS = (TaskKind.MOVE, TaskKind.TOWER, TaskKind.CLEAR)
 
 
@@ -75,10 +77,10 @@ def random_tasks(world: World, n: int, rng: np.random.Generator, max_boxes: int 
                        f"({', '.join(k.value for k in wanted)}: a task needs a second room or boxes)")
     tasks: list[Task] = []
     seen: set[GoalKey] = set()
-    attempts = 0
+    attempts = last_new = 0
     while len(tasks) < n:
         attempts += 1
-        if attempts > 50 * n + 100:
+        if attempts > 50 * n + 100 or attempts - last_new > DRY_ATTEMPTS:
             raise BadInput(f"world {world.name!r} allows only {len(tasks)} distinct random tasks, {n} asked")
         kind = TaskKind(_pick([k.value for k in drawn], rng))
         made: tuple[str, tuple[Atom, ...]] | None
@@ -93,6 +95,7 @@ def random_tasks(world: World, n: int, rng: np.random.Generator, max_boxes: int 
         if goal_key(goal) in seen or goal_holds(world, goal):
             continue
         seen.add(goal_key(goal))
+        last_new = attempts
         tasks.append(Task(f"t{len(tasks) + 1}-{name}", goal, round(float(rng.uniform(0.2, 1.0)), 3)))
     return tasks
 

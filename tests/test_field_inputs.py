@@ -279,3 +279,23 @@ def test_a_damaged_simulate_checkpoint_is_bad_input_and_cuts_no_file(finished_si
     line = one_line(code, err, 3)
     assert needle in line and f"{out / 'checkpoint.json'}: not a usable life-long checkpoint" in line
     assert {name: (out / name).read_bytes() for name in logs} == logs
+
+
+def test_asking_a_small_world_for_far_more_tasks_than_it_has_fails_soon(tmp_path: Path) -> None:
+    """tiny has 19 distinct random tasks; 100,000 asked used to take 50 draws per task asked (minutes)."""
+    import subprocess
+    import sys
+
+    cli = str(Path(sys.executable).with_name("elvira-pddl"))
+    done = subprocess.run([cli, "tasks", "generate", str(TINY), "--random", "100000", "--seed", "1", "--out",
+                           str(tmp_path / "t.json")], capture_output=True, text=True, timeout=60, check=False)
+    assert "allows only 19 distinct random tasks, 100000 asked" in one_line(done.returncode, done.stderr, 3)
+
+
+@pytest.mark.parametrize("command", [["tasks", "generate", TINY, "--random"],
+                                     ["history", "generate", TINY, "--runs", "1", "--seed", "1",
+                                      "--random-tasks"]])
+def test_a_task_count_beyond_any_use_is_a_usage_error(tmp_path: Path, command: list[object]) -> None:
+    code, _, err = run([*command, "100000000000", "--seed", "1", "--out", tmp_path / "t.json"])
+    assert "is not in the range 1<=x<=100000" in one_line(code, err, 2)
+    assert not list(tmp_path.iterdir())

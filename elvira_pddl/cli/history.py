@@ -22,7 +22,7 @@ def history() -> None:
 @history.command("generate", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
-@click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
+@click.option("--random-tasks", type=click.IntRange(1, 100_000), default=None, help="Draw N random tasks instead.")
 @click.option("--max-boxes", default=1, show_default=True, type=click.IntRange(1, 10),
               help="With --random-tasks: up to this many boxes a task (2 or more adds multi-box tasks).")
 @click.option("--runs", required=True, type=click.IntRange(1),

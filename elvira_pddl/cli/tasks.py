@@ -18,7 +18,7 @@ def tasks() -> None:
 
 @tasks.command("generate", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
-@click.option("--random", "count", required=True, type=click.IntRange(1), help="How many tasks.")
+@click.option("--random", "count", required=True, type=click.IntRange(1, 100_000), help="How many tasks.")
 @click.option("--max-boxes", default=1, show_default=True, type=click.IntRange(1, 10),
               help="Up to this many boxes a task: 2 or more adds multi-box tasks (move k boxes, a tower of k, "
                    "clear a room).")
