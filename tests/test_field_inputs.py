@@ -299,3 +299,28 @@ def test_a_task_count_beyond_any_use_is_a_usage_error(tmp_path: Path, command: l
     code, _, err = run([*command, "100000000000", "--seed", "1", "--out", tmp_path / "t.json"])
     assert "is not in the range 1<=x<=100000" in one_line(code, err, 2)
     assert not list(tmp_path.iterdir())
+
+
+def test_an_interrupted_history_generate_keeps_the_runs_it_did(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from elvira_pddl.history import read_history
+
+    out = tmp_path / "h.jsonl"
+    cli = str(Path(sys.executable).with_name("elvira-pddl"))
+    proc = subprocess.Popen([cli, "history", "generate", str(START), "--random-tasks", "5", "--runs", "100000",
+                             "--seed", "1", "--quiet", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (out.exists() and out.stat().st_size) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    result = read_history(out)  # every run that ended is there, whole
+    assert result.records and not result.problems
+    assert out.read_bytes().endswith(b"\n")

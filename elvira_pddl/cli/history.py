@@ -42,7 +42,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     from elvira_pddl.execution.history_gen import generate_history
     from elvira_pddl.execution.truth import TrueDurations, check_truth_fits, load_truth, save_truth
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
-    from elvira_pddl.history import append_record
+    from elvira_pddl.history import HistoryRecord, append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import DEFAULT_ENGINE
     from elvira_pddl.progress import Progress, progress_style
@@ -73,11 +73,12 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
             save_truth(truth, truth_file)
     planner = make_planner(make_engine(DEFAULT_ENGINE), hierarchy)
     with Progress("history", runs, unit="runs", style=progress_style(quiet)) as bar:
-        records = generate_history(world, tasks, runs, rng, planner, truth,
-                                   on_run=lambda r: bar.advance(1, f"{r.task}: {r.outcome}"))
+        def on_run(record: HistoryRecord) -> None:
+            append_record(out, record)  # as each run ends: an interrupted run keeps the runs it did
+            bar.advance(1, f"{record.task}: {record.outcome}")
+
+        records = generate_history(world, tasks, runs, rng, planner, truth, on_run=on_run)
         bar.finish()
-    for record in records:
-        append_record(out, record)
     outcomes = {k: sum(1 for r in records if r.outcome == k) for k in ("success", "failure", "aborted")}
     click.echo(f"wrote {len(records)} records to {out} ({', '.join(f'{v} {k}' for k, v in outcomes.items())})")
     sys.stdout.flush()
