@@ -324,3 +324,17 @@ def test_an_interrupted_history_generate_keeps_the_runs_it_did(tmp_path: Path) -
     result = read_history(out)  # every run that ended is there, whole
     assert result.records and not result.problems
     assert out.read_bytes().endswith(b"\n")
+
+
+@pytest.mark.parametrize(("config", "needle"), [
+    (f"same_box: {HUGE}\n", "'same_box' must be a positive number of metres"),
+    (f"camera: {{fx: {HUGE}}}\n", "camera 'fx' must be a finite number, got 99999"),
+])
+def test_a_box_config_with_a_number_no_float_holds_is_bad_input(tmp_path: Path, config: str, needle: str) -> None:
+    (tmp_path / "c.yaml").write_text(config)
+    (tmp_path / "o.jsonl").write_text('{"t": 0}\n')
+    code, _, err = run(["anchor", "boxes", TINY, "--observations", tmp_path / "o.jsonl", "--config",
+                        tmp_path / "c.yaml", "--out", tmp_path / "w.json"])
+    line = one_line(code, err, 3)
+    assert needle in line and len(line) < 200
+    assert not (tmp_path / "w.json").exists()

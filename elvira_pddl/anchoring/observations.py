@@ -88,7 +88,13 @@ def _frame(text: str, folder: Path, number: int) -> Frame:
 
 
 def _number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    """True for a finite number a float holds (YAML reads integers of any number of digits)."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def load_box_config(path: str | Path | None) -> BoxConfig:
@@ -128,7 +134,7 @@ def _camera(data: Any, source: Path) -> Camera:
         raise BadInput(f"{source}: unknown camera key(s) {', '.join(sorted(unknown))}")
     for key, value in data.items():
         if not _number(value):
-            raise BadInput(f"{source}: camera {key!r} must be a number, got {value!r}")
+            raise BadInput(f"{source}: camera {key!r} must be a finite number, got {repr(value)[:40]}")
     camera = Camera(**{key: float(value) for key, value in data.items()})
     if min(camera.fx, camera.fy, camera.height, camera.box_size) <= 0:
         raise BadInput(f"{source}: camera fx, fy, height and box_size must be positive")
