@@ -88,7 +88,7 @@ def test_rotated_origin() -> None:
         ("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfree_thresh: 0.7\n", "below occupied_thresh"),
         ("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 2\n", "negate"),
         ("image: m.pgm\nresolution: 0.1\norigin: [0, x, 0]\n", "origin"),
-        ("image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n", "no such image"),
+        ("image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n", "its image .*missing.pgm is missing"),
         ("image: m.pgm\nresolution: [0.1\n", "not valid YAML"),
         ("- just\n- a list\n", "mapping"),
     ],
