@@ -9,6 +9,7 @@ import click
 from click.core import ParameterSource
 
 from elvira_pddl.cli.help import EPILOG, QUIET_HELP
+from elvira_pddl.cli.options import check_distinct_outputs, hierarchy_input
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 from elvira_pddl.errors import UsageError
 
@@ -21,7 +22,7 @@ def history() -> None:
 @history.command("generate", epilog=EPILOG)
 @click.argument("world_file", metavar="WORLD", type=click.Path())
 @click.option("--tasks", "tasks_file", type=click.Path(), help="A task file (JSON).")
-@click.option("--random-tasks", type=click.IntRange(1), default=None, help="Draw N random tasks instead.")
+@click.option("--random-tasks", type=click.IntRange(1, 100_000), default=None, help="Draw N random tasks instead.")
 @click.option("--max-boxes", default=1, show_default=True, type=click.IntRange(1, 10),
               help="With --random-tasks: up to this many boxes a task (2 or more adds multi-box tasks).")
 @click.option("--runs", required=True, type=click.IntRange(1),
@@ -41,7 +42,7 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
     from elvira_pddl.execution.history_gen import generate_history
     from elvira_pddl.execution.truth import TrueDurations, check_truth_fits, load_truth, save_truth
     from elvira_pddl.hierarchy.builders import resolve_hierarchy
-    from elvira_pddl.history import append_record
+    from elvira_pddl.history import HistoryRecord, append_record
     from elvira_pddl.methods import make_planner
     from elvira_pddl.planner.registry import DEFAULT_ENGINE
     from elvira_pddl.progress import Progress, progress_style
@@ -54,6 +55,8 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
         raise UsageError("give exactly one of --tasks FILE or --random-tasks N")
     if tasks_file and click.get_current_context().get_parameter_source("max_boxes") is ParameterSource.COMMANDLINE:
         raise UsageError("--max-boxes is for --random-tasks: the tasks of --tasks FILE are as written")
+    check_distinct_outputs({"--out": out, "--truth": truth_file},
+                           {"WORLD": world_file, "--tasks": tasks_file, "--hierarchy": hierarchy_input(hierarchy)})
     world = load_world(world_file)
     resolve_hierarchy(world, hierarchy)  # a bad --hierarchy fails here, before any run or the --truth file
     rng = np.random.default_rng(seed)
@@ -70,11 +73,12 @@ def history_generate(world_file: str, tasks_file: str | None, random_tasks: int 
             save_truth(truth, truth_file)
     planner = make_planner(make_engine(DEFAULT_ENGINE), hierarchy)
     with Progress("history", runs, unit="runs", style=progress_style(quiet)) as bar:
-        records = generate_history(world, tasks, runs, rng, planner, truth,
-                                   on_run=lambda r: bar.advance(1, f"{r.task}: {r.outcome}"))
+        def on_run(record: HistoryRecord) -> None:
+            append_record(out, record)  # as each run ends: an interrupted run keeps the runs it did
+            bar.advance(1, f"{record.task}: {record.outcome}")
+
+        records = generate_history(world, tasks, runs, rng, planner, truth, on_run=on_run)
         bar.finish()
-    for record in records:
-        append_record(out, record)
     outcomes = {k: sum(1 for r in records if r.outcome == k) for k in ("success", "failure", "aborted")}
     click.echo(f"wrote {len(records)} records to {out} ({', '.join(f'{v} {k}' for k, v in outcomes.items())})")
     sys.stdout.flush()
