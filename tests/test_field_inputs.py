@@ -11,9 +11,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
-
-from elvira_pddl.cli import main
+from cli_runs import one_line, run
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "problems" / "tiny.json"
@@ -22,18 +20,6 @@ START = ROOT / "problems" / "elvira-start.json"
 START_HISTORY = ROOT / "problems" / "elvira-start-history.jsonl"
 HUGE = "9" * 400  # an integer no float holds
 VERY_HUGE = "9" * 5000  # beyond Python's 4,300 digits of integer conversion
-
-
-def run(args: list[object]) -> tuple[int, str, str]:
-    result = CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
-    return result.exit_code, result.stdout, result.stderr
-
-
-def one_line(code: int, err: str, expected: int) -> str:
-    assert code == expected, err
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("elvira-pddl: error: "), err
-    return lines[0]
 
 
 @pytest.mark.parametrize("digits", [HUGE, VERY_HUGE])

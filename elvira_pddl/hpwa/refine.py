@@ -10,8 +10,8 @@ With ``whole``, every level plans the same goal over a finer graph of the same p
 engine is a portfolio whose first stages did not solve a level (weighted A* ran out of its budget on a
 multi-box task, and greedy search answered), the levels below start at the stage that answered
 (``PortfolioEngine.from_stage``) instead of paying for the failing stages again on a larger problem: measured
-on five campuses' histories, three hierarchies each, a lower level needed the earlier stage back once in 700
-pairs of levels (bench/RESULTS.md). ``window``'s chunks plan other, smaller goals and keep the whole portfolio.
+on five campuses' histories, three hierarchies each, a lower level needed an earlier stage once in 289 pairs
+of consecutive levels (bench/RESULTS.md). ``window``'s chunks plan other, smaller goals and keep the whole portfolio.
 """
 
 from __future__ import annotations
