@@ -118,6 +118,45 @@ def row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
     return (free > 0) & (opened == 0)
 
 
+#: A row at a face of a wall (the first or last of a stack of gap rows) is a jamb's corner when its run is more
+#: than this many pixels longer than the stack's median run: one pixel of resampling or scan noise at each end.
+_CORNER_EXCESS = 2
+
+
+def corner_stacks(gaps: np.ndarray, thin: np.ndarray, thick: int) -> np.ndarray:
+    """Stacks of row gaps (``gaps``: free pixels between two obstacle pixels of their row) up to ``thick`` + 2
+    rows deep, not already in ``thin``, that are at most ``thick`` rows deep without their corner rows: at each
+    face of the wall, one end row whose run is more than ``_CORNER_EXCESS`` pixels longer than the stack's
+    median run (the row passes the ragged corners of the jambs, which a turned frame's resampling or a scan adds
+    to a wall's faces; unturned and clean, the jambs' corners are square and the stack is as deep as the wall),
+    when the other rows keep the median run within ``_CORNER_EXCESS`` (an opening keeps its width through a
+    wall). A cross-section of a corridor or a passage keeps its run up to its ends, so it is not shortened."""
+    deep = np.ones((thick + 3, 1), np.uint8)
+    relaxed = gaps & ~(cv2.morphologyEx(gaps.astype(np.uint8), cv2.MORPH_OPEN, deep) > 0)
+    extra = relaxed & ~thin
+    out = np.zeros(gaps.shape, bool)
+    if not extra.any():
+        return out
+    count, pieces, stats, _ = cv2.connectedComponentsWithStats(relaxed.astype(np.uint8), connectivity=8)
+    for piece in np.unique(pieces[extra]):
+        x, y, w, h = (int(v) for v in stats[piece, :4])
+        if h <= thick:
+            continue
+        window = (slice(y, y + h), slice(x, x + w))
+        mask = pieces[window] == piece
+        runs = mask.sum(axis=1)
+        median = float(np.median(runs))
+        keep = np.ones(h, bool)
+        keep[0] = runs[0] <= median + _CORNER_EXCESS
+        keep[-1] = runs[-1] <= median + _CORNER_EXCESS
+        # an opening through a wall keeps its width across the wall (a funnel or a passage that widens is none)
+        if np.abs(runs[keep] - median).max() > _CORNER_EXCESS:
+            continue
+        if mask[keep].sum(axis=0).max() <= thick:
+            out[window] |= mask
+    return out
+
+
 @dataclass(frozen=True)
 class Doorways:
     """The pixels that close a map's wall openings: ``lines`` all of them, ``doors`` the doorways alone (the
@@ -182,6 +221,8 @@ def axis_doorways(space: np.ndarray, resolution: float, params: SegmentationPara
         # a wall is thin across: drop the gaps that belong to runs thicker than a wall (a corridor's width)
         across = np.ones((thick + 1, 1), np.uint8)
         thin = gaps & ~(cv2.morphologyEx(gaps.astype(np.uint8), cv2.MORPH_OPEN, across) > 0)
+        if params.jamb_corners:
+            thin |= corner_stacks(gaps, thin, thick)
         count, pieces, stats, _ = cv2.connectedComponentsWithStats(thin.astype(np.uint8), connectivity=8)
         if transpose:
             pieces, stats = pieces.T, stats[:, [1, 0, 3, 2, 4]]

@@ -54,6 +54,11 @@ class SegmentationParams:
     #: Thickest wall (m): an opening is only a doorway where the free run across it is at most this long
     #: (inner walls are 0.1-0.3 m, load-bearing ones up to 0.4 m); a corridor's width is much longer.
     wall_thickness: float = 0.6
+    #: The rows of a stack of gap rows are counted for the wall's thickness without a corner row at each face
+    #: (an end row more than two pixels longer than the stack's median run: it passes the ragged corners of the
+    #: jambs that a turned frame's resampling or a scan adds), so that a doorway in a turned wall measures as
+    #: deep as in an unturned one; off: every row counts.
+    jamb_corners: bool = True
     #: Distance (m) beyond an opening at which the extent of the free space is compared with the opening's
     #: length. A doorway is set in a wall that continues beside it, so there the space reaches about this far
     #: past each end of the opening; across a corridor it keeps the corridor's width. 0 disables doorway

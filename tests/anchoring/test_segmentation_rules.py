@@ -376,3 +376,38 @@ def test_a_door_or_a_wide_opening_in_a_rooms_corner_stays_a_doorway_across_passa
     wide[_px(8) : _px(9.15), _px(5) : _px(5.9)] = 2
     for params in (_JAMB_WALLS, _NO_PASSAGE_JAMBS):
         assert not _merged_with_clearance(wide, params, (2.5, 5), (5.5, 5))
+
+
+def _door_in_thick_wall(wall: float, corners: bool) -> tuple[np.ndarray, slice, slice]:
+    """A 2 m corridor and an office behind a wall ``wall`` metres thick with a 0.9 m door; with ``corners``,
+    the jambs' corners are ragged at both faces of the wall (a bump of three pixels set back one pixel from
+    each jamb, as a turned frame's resampling draws them), one row more across the wall on each side."""
+    free = np.zeros((_px(9), _px(10)), bool)
+    _box(free, 1, 1, 9, 3)  # the corridor
+    _box(free, 2, 3 + wall, 8, 7.6)  # the office
+    _box(free, 4.5, 3, 5.4, 3 + wall)  # the door
+    rows, cols = slice(_px(3), _px(3 + wall)), slice(_px(4.5), _px(5.4))
+    if corners:
+        for row in (_px(3) - 1, _px(3 + wall)):
+            free[row, cols.start - 6 : cols.start - 3] = False
+            free[row, cols.stop + 2 : cols.stop + 5] = False
+    return free, rows, cols
+
+
+def test_a_door_whose_jambs_have_ragged_corners_measures_as_deep_as_the_wall() -> None:
+    # a 0.6 m wall (12 pixels, wall_thickness) with a ragged corner row at each face: 14 rows across the door
+    free, rows, cols = _door_in_thick_wall(0.6, corners=True)
+    doors = find_doorways(free, RES, SegmentationParams()).doors
+    assert doors[rows, cols].all(), "the door is a doorway"
+    # without the rule the corner rows count: 14 rows, thicker than a wall, no candidate
+    off = find_doorways(free, RES, replace(SegmentationParams(), jamb_corners=False)).doors
+    assert not off[rows, cols].any()
+    # the same door with square corners is a doorway either way
+    square, rows, cols = _door_in_thick_wall(0.6, corners=False)
+    assert find_doorways(square, RES, replace(SegmentationParams(), jamb_corners=False)).doors[rows, cols].all()
+
+
+def test_an_opening_as_deep_as_its_corner_rows_without_corners_stays_out() -> None:
+    # a 0.7 m deep opening (14 rows, each of the door's width): no corner rows to leave out, thicker than a wall
+    free, rows, cols = _door_in_thick_wall(0.7, corners=False)
+    assert not find_doorways(free, RES, SegmentationParams()).doors[rows, cols].any()
