@@ -15,7 +15,9 @@ exceeds the opening's length by ``jamb_extent``.
   runs of free pixels of one row (column) between two obstacle pixels at most ``doorway_max`` apart that are at
   most ``wall_thickness`` thick across; a candidate is kept when the space widens on both sides of it, with
   the doorways found before it closed (shortest first) and, in a second round, with all other doorways
-  closed. Gaps narrower than ``min_passage`` are holes in a wall and always closed.
+  closed. Gaps narrower than ``min_passage`` are holes in a wall and always closed. With ``jamb_corners``, the
+  rows across are counted without one ragged corner row at each face of the wall (``is_corner_stack``), so that
+  a doorway in a turned wall measures as deep as in the unturned one.
 - ``merge_continuations`` merges two segments along a border (at least ``min_passage`` long) that is no
   doorway: the space widens on neither side (the segmentation cut a corridor or an open space where no doorway
   is, typically because the corridor's width changes elsewhere and the level tree made two cores in it; with
@@ -123,38 +125,59 @@ def row_gaps(obstacle: np.ndarray, max_gap: int) -> np.ndarray:
 _CORNER_EXCESS = 2
 
 
-def corner_stacks(gaps: np.ndarray, thin: np.ndarray, thick: int) -> np.ndarray:
-    """Stacks of row gaps (``gaps``: free pixels between two obstacle pixels of their row) up to ``thick`` + 2
-    rows deep, not already in ``thin``, that are at most ``thick`` rows deep without their corner rows: at each
-    face of the wall, one end row whose run is more than ``_CORNER_EXCESS`` pixels longer than the stack's
-    median run (the row passes the ragged corners of the jambs, which a turned frame's resampling or a scan adds
-    to a wall's faces; unturned and clean, the jambs' corners are square and the stack is as deep as the wall),
-    when the other rows keep the median run within ``_CORNER_EXCESS`` (an opening keeps its width through a
-    wall). A cross-section of a corridor or a passage keeps its run up to its ends, so it is not shortened."""
+Piece = tuple[int, int, int, int, np.ndarray]
+
+
+def gap_pieces(gaps: np.ndarray, thin: np.ndarray, thick: int, corners: bool) -> list[Piece]:
+    """The connected pieces (``x, y, w, h`` of the bounding box and the piece's mask in it) of the thin row gaps
+    ``thin`` and, with ``corners``, of the stacks that ``is_corner_stack`` admits as well: stacks of ``gaps``
+    up to ``thick`` + 2 rows deep, each whole in place of the thin pieces it holds."""
+    if not corners:
+        return _pieces(thin)
     deep = np.ones((thick + 3, 1), np.uint8)
     relaxed = gaps & ~(cv2.morphologyEx(gaps.astype(np.uint8), cv2.MORPH_OPEN, deep) > 0)
-    extra = relaxed & ~thin
-    out = np.zeros(gaps.shape, bool)
-    if not extra.any():
-        return out
-    count, pieces, stats, _ = cv2.connectedComponentsWithStats(relaxed.astype(np.uint8), connectivity=8)
-    for piece in np.unique(pieces[extra]):
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(relaxed.astype(np.uint8), connectivity=8)
+    deeper = np.zeros(count, bool)
+    deeper[labels[relaxed & ~thin]] = True
+    found: list[Piece] = []
+    for piece in range(1, count):
         x, y, w, h = (int(v) for v in stats[piece, :4])
-        if h <= thick:
-            continue
         window = (slice(y, y + h), slice(x, x + w))
-        mask = pieces[window] == piece
-        runs = mask.sum(axis=1)
-        median = float(np.median(runs))
-        keep = np.ones(h, bool)
-        keep[0] = runs[0] <= median + _CORNER_EXCESS
-        keep[-1] = runs[-1] <= median + _CORNER_EXCESS
-        # an opening through a wall keeps its width across the wall (a funnel or a passage that widens is none)
-        if np.abs(runs[keep] - median).max() > _CORNER_EXCESS:
-            continue
-        if mask[keep].sum(axis=0).max() <= thick:
-            out[window] |= mask
-    return out
+        mask = labels[window] == piece
+        if not deeper[piece] or is_corner_stack(mask, thick):
+            found.append((x, y, w, h, mask))
+        else:
+            found.extend((x + px, y + py, pw, ph, part) for px, py, pw, ph, part in _pieces(thin[window] & mask))
+    return found
+
+
+def _pieces(mask: np.ndarray) -> list[Piece]:
+    """The 8-connected pieces of ``mask`` (``x, y, w, h`` of the bounding box and the piece's mask in it)."""
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    found: list[Piece] = []
+    for piece in range(1, count):
+        x, y, w, h = (int(v) for v in stats[piece, :4])
+        found.append((x, y, w, h, labels[y : y + h, x : x + w] == piece))
+    return found
+
+
+def is_corner_stack(mask: np.ndarray, thick: int) -> bool:
+    """Whether a stack of row gaps (``mask``: free pixels between two obstacle pixels of their row, in its
+    bounding box) is at most ``thick`` rows deep without its corner rows: at each face of the wall, an end row
+    whose run is more than ``_CORNER_EXCESS`` pixels longer than the stack's median run (the row passes the
+    ragged corners of the jambs, which a turned frame's resampling or a scan adds to a wall's faces; unturned
+    and clean, the jambs' corners are square and the stack is as deep as the wall), when the other rows keep
+    the median run within ``_CORNER_EXCESS`` (an opening keeps its width through a wall: a funnel or a passage
+    that widens is none). A cross-section of a corridor or a passage keeps its run up to its ends, so it is
+    not shortened."""
+    runs = mask.sum(axis=1)
+    median = float(np.median(runs))
+    keep = np.ones(len(runs), bool)
+    keep[0] = runs[0] <= median + _CORNER_EXCESS
+    keep[-1] = runs[-1] <= median + _CORNER_EXCESS
+    if np.abs(runs[keep] - median).max() > _CORNER_EXCESS:
+        return False
+    return bool(mask[keep].sum(axis=0).max() <= thick)
 
 
 @dataclass(frozen=True)
@@ -221,16 +244,11 @@ def axis_doorways(space: np.ndarray, resolution: float, params: SegmentationPara
         # a wall is thin across: drop the gaps that belong to runs thicker than a wall (a corridor's width)
         across = np.ones((thick + 1, 1), np.uint8)
         thin = gaps & ~(cv2.morphologyEx(gaps.astype(np.uint8), cv2.MORPH_OPEN, across) > 0)
-        if params.jamb_corners:
-            thin |= corner_stacks(gaps, thin, thick)
-        count, pieces, stats, _ = cv2.connectedComponentsWithStats(thin.astype(np.uint8), connectivity=8)
-        if transpose:
-            pieces, stats = pieces.T, stats[:, [1, 0, 3, 2, 4]]
-        for piece in range(1, count):
-            x, y, w, h = (int(v) for v in stats[piece, :4])
+        for x, y, w, h, mask in gap_pieces(gaps, thin, thick, params.jamb_corners):
+            if transpose:
+                x, y, w, h, mask = y, x, h, w, mask.T
             along = h if transpose else w
             window = (slice(y, y + h), slice(x, x + w))
-            mask = pieces[window] == piece
             if along < shortest:
                 lines[window] |= mask
             else:

@@ -4,7 +4,8 @@ doorway (``enclosed_areas``, off by default), a corridor opening into a hall and
 segment reaching up a corridor to a room's door (``corridor_side``, off by default), and a room entered at its
 full width through a gap in a straight corridor wall (``wall_gap_rooms``, on by default), a corridor cut at a
 pillar joined to its wall (``jamb_walls``, on by default), and a corridor cut where it turns a corner, whose
-outer wall runs on past the cut's end like a jamb's (``passage_jambs``, on by default)."""
+outer wall runs on past the cut's end like a jamb's (``passage_jambs``, on by default), and a door whose jambs'
+corners are ragged at the wall's faces, as a turned frame draws them (``jamb_corners``, on by default)."""
 
 from __future__ import annotations
 
@@ -411,3 +412,28 @@ def test_an_opening_as_deep_as_its_corner_rows_without_corners_stays_out() -> No
     # a 0.7 m deep opening (14 rows, each of the door's width): no corner rows to leave out, thicker than a wall
     free, rows, cols = _door_in_thick_wall(0.7, corners=False)
     assert not find_doorways(free, RES, SegmentationParams()).doors[rows, cols].any()
+
+
+def test_doors_in_a_turned_half_metre_wall_are_doorways() -> None:
+    # four offices off a corridor behind a 0.5 m wall (10 pixels, under wall_thickness), each with a 0.9 m door;
+    # turned, the doorway frame's resampling thickens the wall and makes the jambs' corners ragged
+    free = np.zeros((_px(12), _px(20)), bool)
+    _box(free, 1, 2, 19, 4)
+    centres = []
+    for i in range(4):
+        x0 = 1.5 + 4.3 * i
+        _box(free, x0, 4.5, x0 + 4, 8)
+        _box(free, x0 + 1.5, 4, x0 + 2.4, 4.5)
+        centres.append(((_px(4) + _px(4.5)) / 2, (_px(x0 + 1.5) + _px(x0 + 2.4)) / 2))
+    for angle in (7.0, 77.0):
+        frame = AlignedFrame.turning(free.shape, angle)
+        turned = frame.to_canvas(free)
+        points = [(round(r), round(c)) for r, c in (frame.canvas_point(r, c) for r, c in centres)]
+        assert _doors_at(turned, points, SegmentationParams()) == 4, angle
+        assert _doors_at(turned, points, replace(SegmentationParams(), jamb_corners=False)) == 0, angle
+
+
+def _doors_at(free: np.ndarray, points: list[tuple[int, int]], params: SegmentationParams) -> int:
+    """How many of ``points`` have a doorway pixel within two pixels."""
+    doors = find_doorways(free, RES, params).doors
+    return sum(bool(doors[r - 2 : r + 3, c - 2 : c + 3].any()) for r, c in points)
