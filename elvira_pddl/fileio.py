@@ -255,7 +255,7 @@ def structure_of(source: str, what: str) -> Iterator[None]:
     except KeyError as exc:
         raise BadInput(f"{source}: not a usable {what} (missing key {exc})") from None
     except (TypeError, ValueError, AttributeError, IndexError) as exc:
-        raise BadInput(f"{source}: not a usable {what} ({type(exc).__name__}: {exc})"[:400]) from None
+        raise BadInput(f"{source}: not a usable {what} (a value of the wrong kind or form: {exc})"[:400]) from None
 
 
 class AnonymousFile:

@@ -264,6 +264,7 @@ def test_a_damaged_simulate_checkpoint_is_bad_input_and_cuts_no_file(finished_si
     code, _, err = run(["simulate", "--workers", "1", "--quiet", "--out", out])
     line = one_line(code, err, 3)
     assert needle in line and f"{out / 'checkpoint.json'}: not a usable life-long checkpoint" in line
+    assert "Error" not in line  # the reason in words, no Python exception's name
     assert {name: (out / name).read_bytes() for name in logs} == logs
 
 
