@@ -56,10 +56,6 @@ SMALL = (4, 5, 25, 200)
 LARGE = (20, 10, 50, 2000)
 
 
-def cpu_of(result: TaskPlan) -> float:
-    return result.cpu_time_s if result.cpu_time_s is not None else result.planning_time_s
-
-
 def timed(fn: Callable[[], Any]) -> tuple[Any, float]:
     """``fn()`` and the CPU seconds of this process it took."""
     start = time.process_time()
@@ -96,10 +92,10 @@ def end_multibox(args: argparse.Namespace) -> dict[str, float]:
                 if r.solved and r.cost is not None and r.cost < best - 1e-6:
                     best, by = r.cost, f"{method} {h or ''} {search}".replace("  ", " ")
         solved += default.solved
-        times.append(cpu_of(default))
+        times.append(default.cpu_s)
         ratio = default.cost / best if default.solved and default.cost is not None else math.inf
         ratios.append(ratio)
-        print(f"{task.name[:34]:34} {default.status.value:8} {cpu_of(default):7.3f} "
+        print(f"{task.name[:34]:34} {default.status.value:8} {default.cpu_s:7.3f} "
               f"{default.cost or math.nan:8.1f} {best:8.1f} {ratio:6.3f}  {by}", flush=True)
     return {"end_solved": solved / len(tasks), "end_median_s": statistics.median(times),
             "end_cost_ratio": max(ratios), "end_mean_cost_ratio": statistics.fmean(ratios)}
@@ -153,7 +149,7 @@ def profile_campus(label: str, size: tuple[int, int, int, int], args: argparse.N
             t_check = time.process_time() - start
             check_s.append(t_check)
             results[kind].append(result)
-            print(f"  {kind:5} {task.name[:40]:40} cpu {cpu_of(result):7.3f} s  calls {result.calls:4d}  "
+            print(f"  {kind:5} {task.name[:40]:40} cpu {result.cpu_s:7.3f} s  calls {result.calls:4d}  "
                   f"cost {result.cost:8.1f} m  validated (UP, full problem) in {t_check:.3f} s", flush=True)
     planner_cpu = [sum(s.time_s for lv in r.levels for s in lv.subproblems) for r in results["one"]]
     truth = TrueDurations.random(world, np.random.default_rng(args.task_seed))
@@ -167,9 +163,9 @@ def profile_campus(label: str, size: tuple[int, int, int, int], args: argparse.N
     figures = {
         "places": float(len(world.places)), "boxes": float(len(world.boxes)), "generate": t_generate,
         "save": t_save, "load": t_load, "graph": t_graph, "site": t_site,
-        "hpwa_one": statistics.median(cpu_of(r) for r in results["one"]),
+        "hpwa_one": statistics.median(r.cpu_s for r in results["one"]),
         "planner_one": statistics.median(planner_cpu),
-        "hpwa_multi": statistics.median(cpu_of(r) for r in results["multi"]) if results["multi"] else math.nan,
+        "hpwa_multi": statistics.median(r.cpu_s for r in results["multi"]) if results["multi"] else math.nan,
         "check": statistics.median(check_s), "history_run": t_history / max(1, len(records)),
         "ga_seed": t_seed, "ga_decode": t_decode, "ga_evaluate": t_evaluate,
     }
@@ -217,9 +213,9 @@ def campus_s_vs_flat(args: argparse.Namespace, folder: Path) -> dict[str, float]
         for name, h in hierarchies.items():
             res = plan(world, task.goal, h, "auto", PlanMethod.HPWA, args.timeout, args.engine)
             if res.solved:
-                totals[name] += cpu_of(res)
+                totals[name] += res.cpu_s
                 costs[name].append(res.cost)
-                row.append(f"{name} {cpu_of(res):.3f} s {res.cost:.1f} m")
+                row.append(f"{name} {res.cpu_s:.3f} s {res.cost:.1f} m")
             else:  # counted as the limit, like flat's timeouts
                 totals[name] += args.timeout
                 costs[name].append(None)
@@ -227,9 +223,9 @@ def campus_s_vs_flat(args: argparse.Namespace, folder: Path) -> dict[str, float]
                 row.append(f"{name} {res.status.value} (> {args.timeout:g} s)")
         flat = plan(world, task.goal, None, "wastar", PlanMethod.FLAT, args.flat_timeout, args.engine)
         if flat.solved:
-            flat_total += cpu_of(flat)
+            flat_total += flat.cpu_s
             flat_costs.append(flat.cost)
-            row.append(f"flat {cpu_of(flat):.2f} s {flat.cost:.1f} m")
+            row.append(f"flat {flat.cpu_s:.2f} s {flat.cost:.1f} m")
         else:
             flat_total += args.flat_timeout
             flat_costs.append(None)

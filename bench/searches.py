@@ -90,7 +90,7 @@ def main() -> int:
         row = []
         for name, make in makers.items():
             r = plan_task(world, task.goal, make(), hierarchy, PlanMethod.HPWA, timeout=args.timeout, validate=False)
-            cpu = r.cpu_time_s if r.cpu_time_s is not None else r.planning_time_s
+            cpu = r.cpu_s
             if r.solved and r.cost is not None:
                 costs[name][task.name], times[name][task.name] = r.cost, cpu
                 row.append(f"{name} {cpu:.2f}s {r.cost:.0f}m")

@@ -3,7 +3,7 @@
 For every task of a history (weighted by its frequency, as eq. 11's planning part weighs it) and every baseline
 hierarchy of the world, plans the task with ``plan_hpwa(..., carry_stage=True)`` and ``carry_stage=False`` in
 alternating order, ``--rounds`` times, on the default search (``auto``) of ``--engine``. Prints, per hierarchy,
-the weighted planning CPU time of both (medians over the rounds) and their ratio, and counts the tasks whose plan
+the weighted planning CPU time of both (medians over the rounds, after one unmeasured plan of the task) and their ratio, and counts the tasks whose plan
 cost differs. Every plan is checked on the full problem (the simulator; unified-planning's validator with
 ``--validate``). The last line is the ``RESULT`` line (bench/RESULTS.md):
 
@@ -55,13 +55,14 @@ def main() -> None:
         for goal, frequency in frequencies.items():
             cpu: dict[bool, list[float]] = {mode: [] for mode in MODES}
             costs: dict[bool, float | None] = {}
-            for r in range(args.rounds):
+            plan_hpwa(world, goal, hierarchy, engine, args.timeout, refinement=Refinement.WHOLE, validate=False)
+            for r in range(args.rounds):  # after a warm-up plan (memos filled), so neither mode pays for them
                 for mode in MODES if r % 2 == 0 else MODES[::-1]:
                     plan = plan_hpwa(world, goal, hierarchy, engine, args.timeout, refinement=Refinement.WHOLE,
                                      validate=args.validate and r == 0, carry_stage=mode)
                     if not plan.solved:
                         raise SystemExit(f"{name}: a task was not solved ({plan.message})")
-                    cpu[mode].append(plan.cpu_time_s if plan.cpu_time_s is not None else plan.planning_time_s)
+                    cpu[mode].append(plan.cpu_s)
                     costs[mode] = plan.cost
             for mode in MODES:
                 totals[(name, mode)] = totals.get((name, mode), 0.0) + frequency * statistics.median(cpu[mode])

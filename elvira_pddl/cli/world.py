@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 import click
 
@@ -10,6 +11,9 @@ from elvira_pddl.cli.help import EPILOG, FIGURE_HELP
 from elvira_pddl.cli.options import check_distinct_outputs, hierarchy_input
 from elvira_pddl.cli.types import OUTPUT_FILE, SEED
 from elvira_pddl.errors import UsageError
+
+if TYPE_CHECKING:
+    from elvira_pddl.world import World
 
 
 @click.group(epilog=EPILOG)
@@ -20,6 +24,13 @@ def world() -> None:
 def _count(n: int, noun: str, plural: str = "") -> str:
     """``n`` and ``noun``, in the plural (``plural``, or ``noun`` + "s") unless ``n`` is 1."""
     return f"{n} {noun if n == 1 else plural or noun + 's'}"
+
+
+def _sizes(w: World) -> str:
+    """A world's places, rooms, connections and boxes, counted for a command's one-line report."""
+    return ", ".join(_count(*counted) for counted in ((len(w.places), "place"), (len(w.rooms()), "room"),
+                                                     (len(w.connections), "connection"),
+                                                     (len(w.boxes), "box", "boxes")))
 
 
 @world.command("generate", epilog=EPILOG)
@@ -59,9 +70,7 @@ def world_generate(rooms: int, seed: int, places: int | None, boxes: int, campus
 
         w = generate_world(rooms, seed, places, boxes, name)
     save_world(w, out)
-    summary = ", ".join(_count(*counted) for counted in ((len(w.places), "place"), (len(w.rooms()), "room"),
-                                                         (len(w.connections), "connection"),
-                                                         (len(w.boxes), "box", "boxes")))
+    summary = _sizes(w)
     if buildings is not None and floors is not None:  # a campus
         summary = f"{_count(buildings, 'building')} of {_count(floors, 'floor')}, " + summary
     click.echo(f"wrote {out}: {summary}")
@@ -115,8 +124,7 @@ def world_import_graphml(graphml_file: str, out: str) -> None:
     check_distinct_outputs({"--out": out}, {"GRAPHML": graphml_file})
     w = read_graphml(graphml_file)
     save_world(w, out)
-    click.echo(f"wrote {out}: {len(w.places)} places, {len(w.rooms())} rooms, {len(w.connections)} connections, "
-               f"{len(w.boxes)} boxes")
+    click.echo(f"wrote {out}: {_sizes(w)}")
 
 
 @world.command("render", epilog=EPILOG)

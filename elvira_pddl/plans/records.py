@@ -109,6 +109,11 @@ class TaskPlan:
         return self.status is PlanStatus.SOLVED
 
     @property
+    def cpu_s(self) -> float:
+        """``cpu_time_s``, or the wall time when an engine could not measure CPU time (as ``PlanResult.cpu_s``)."""
+        return self.planning_time_s if self.cpu_time_s is None else self.cpu_time_s
+
+    @property
     def calls(self) -> int:
         """Planner calls and cache hits, over every level."""
         return sum(r.calls for r in self.levels)
