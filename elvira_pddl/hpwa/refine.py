@@ -58,7 +58,7 @@ class _Context:
     cache: SubproblemCache | None
     prune_sites: bool = True
     #: start the next levels' calls at the portfolio stage that answered this one (``whole`` refinement)
-    keep_stage: bool = False
+    carry_stage: bool = False
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
     cached_time: float = 0.0
@@ -153,7 +153,7 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     record.subproblems.append(SubproblemRecord.of(compiled.problem, result, cached, widened))
     if not result.solved:
         raise _Failed(result, len(nodes))
-    if ctx.keep_stage:
+    if ctx.carry_stage:
         ctx.engine = _from_answering_stage(ctx.engine, result)
     return compiled.plan_ids(result.plan)
 
@@ -291,7 +291,7 @@ def plan_hpwa(
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
     ctx = _Context(world, hierarchy, engine, boxes, use_costs,
                    None if timeout is None else start + timeout, cache, prune_sites=prune_sites,
-                   keep_stage=carry_stage and Refinement(refinement) is Refinement.WHOLE)
+                   carry_stage=carry_stage and Refinement(refinement) is Refinement.WHOLE)
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
     failed_level: int | None = None
