@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import independent as ind
+from drawn import drawn_problems
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 from elvira_pddl.domains.improve import edge_costs, improve_plan, metric_cost
 from elvira_pddl.domains.problem import PlanningProblem
@@ -209,41 +209,8 @@ def test_a_plan_without_a_better_order_comes_back_unchanged() -> None:
     assert reorder_manipulations(problem, plan, edge_costs(problem)) == plan
 
 
-@st.composite
-def _problems(draw: st.DrawFn) -> PlanningProblem:
-    n = draw(st.integers(3, 9))
-    locations = tuple(f"l{i}" for i in range(n))
-    edges = tuple((f"l{draw(st.integers(0, i - 1))}", f"l{i}", draw(st.integers(1, 500))) for i in range(1, n))
-    k = draw(st.integers(2, 6))
-    boxes = tuple(f"b{i}" for i in range(k))
-    holding = draw(st.sampled_from((None,) + boxes))
-    on_floor, on, tops = [], [], []
-    for box in boxes:
-        if box == holding:
-            continue
-        if tops and draw(st.booleans()):
-            under = draw(st.sampled_from(tops))
-            on.append((box, under))
-            tops[tops.index(under)] = box
-        else:
-            on_floor.append((box, draw(st.sampled_from(locations))))
-            tops.append(box)
-    order = draw(st.permutations(boxes))
-    goal: list[tuple[str, ...]] = []
-    for i, box in enumerate(order[:draw(st.integers(1, k))]):
-        if i and draw(st.booleans()):
-            goal.append(("on", box, order[i - 1]))
-        else:
-            goal.append(("box-at", box, draw(st.sampled_from(locations))))
-    if draw(st.booleans()):
-        goal.append(("robot-at", draw(st.sampled_from(locations))))
-    return PlanningProblem(name="drawn", locations=locations, edges=edges, boxes=boxes,
-                           robot=draw(st.sampled_from(locations)), on_floor=tuple(on_floor), on=tuple(on),
-                           goal=tuple(goal), holding=holding)
-
-
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(_problems())
+@given(drawn_problems())
 def test_reordering_keeps_a_plan_and_never_makes_it_dearer(problem: PlanningProblem) -> None:
     found = InProcessEngine("greedy").solve(problem, 20)
     if not found.solved:  # e.g. a box to stack on one that must stay in the hand: nothing to reorder

@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.reorder import reorder_manipulations
 from elvira_pddl.domains.routes import Routes
-from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
+from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step, drive
 
 #: Rounds of (routes, elimination, reordering) at most.
 MAX_ROUNDS = 4
@@ -78,31 +78,48 @@ def _goal_holds(atoms: set[Atom], goal: Sequence[Atom]) -> bool:
 
 def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
                       costs: dict[tuple[str, str], int] | None = None) -> list[Action]:
-    """Greedy action elimination of manipulations (see the module docstring)."""
+    """Greedy action elimination of manipulations (see the module docstring) in ``plan``, a valid plan.
+
+    Only manipulations are dropped and a manipulation never moves the robot, so every move of a valid plan stays
+    applicable and the robot is where the plan's own moves take it: a candidate is checked by applying its
+    manipulations alone, the robot set at each one's place, from the state before the dropped one (kept as the
+    scan goes), not by replaying every step from the start."""
     costs = edge_costs(problem) if costs is None else costs
     edges = set(costs)
+    manipulation = problem.manipulation_cost
     current = list(plan)
-    best = metric_cost(problem, current, costs)
+    end = _robot_after(problem.robot, current)
+    prefix = State.initial(problem).atoms  # the state before current[i]
+    here = problem.robot
     i = 0
     while i < len(current):
         if current[i][0] == "move":
+            here = drive(prefix, here, current[i][2])
             i += 1
             continue
-        state = State.initial(problem).atoms
-        for step in current[:i]:
-            apply_step(edges, state, step)
+        state, at = set(prefix), here
         kept = current[:i]
         for step in current[i + 1:]:
-            try:
-                apply_step(edges, state, step)
-            except InvalidPlan:
-                continue
+            if step[0] != "move":
+                at = drive(state, at, step[-1])
+                try:
+                    apply_step(edges, state, step)
+                except InvalidPlan:
+                    continue
             kept.append(step)
-        if _goal_holds(state, problem.goal) and metric_cost(problem, kept, costs) < best:
-            current, best = kept, metric_cost(problem, kept, costs)
+        drive(state, at, end)
+        # only manipulations are dropped: the candidate is cheaper exactly when manipulations cost something
+        if manipulation > 0 and _goal_holds(state, problem.goal):
+            current = kept
         else:
+            apply_step(edges, prefix, current[i])
             i += 1
     return current
+
+
+def _robot_after(start: str, plan: Sequence[Action]) -> str:
+    """Where the robot stands after ``plan`` (a valid plan) from ``start``."""
+    return next((step[2] for step in reversed(plan) if step[0] == "move"), start)
 
 
 def improve_plan(problem: PlanningProblem, plan: Sequence[Action], reorder: bool = True) -> list[Action]:

@@ -42,7 +42,7 @@ from collections.abc import Iterable, Iterator, Sequence
 
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.routes import Routes
-from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step
+from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step, drive
 from elvira_pddl.domains.towers import nearest_in_sum, towers
 
 #: The longest block of consecutive manipulations moved at once (a box fetched from under two others and carried
@@ -67,23 +67,15 @@ def _valid(problem: PlanningProblem, prefix: tuple[set[Atom], str], order: Seque
     state ``prefix`` (atoms and the robot's place) and reach the goal."""
     atoms, here = set(prefix[0]), prefix[1]
     for step in order:
-        here = _drive(atoms, here, _place(step))
+        here = drive(atoms, here, _place(step))
         try:
             apply_step(edges, atoms, step)
         except InvalidPlan:
             return False
     end = _goal_place(problem)
     if end is not None:
-        _drive(atoms, here, end)
+        drive(atoms, here, end)
     return all(a in atoms for a in problem.goal)
-
-
-def _drive(atoms: set[Atom], here: str, place: str) -> str:
-    """The robot taken from ``here`` to ``place`` in ``atoms`` (the moves between left out); ``place``."""
-    if place != here:
-        atoms.discard(("robot-at", here))
-        atoms.add(("robot-at", place))
-    return place
 
 
 def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tuple[str, str]]
@@ -93,7 +85,7 @@ def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tupl
     here = problem.robot
     states = [(set(atoms), here)]
     for step in order:
-        here = _drive(atoms, here, _place(step))
+        here = drive(atoms, here, _place(step))
         apply_step(edges, atoms, step)
         states.append((set(atoms), here))
     return states, [("hand-empty",) in a for a, _ in states]
@@ -402,7 +394,7 @@ def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequ
             touched = step[2] if step[0] == "stack" else step[1]
             if ("box-at", touched, new) in atoms:
                 step = (*step[:-1], new)
-        here = _drive(atoms, here, _place(step))
+        here = drive(atoms, here, _place(step))
         try:
             apply_step(edges, atoms, step)
         except InvalidPlan:

@@ -29,45 +29,62 @@ class State:
         return atom in self.atoms
 
 
+def _unmet(action: Action, atom: Atom) -> InvalidPlan:
+    return InvalidPlan(f"{'(' + ' '.join(action) + ')'}: precondition {'(' + ' '.join(atom) + ')'} false")
+
+
+def _check(s: set[Atom], action: Action, atoms: tuple[Atom, ...]) -> None:
+    for atom in atoms:
+        if atom not in s:
+            raise _unmet(action, atom)
+
+
 def apply_step(problem_edges: set[tuple[str, str]], s: set[Atom], action: Action) -> None:
     """Apply ``action`` to the atoms ``s`` in place; ``InvalidPlan`` (with ``s`` unchanged) when it is not
     applicable. ``problem_edges`` holds both directions of every edge."""
-    name, *args = action
-
-    def need(*atoms: Atom) -> None:
-        for atom in atoms:
-            if atom not in s:
-                raise InvalidPlan(f"{'(' + ' '.join(action) + ')'}: precondition {'(' + ' '.join(atom) + ')'} false")
-
-    if name == "move" and len(args) == 2:
-        a, b = args
-        need(("robot-at", a))
+    name, arity = action[0], len(action) - 1
+    if name == "move" and arity == 2:
+        a, b = action[1], action[2]
+        here = ("robot-at", a)
+        if here not in s:
+            raise _unmet(action, here)
         if (a, b) not in problem_edges:
             raise InvalidPlan(f"(move {a} {b}): {a} and {b} are not connected")
-        s.discard(("robot-at", a))
+        s.discard(here)
         s.add(("robot-at", b))
-    elif name == "pick-up" and len(args) == 2:
-        b, loc = args
-        need(("robot-at", loc), ("box-at", b, loc), ("on-floor", b), ("clear", b), ("hand-empty",))
-        s -= {("box-at", b, loc), ("on-floor", b), ("clear", b), ("hand-empty",)}
+    elif name == "pick-up" and arity == 2:
+        b, loc = action[1], action[2]
+        taken: tuple[Atom, ...] = (("box-at", b, loc), ("on-floor", b), ("clear", b), ("hand-empty",))
+        _check(s, action, (("robot-at", loc),) + taken)
+        s.difference_update(taken)
         s.add(("holding", b))
-    elif name == "put-down" and len(args) == 2:
-        b, loc = args
-        need(("robot-at", loc), ("holding", b))
+    elif name == "put-down" and arity == 2:
+        b, loc = action[1], action[2]
+        _check(s, action, (("robot-at", loc), ("holding", b)))
         s.discard(("holding", b))
-        s |= {("box-at", b, loc), ("on-floor", b), ("clear", b), ("hand-empty",)}
-    elif name == "stack" and len(args) == 3:
-        b, u, loc = args
-        need(("robot-at", loc), ("holding", b), ("clear", u), ("box-at", u, loc))
-        s -= {("holding", b), ("clear", u)}
-        s |= {("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",)}
-    elif name == "unstack" and len(args) == 3:
-        b, u, loc = args
-        need(("robot-at", loc), ("on", b, u), ("clear", b), ("hand-empty",), ("box-at", b, loc))
-        s -= {("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",)}
-        s |= {("holding", b), ("clear", u)}
+        s.update((("box-at", b, loc), ("on-floor", b), ("clear", b), ("hand-empty",)))
+    elif name == "stack" and arity == 3:
+        b, u, loc = action[1], action[2], action[3]
+        _check(s, action, (("robot-at", loc), ("holding", b), ("clear", u), ("box-at", u, loc)))
+        s.difference_update((("holding", b), ("clear", u)))
+        s.update((("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",)))
+    elif name == "unstack" and arity == 3:
+        b, u, loc = action[1], action[2], action[3]
+        gone: tuple[Atom, ...] = (("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",))
+        _check(s, action, (("robot-at", loc), gone[0], gone[2], gone[3], gone[1]))
+        s.difference_update(gone)
+        s.update((("holding", b), ("clear", u)))
     else:
         raise InvalidPlan(f"unknown action {action!r}")
+
+
+def drive(atoms: set[Atom], here: str, place: str) -> str:
+    """The robot taken from ``here`` to ``place`` in ``atoms``, the moves between left out (plan improvement's
+    shortcut where a route's moves are known to be applicable); returns ``place``."""
+    if place != here:
+        atoms.discard(("robot-at", here))
+        atoms.add(("robot-at", place))
+    return place
 
 
 def simulate(problem: PlanningProblem, plan: list[Action], check_goal: bool = True) -> State:
