@@ -9,8 +9,14 @@ the new side is this file's checkout), alternating which side goes first, for ``
 each case's median CPU time per task on both sides and their ratio, checks that both sides' plans are identical
 on every task (same actions, same costs, same statuses), and ends with a ``RESULT`` line.
 
+Cases of the ``auto`` portfolio are timed only with ``--time-all`` (their CPU time is mostly greedy search and
+plan improvement, not what the one-box cases measure); ``--campus W`` adds three cases of that kind on a campus
+world (``world generate --campus``), where the GA's fitness spends its time.
+
     python bench/hpwa_sides.py compare --old /path/to/old/checkout --rounds 5 --unseen W.json
     python bench/hpwa_sides.py compare --old /path/to/old --plans-only --unseen W.json
+    python bench/hpwa_sides.py compare --old /path/to/old --rounds 3 --time-all --campus campus-s.json \
+        --case campus-multibox5-s1-auto --case campus-multibox5-s2-groups-auto --case campus-random20-s3-auto
 """
 
 from __future__ import annotations
@@ -54,7 +60,7 @@ class Case:
         return args + ["--random", str(self.random), "--seed", str(self.seed), "--max-boxes", str(self.max_boxes)]
 
 
-def cases(unseen: str | None) -> list[Case]:
+def cases(unseen: str | None, campus: str | None = None) -> list[Case]:
     end, xl = str(NEW_ROOT / "problems/elvira-end.json"), str(NEW_ROOT / "problems/elvira-xl.json")
     end_t, xl_t = str(NEW_ROOT / "problems/elvira-end-tasks.json"), str(NEW_ROOT / "problems/elvira-xl-tasks.json")
     result = [
@@ -82,6 +88,13 @@ def cases(unseen: str | None) -> list[Case]:
             Case("unseen-multibox5-s6-groups-auto", unseen, random=12, seed=6, max_boxes=5, hierarchy="groups",
                  search="auto",
                  timed=False),
+        ]
+    if campus:
+        result += [
+            Case("campus-multibox5-s1-auto", campus, random=10, seed=1, max_boxes=5, search="auto", timed=False),
+            Case("campus-multibox5-s2-groups-auto", campus, random=10, seed=2, max_boxes=5, hierarchy="groups",
+                 search="auto", timed=False),
+            Case("campus-random20-s3-auto", campus, random=20, seed=3, search="auto", timed=False),
         ]
     return result
 
@@ -133,12 +146,13 @@ def _differences(old: list[dict], new: list[dict]) -> list[str]:
 
 def compare(args: argparse.Namespace) -> int:
     old_root = Path(args.old).resolve()
-    chosen = [c for c in cases(args.unseen) if not args.case or c.name in args.case]
+    chosen = [c for c in cases(args.unseen, args.campus) if not args.case or c.name in args.case]
     differing, checked, tasks = 0, 0, 0
     ratios: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for case in chosen:
-            rounds = args.rounds if case.timed and not args.plans_only else 1
+            timed = (case.timed or args.time_all) and not args.plans_only
+            rounds = args.rounds if timed else 1
             cpu: dict[str, list[float]] = {"old": [], "new": []}
             plans: dict[str, list[dict]] = {}
             for r in range(rounds):
@@ -153,7 +167,7 @@ def compare(args: argparse.Namespace) -> int:
             differing += bool(diffs)
             old_ms, new_ms = statistics.median(cpu["old"]), statistics.median(cpu["new"])
             line = f"{case.name:28} {len(plans['new']):3d} tasks  plans {'identical' if not diffs else 'DIFFER'}"
-            if case.timed and not args.plans_only:
+            if timed:
                 ratios[case.name] = new_ms / old_ms
                 line += (f"  cpu/task old {old_ms:6.3f} ms  new {new_ms:6.3f} ms  new/old {new_ms / old_ms:5.3f}"
                          f"  (rounds old {', '.join(f'{x:.3f}' for x in cpu['old'])}; "
@@ -187,6 +201,8 @@ def main() -> int:
     c.add_argument("--unseen", help="a generated world file (elvira-pddl world generate ...)")
     c.add_argument("--case", action="append", help="only these cases (by name)")
     c.add_argument("--plans-only", action="store_true", help="check the plans, one round, no timing")
+    c.add_argument("--time-all", action="store_true", help="time the auto portfolio's cases too")
+    c.add_argument("--campus", help="a campus world file: three auto cases on it (world generate --campus ...)")
     args = ap.parse_args()
     return run(args) if args.command == "run" else compare(args)
 

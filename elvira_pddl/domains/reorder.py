@@ -78,17 +78,30 @@ def _valid(problem: PlanningProblem, prefix: tuple[set[Atom], str], order: Seque
     return all(a in atoms for a in problem.goal)
 
 
-def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tuple[str, str]]
-              ) -> tuple[list[tuple[set[Atom], str]], list[bool]]:
-    """The state before each manipulation of ``order`` (and after the last), and whether the hand is empty there."""
-    atoms: set[Atom] = State.initial(problem).atoms
-    here = problem.robot
-    states = [(set(atoms), here)]
-    for step in order:
+def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tuple[str, str]],
+              known: _Reordering | None = None) -> tuple[list[tuple[set[Atom], str]], list[bool]]:
+    """The state before each manipulation of ``order`` (and after the last), and whether the hand is empty there;
+    ``known``: a reordering whose states before the manipulations ``order`` shares with it are taken as they are
+    (states are never changed once made)."""
+    keep = 0
+    if known is not None:
+        limit = min(len(order), len(known.order))
+        while keep < limit and order[keep] == known.order[keep]:
+            keep += 1
+    if keep:
+        assert known is not None
+        states, empty = known.states[:keep + 1], known.empty[:keep + 1]
+        atoms, here = set(states[-1][0]), states[-1][1]
+    else:
+        atoms = State.initial(problem).atoms
+        here = problem.robot
+        states, empty = [(set(atoms), here)], [("hand-empty",) in atoms]
+    for step in order[keep:]:
         here = drive(atoms, here, _place(step))
         apply_step(edges, atoms, step)
         states.append((set(atoms), here))
-    return states, [("hand-empty",) in a for a, _ in states]
+        empty.append(("hand-empty",) in atoms)
+    return states, empty
 
 
 def _goal_place(problem: PlanningProblem) -> str | None:
@@ -141,12 +154,16 @@ class _Reordering:
             self.index = {name: k for k, name in enumerate(names) if name is not None}
             self.dist = [[0.0 if a is None or b is None else routes.distance(a, b) for b in names] for a in names]
         self.manipulation = problem.manipulation_cost
-        self._set(order)
+        self._set(order, like)
 
-    def _set(self, order: list[Action]) -> None:
+    def _set(self, order: list[Action], known: _Reordering | None = None) -> None:
+        """Make ``order`` the current one; ``known``: a reordering whose states to reuse where the orders agree
+        (by default this one's own, when it has an order already)."""
+        if known is None and hasattr(self, "order"):
+            known = self
+        self.states, self.empty = _prefixes(self.problem, order, self.edges, known)
         self.order = order
         self.places = self.place_indices(order)
-        self.states, self.empty = _prefixes(self.problem, order, self.edges)
 
     def place_indices(self, order: Sequence[Action]) -> list[int]:
         """The tour of ``order``: the start, each manipulation's place, the end (indices into ``dist``)."""
