@@ -7,21 +7,17 @@ every problem to Fast Downward (``Fallback.UNAVAILABLE``) and plan improvement c
 
 from setuptools import Extension, setup
 
+COMPILE_ARGS = ["-O3", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter", "-Wno-missing-field-initializers"]
+
+
+def optional_extension(name: str, source: str) -> Extension:
+    """A C extension built with ``COMPILE_ARGS`` whose failure to build does not fail the install."""
+    return Extension(name, sources=[source], extra_compile_args=COMPILE_ARGS, optional=True)
+
+
 setup(
     ext_modules=[
-        Extension(
-            "elvira_pddl.planner._search",
-            sources=["elvira_pddl/planner/_search.c"],
-            extra_compile_args=["-O3", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
-                                "-Wno-missing-field-initializers"],
-            optional=True,
-        ),
-        Extension(
-            "elvira_pddl._routes",
-            sources=["elvira_pddl/_routes.c"],
-            extra_compile_args=["-O3", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
-                                "-Wno-missing-field-initializers"],
-            optional=True,
-        ),
+        optional_extension("elvira_pddl.planner._search", "elvira_pddl/planner/_search.c"),
+        optional_extension("elvira_pddl._routes", "elvira_pddl/_routes.c"),
     ],
 )
