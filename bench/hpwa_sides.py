@@ -169,7 +169,10 @@ def compare(args: argparse.Namespace) -> int:
             line = f"{case.name:28} {len(plans['new']):3d} tasks  plans {'identical' if not diffs else 'DIFFER'}"
             if timed:
                 ratios[case.name] = new_ms / old_ms
+                # the fastest round of each side as well: load on this shared machine only ever adds time
+                fastest = min(cpu["new"]) / min(cpu["old"])
                 line += (f"  cpu/task old {old_ms:6.3f} ms  new {new_ms:6.3f} ms  new/old {new_ms / old_ms:5.3f}"
+                         f" (fastest rounds {fastest:5.3f})"
                          f"  (rounds old {', '.join(f'{x:.3f}' for x in cpu['old'])}; "
                          f"new {', '.join(f'{x:.3f}' for x in cpu['new'])})")
             print(line, flush=True)
