@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 
 import numpy as np
@@ -172,3 +173,39 @@ def test_a_reference_measured_beside_the_crowned_best_cancels_the_load_drift() -
     resumed = GeneticOptimizer.from_state(state, ig, noise, remeasure=noise, reference=reference)
     assert resumed.reference == reference and resumed.best is not None
     assert resumed.best[1].extra["reference_cost"] == ev.extra["reference_cost"]
+
+
+class Quieting(Drifting):
+    """True cost times the machine's load, which falls by a third with every batch measured (the machine grows
+    quieter as the run goes on); within a batch every measurement sees the same load."""
+
+    def __call__(self, batch: list[Individual]) -> list[Evaluation]:
+        load = (2 / 3) ** len(self.batches)
+        self.batches.append([ind.key() for ind in batch])
+        return [Evaluation(self.true_cost(ind) * load, planning_s=self.true_cost(ind) * load) for ind in batch]
+
+
+class Crowns(GeneticOptimizer):
+    """The optimizer, keeping every individual it made the run's best."""
+
+    crowned: list[Individual]
+
+    def _crown(self, winner: Individual, verdict: Evaluation) -> None:
+        self.__dict__.setdefault("crowned", []).append(winner)
+        super()._crown(winner, verdict)
+
+
+def test_a_challenger_is_judged_beside_the_best_so_a_quieter_machine_cannot_pick_for_it() -> None:
+    ig = grid(8, 8)
+    noise = Quieting(ig)
+    opt = Crowns(ig, noise, np.random.default_rng(4), GAConfig(pm=0.6, remeasure=2), remeasure=noise)
+    opt.run(generations=10)
+    true = [noise.true_cost(ind) for ind in opt.crowned]
+    assert len(true) > 1
+    # each new best is truly cheaper than the one before: measured on a quieter machine than the best's verdict,
+    # a dearer challenger would look cheaper than it
+    assert all(b < a for a, b in itertools.pairwise(true))
+    # every verdict after the first was measured in one batch alternating with the best of the moment
+    judged = [batch for batch in noise.batches if len(batch) == 6 and batch[0::2] == [batch[0]] * 3
+              and batch[1::2] == [batch[1]] * 3 and batch[0] != batch[1]]
+    assert len(judged) >= len(true) - 1

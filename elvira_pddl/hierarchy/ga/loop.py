@@ -197,16 +197,22 @@ class GeneticOptimizer:
         self.cache[ind.key()] = median_evaluation(self.measurements[ind.key()])
         return median_evaluation(mine), None if beside is None else median_evaluation(fresh[1::2])
 
-    def _verdict(self, challenger: Individual, selected_on: Evaluation) -> Evaluation:
+    def _verdict(self, challenger: Individual, selected_on: Evaluation) -> tuple[Evaluation, float]:
         """What ``challenger``, picked for the measurements it has, costs by ``1 + remeasure`` measurements made
-        after it was picked (``remeasure.py``): the median of those alone, free of the luck that picked it; the
-        run's best is chosen on such verdicts. Without re-measurement its evaluation as it is."""
+        after it was picked (``remeasure.py``): the median of those alone, free of the luck that picked it; and the
+        cost it must beat to become the run's best. Its measurements alternate with as many of the run's best in
+        one batch, and the bar is the best's median among them: the two are compared under the same load, as the
+        machine's speed may drift over a run. A challenger judged before (and lost) keeps its verdict and faces
+        the best's own verdict; so does every challenger without re-measurement, on its evaluation as it is."""
+        bar = math.inf if self.best is None else self._best_verdict()
         if not self.config.remeasure:
-            return selected_on
+            return selected_on, bar
         key = challenger.key()
-        if key not in self.verdicts:  # judged before (and lost): its luck is not measured again
-            self.verdicts[key] = self._fresh_median(challenger)[0]
-        return self.verdicts[key]
+        if key in self.verdicts:  # judged before (and lost): its luck is not measured again
+            return self.verdicts[key], bar
+        verdict, beside = self._fresh_median(challenger, None if self.best is None else self.best[0])
+        self.verdicts[key] = verdict
+        return verdict, bar if beside is None else beside.rank_cost
 
     def _best_verdict(self) -> float:
         assert self.best is not None
@@ -277,8 +283,8 @@ class GeneticOptimizer:
             if candidates:
                 c = min(candidates, key=lambda j: (costs[j], j))
                 if self.best is None or costs[c] < self._best_verdict():
-                    verdict = self._verdict(self.population[c], evaluations[c])
-                    if self.best is None or verdict.rank_cost < self._best_verdict():
+                    verdict, bar = self._verdict(self.population[c], evaluations[c])
+                    if self.best is None or verdict.rank_cost < bar:
                         self._crown(self.population[c], verdict)
                     evaluations = [self.cache[ind.key()] for ind in self.population]
                     costs = [ev.rank_cost for ev in evaluations]
