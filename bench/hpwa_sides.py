@@ -23,16 +23,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-NEW_ROOT = HERE.parent
+from checkouts import NEW_ROOT, alternating, run_on
 
 
 @dataclass(frozen=True)
@@ -129,13 +126,6 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _side(root: Path, case: Case, out: Path) -> list[dict]:
-    env = dict(os.environ, PYTHONPATH=str(root))
-    subprocess.run([sys.executable, str(Path(__file__).resolve()), "run", *case.args(), "--out", str(out)],
-                   env=env, cwd=str(root), check=True)
-    return json.loads(out.read_text())
-
-
 def _differences(old: list[dict], new: list[dict]) -> list[str]:
     if len(old) != len(new):
         return [f"{len(old)} tasks against {len(new)}"]
@@ -155,12 +145,10 @@ def compare(args: argparse.Namespace) -> int:
             rounds = args.rounds if timed else 1
             cpu: dict[str, list[float]] = {"old": [], "new": []}
             plans: dict[str, list[dict]] = {}
-            for r in range(rounds):
-                sides = [("old", old_root), ("new", NEW_ROOT)]
-                for side, root in sides if r % 2 == 0 else sides[::-1]:
-                    result = _side(root, case, Path(tmp) / f"{side}.json")
-                    plans.setdefault(side, result)
-                    cpu[side].append(sum(t["cpu_s"] for t in result) / len(result) * 1000)
+            for side, root in alternating(old_root, rounds):
+                result = run_on(root, __file__, ["run", *case.args()], Path(tmp) / f"{side}.json")
+                plans.setdefault(side, result)
+                cpu[side].append(sum(t["cpu_s"] for t in result) / len(result) * 1000)
             diffs = _differences(plans["old"], plans["new"])
             checked += 1
             tasks += len(plans["new"])

@@ -16,17 +16,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import pickle
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-NEW_ROOT = HERE.parent
+from checkouts import NEW_ROOT, alternating, run_on
 
 
 def capture(args: argparse.Namespace) -> int:
@@ -86,24 +83,16 @@ def time_calls(args: argparse.Namespace) -> int:
     return 0
 
 
-def _side(root: Path, calls: str, repeat: int, out: Path) -> list[dict]:
-    env = dict(os.environ, PYTHONPATH=str(root))
-    subprocess.run([sys.executable, str(Path(__file__).resolve()), "time", "--calls", calls, "--repeat", str(repeat),
-                    "--out", str(out)], env=env, cwd=str(root), check=True)
-    return json.loads(out.read_text())
-
-
 def compare(args: argparse.Namespace) -> int:
     old_root = Path(args.old).resolve()
     totals: dict[str, list[float]] = {"old": [], "new": []}
     results: dict[str, list[dict]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for r in range(args.rounds):
-            sides = [("old", old_root), ("new", NEW_ROOT)]
-            for side, root in sides if r % 2 == 0 else sides[::-1]:
-                result = _side(root, args.calls, args.repeat, Path(tmp) / f"{side}.json")
-                results.setdefault(side, result)
-                totals[side].append(sum(c["cpu_s"] for c in result) / len(result) * 1000)
+        for side, root in alternating(old_root, args.rounds):
+            result = run_on(root, __file__, ["time", "--calls", args.calls, "--repeat", str(args.repeat)],
+                            Path(tmp) / f"{side}.json")
+            results.setdefault(side, result)
+            totals[side].append(sum(c["cpu_s"] for c in result) / len(result) * 1000)
     old, new = results["old"], results["new"]
     differing = sum(a["plan"] != b["plan"] for a, b in zip(old, new, strict=True))
     old_ms, new_ms = statistics.median(totals["old"]), statistics.median(totals["new"])

@@ -51,9 +51,10 @@ class TaskKind(enum.StrEnum):
 
 
 SINGLE_KINDS = (TaskKind.STACK, TaskKind.FETCH, TaskKind.GOTO)
-DRY_ATTEMPTS = 20_000  # draws in a row without a new task after which the world is taken to have no more
-# (about 0.5 s; without it, asking a small world for many more tasks than it has took 50 draws per task asked)
 MULTI_KINDS = (TaskKind.MOVE, TaskKind.TOWER, TaskKind.CLEAR)
+#: Draws in a row without a new task after which the world is taken to have no more (about 0.5 s; without it,
+#: asking a small world for many more tasks than it has took 50 draws per task asked).
+DRY_ATTEMPTS = 20_000
 
 
 def random_tasks(world: World, n: int, rng: np.random.Generator, max_boxes: int = 1,

@@ -156,11 +156,8 @@ class _Reordering:
         self.manipulation = problem.manipulation_cost
         self._set(order, like)
 
-    def _set(self, order: list[Action], known: _Reordering | None = None) -> None:
-        """Make ``order`` the current one; ``known``: a reordering whose states to reuse where the orders agree
-        (by default this one's own, when it has an order already)."""
-        if known is None and hasattr(self, "order"):
-            known = self
+    def _set(self, order: list[Action], known: _Reordering | None) -> None:
+        """Make ``order`` the current one; ``known``: a reordering whose states to reuse where the orders agree."""
         self.states, self.empty = _prefixes(self.problem, order, self.edges, known)
         self.order = order
         self.places = self.place_indices(order)
@@ -212,7 +209,7 @@ class _Reordering:
                         if self.valid(candidate, min(i, j)):
                             best_gain, best = saved - added, candidate
                 if best is not None:
-                    self._set(best)
+                    self._set(best, self)
                     order, places, empty = self.order, self.places, self.empty
                     moved = True
                 else:
@@ -356,7 +353,8 @@ class _Reordering:
             trials = sorted(((t.tour(t.order), k, t) for _, k, t in trials), key=lambda t: t[:2])
         if not trials or trials[0][0] >= self.tour(self.order):
             return False
-        self._set(trials[0][2].order)
+        winner = trials[0][2]
+        self._set(winner.order, winner)  # its states are all made already
         return True
 
     def settle(self, stopovers: bool) -> None:

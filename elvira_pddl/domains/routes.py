@@ -109,9 +109,8 @@ class Routes:
         compiled = self._compiled_tree(a)
         if compiled is None:
             return self._tree(a)[0].get(b, float("inf"))
-        if a == b:
-            return 0
-        k = self._graph.index.get(b) if self._graph is not None else None
+        assert self._graph is not None
+        k = self._graph.index.get(b)
         d = -1 if k is None else compiled[0][k]
         return float("inf") if d < 0 else d
 

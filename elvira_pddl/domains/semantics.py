@@ -70,9 +70,8 @@ def apply_step(problem_edges: set[tuple[str, str]], s: set[Atom], action: Action
         s.update((("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",)))
     elif name == "unstack" and arity == 3:
         b, u, loc = action[1], action[2], action[3]
-        gone: tuple[Atom, ...] = (("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",))
-        _check(s, action, (("robot-at", loc), gone[0], gone[2], gone[3], gone[1]))
-        s.difference_update(gone)
+        _check(s, action, (("robot-at", loc), ("on", b, u), ("clear", b), ("hand-empty",), ("box-at", b, loc)))
+        s.difference_update((("on", b, u), ("box-at", b, loc), ("clear", b), ("hand-empty",)))
         s.update((("holding", b), ("clear", u)))
     else:
         raise InvalidPlan(f"unknown action {action!r}")
