@@ -10,7 +10,8 @@ engine unless ``--engine``), each task within ``--timeout`` seconds:
 
 Candidates: single searches (``wastar``, ``greedy``, ``lama-first``) and portfolios (``searches.PORTFOLIOS``
 and variants of ``auto`` built here: lama-first beside greedy search in the second stage, as before, plan
-improvement without the reordering, no plan improvement). Planning times
+improvement without the reordering, no plan improvement, no weighted A* stage, weighted A* first for multi-box
+tasks too). Planning times
 are CPU time. The last line is the ``RESULT`` line of the default (``auto``).
 
     python bench/searches.py --world problems/elvira-end.json --seed 1
@@ -51,6 +52,10 @@ VARIANTS: dict[str, tuple[Stage, ...]] = {
                          *PORTFOLIOS["auto"][3:]),
     "auto-no-reorder": tuple(dataclasses.replace(s, reorder=False) for s in PORTFOLIOS["auto"]),
     "auto-no-improve": tuple(dataclasses.replace(s, improve=False) for s in PORTFOLIOS["auto"]),
+    # auto without its first stage: greedy search first, improved, for one-box tasks too
+    "auto-no-wastar": PORTFOLIOS["auto"][1:],
+    # auto as it was before weighted A* was kept for one-box tasks: weighted A* first for every task
+    "auto-wastar-always": (dataclasses.replace(PORTFOLIOS["auto"][0], max_placed=None), *PORTFOLIOS["auto"][1:]),
     "greedy-lama": (Stage(("greedy", "lama-first"), GREEDY_BUDGET_S, improve=True),
                     Stage(("lama-first", "greedy"), None, improve=True)),
 }

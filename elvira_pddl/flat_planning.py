@@ -11,7 +11,7 @@ import time
 from elvira_pddl.atoms import Atom
 from elvira_pddl.capacity import paused_gc
 from elvira_pddl.domains.compile import compile_ground, relevant_boxes
-from elvira_pddl.planner.base import Engine
+from elvira_pddl.planner.base import Engine, engine_for_task
 from elvira_pddl.plans.check import finish
 from elvira_pddl.plans.records import LevelRecord, PlanMethod, SubproblemRecord, TaskPlan
 from elvira_pddl.world import World
@@ -32,7 +32,7 @@ def plan_flat(
     with paused_gc():  # the ground problem is many small acyclic objects: see capacity.paused_gc
         boxes = relevant_boxes(world, goal) if prune else None
         compiled = compile_ground(world, goal, boxes=boxes, use_costs=use_costs, prune_sites=prune_sites)
-        result = engine.solve(compiled.problem, timeout)
+        result = engine_for_task(engine, goal).solve(compiled.problem, timeout)
     elapsed = time.perf_counter() - start
     process_cpu = result.stats.get("process_cpu_s")
     subproblem = SubproblemRecord.of(compiled.problem, result, cached=False)

@@ -6,9 +6,11 @@ gives a ``PortfolioEngine`` that runs its stages on the same engine one after th
 budget, and answers with the first stage that solves the problem or proves it unsolvable.
 
 The default, ``auto`` (``bench/searches.py`` compares the candidates; bench/RESULTS.md, "Campus scale and
-multi-box tasks", has ``auto`` against eight other configurations on 5- and 10-box tasks): lazy weighted
-A* first, which finds the cheapest plans on one-box subproblems within a fraction of a second; when it has not
-finished within ``WASTAR_BUDGET_S``, lazy greedy search on FF, which solves the large multi-box problems that
+multi-box tasks", has ``auto`` against eight other configurations on 5- and 10-box tasks): for a task that
+places at most one box, lazy weighted A* first, which finds the cheapest plans on one-box subproblems within a
+fraction of a second; when it has not finished within ``WASTAR_BUDGET_S``, and from the start for a task that
+places several boxes (on which weighted A* rarely finishes, and a failed attempt cost most of the task's planning
+time; ``PortfolioEngine.for_goal``), lazy greedy search on FF, which solves the large multi-box problems that
 weighted A* cannot, within ``GREEDY_BUDGET_S``, its plan made cheaper by ``domains.improve`` (shortest routes,
 action elimination, the manipulations reordered); when it does not finish in time, lama-first (greedy search can
 stray into a plateau that lama-first's landmarks avoid, and the other way round) within the same budget, improved
@@ -30,8 +32,9 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
+from elvira_pddl.atoms import placed_boxes
 from elvira_pddl.domains.improve import edge_costs, improve_plan, metric_cost
-from elvira_pddl.domains.problem import Action, PlanningProblem
+from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.errors import UnknownSearch, UsageError
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
 from elvira_pddl.planner.registry import get_engine
@@ -71,12 +74,20 @@ class Stage:
     improve: bool = False
     memory_mb: float | None = None
     reorder: bool = True
+    #: the stage runs only for tasks whose goal places at most this many boxes (``atoms.placed_boxes``; None:
+    #: for every task): ``PortfolioEngine.for_goal`` starts the portfolio after the leading stages that do not
+    #: run for a task (a later stage runs whatever its ``max_placed``)
+    max_placed: int | None = None
+
+    def runs_for(self, goal: tuple[Atom, ...]) -> bool:
+        """Whether this stage runs for a task of ``goal`` (see ``max_placed``)."""
+        return self.max_placed is None or len(placed_boxes(goal)) <= self.max_placed
 
 
 #: Portfolio name -> its stages, in order.
 PORTFOLIOS: dict[str, tuple[Stage, ...]] = {
     "auto": (
-        Stage(("wastar",), WASTAR_BUDGET_S, memory_mb=WASTAR_BUDGET_MB),
+        Stage(("wastar",), WASTAR_BUDGET_S, memory_mb=WASTAR_BUDGET_MB, max_placed=1),
         Stage(("greedy",), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
         Stage(("lama-first",), GREEDY_BUDGET_S, improve=True, memory_mb=GREEDY_BUDGET_MB),
         Stage(("lama-first", "greedy"), None, improve=True),
@@ -142,6 +153,15 @@ class PortfolioEngine:
         ``whole`` refinement does below a level that an earlier stage did not solve (``hpwa.refine``)."""
         stage = min(max(stage, self.start), len(self.stages) - 1)
         return self if stage == self.start else dataclasses.replace(self, start=stage)
+
+    def for_goal(self, goal: tuple[Atom, ...]) -> PortfolioEngine:
+        """This portfolio for the problems of a task of ``goal`` (world ids): starting at its first stage that
+        runs for such a task (``Stage.max_placed``), or at its last. Callers that plan a task through several
+        problems (HPWA's levels and chunks) ask once, for the task's goal, not for each problem's goal: a chunk of
+        a one-box task can have to put down a box that was in the way."""
+        first = next((i for i, stage in enumerate(self.stages) if i >= self.start and stage.runs_for(goal)),
+                     len(self.stages) - 1)
+        return self.from_stage(first)
 
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         start = time.perf_counter()

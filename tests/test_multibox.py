@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from elvira_pddl.atoms import placed_boxes
 from elvira_pddl.campus import generate_campus
 from elvira_pddl.cli import main
 from elvira_pddl.domains.compile import (
@@ -38,7 +39,7 @@ from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
 from elvira_pddl.history import read_history
 from elvira_pddl.hpwa.cache import engine_key
 from elvira_pddl.methods import plan_task
-from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
+from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus, engine_for_task
 from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB, InProcessEngine
 from elvira_pddl.plans.records import PlanMethod, Refinement
 from elvira_pddl.searches import (
@@ -422,7 +423,9 @@ def test_hpwa_whole_starts_lower_levels_at_the_stage_that_answered_above(refinem
     auto = make_engine("inprocess")
     assert isinstance(auto, PortfolioEngine)
     wastar = _Counting(auto.engines[0][0])
-    portfolio = replace(auto, engines=((wastar,), *auto.engines[1:]))
+    # weighted A* for every task, as auto ran before it kept weighted A* for one-box tasks (the test below)
+    portfolio = replace(auto, engines=((wastar,), *auto.engines[1:]),
+                        stages=(replace(auto.stages[0], max_placed=None), *auto.stages[1:]))
     result = plan_task(world, task.goal, portfolio, rooms_hierarchy(world), PlanMethod.HPWA, timeout=120,
                        refinement=refinement, validate=True)
     assert result.solved, result.message
@@ -433,3 +436,55 @@ def test_hpwa_whole_starts_lower_levels_at_the_stage_that_answered_above(refinem
         assert places.calls == 1 and wastar.calls == 1  # the rooms level's call only
     else:
         assert wastar.calls == 1 + places.calls  # every chunk starts with weighted A*
+
+
+# --------------------------------------------------------------------- weighted A* for one-box tasks only
+def test_placed_boxes_are_the_boxes_whose_end_the_goal_says() -> None:
+    goal = (("on", "b1", "b2"), ("box-at", "b3", "p"), ("on-floor", "b4"), ("holding", "b5"), ("clear", "b6"),
+            ("robot-at", "p"), ("hand-empty",), ("on", "b2", "b7"))
+    assert placed_boxes(goal) == {"b1", "b2", "b3", "b4", "b5"}
+    assert placed_boxes((("on", "b1", "b2"),)) == {"b1"} and placed_boxes((("robot-at", "p"),)) == frozenset()
+
+
+def test_a_stage_for_one_box_tasks_is_skipped_for_the_problems_of_a_multi_box_task() -> None:
+    first = _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
+    second = _Scripted([_result(PlanStatus.SOLVED, _corridor_plan())])
+    portfolio = PortfolioEngine(((first,), (second,)), (Stage(("a",), 1.0, max_placed=1), Stage(("b",))), "test")
+    assert portfolio.for_goal((("on", "b1", "b2"),)) is portfolio  # one box placed: from the first stage
+    assert portfolio.for_goal((("robot-at", "p"),)) is portfolio
+    multi = portfolio.for_goal((("box-at", "b1", "p"), ("box-at", "b2", "q")))
+    assert multi.start == 1 and engine_key(multi) != engine_key(portfolio)
+    answer = multi.solve(_corridor(), 10.0)
+    assert answer.solved and answer.stats["stage"] == 1.0 and first.limits == [] and len(second.limits) == 1
+    # a stage for no task at all leaves the last stage
+    only = PortfolioEngine(((first,), (second,)), (Stage(("a",), max_placed=0), Stage(("b",), max_placed=0)), "t")
+    assert only.for_goal((("on", "b1", "b2"),)).start == 1
+    assert engine_for_task(first, (("box-at", "b1", "p"), ("box-at", "b2", "q"))) is first  # not a portfolio
+
+
+@pytest.mark.parametrize("method, refinement", [(PlanMethod.HPWA, Refinement.WHOLE),
+                                                (PlanMethod.HPWA, Refinement.WINDOW), (PlanMethod.FLAT, None)])
+def test_the_default_search_runs_weighted_a_star_for_one_box_tasks_only(method: PlanMethod,
+                                                                        refinement: Refinement | None) -> None:
+    """``auto``'s weighted A* plans one-box tasks (every subproblem of one, the chunks of ``window`` included, even
+    when a chunk must put down a box that was in the way); a task that places several boxes starts at greedy
+    search."""
+    world = World.from_dict(json.loads((Path(__file__).parents[1] / "problems" / "elvira-end.json").read_text()))
+    rng = np.random.default_rng(5)
+    one = random_tasks(world, 3, rng, kinds=[TaskKind.STACK, TaskKind.FETCH])
+    multi = random_tasks(world, 2, rng, max_boxes=3, min_boxes=2, kinds=[TaskKind.MOVE, TaskKind.TOWER])
+    auto = make_engine("inprocess")
+    assert isinstance(auto, PortfolioEngine)
+    extra = {} if refinement is None else {"refinement": refinement, "hierarchy": rooms_hierarchy(world)}
+    for task in one + multi:
+        wastar = _Counting(auto.engines[0][0])
+        portfolio = replace(auto, engines=((wastar,), *auto.engines[1:]))
+        result = plan_task(world, task.goal, portfolio, extra.get("hierarchy"), method, timeout=120,
+                           refinement=extra.get("refinement", Refinement.WINDOW), validate=True)
+        assert result.solved, (task.name, result.message)
+        ind.check_world_plan(world, task.goal, result.plan, cost=result.cost)
+        calls = sum(level.calls - level.cached for level in result.levels)
+        if len(placed_boxes(task.goal)) <= 1:
+            assert wastar.calls == calls, task.name
+        else:
+            assert wastar.calls == 0 and calls >= 1, task.name

@@ -32,7 +32,7 @@ from elvira_pddl.domains.compile import (
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.hpwa.cache import SubproblemCache, engine_key
 from elvira_pddl.hpwa.chunks import chunk_goal, split_plan
-from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus
+from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus, engine_for_task
 from elvira_pddl.plans.check import finish
 from elvira_pddl.plans.records import LevelRecord, PlanMethod, Refinement, SubproblemRecord, TaskPlan
 from elvira_pddl.world import World
@@ -289,7 +289,7 @@ def plan_hpwa(
     if cache is not None:
         cache.check_version(world.version)
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
-    ctx = _Context(world, hierarchy, engine, boxes, use_costs,
+    ctx = _Context(world, hierarchy, engine_for_task(engine, goal), boxes, use_costs,
                    None if timeout is None else start + timeout, cache, prune_sites=prune_sites,
                    carry_stage=carry_stage and Refinement(refinement) is Refinement.WHOLE)
     plan: list[Action] = []

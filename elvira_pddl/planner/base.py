@@ -11,7 +11,7 @@ import enum
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from elvira_pddl.domains.problem import Action, PlanningProblem
+from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 
 
 class PlanStatus(str, enum.Enum):
@@ -76,3 +76,11 @@ class Engine(Protocol):
     def solve(self, problem: PlanningProblem, timeout: float | None = None) -> PlanResult:
         """Plan for ``problem`` within ``timeout`` seconds (None: no limit); never raises for planner failures."""
         ...
+
+
+def engine_for_task(engine: Engine, goal: tuple[Atom, ...]) -> Engine:
+    """``engine`` as it should plan the problems of a task of ``goal``: an engine that adapts to the task (a
+    method ``for_goal``, as search portfolios have: ``searches.PortfolioEngine``) adapted, any other as it is.
+    Flat planning and HPWA ask once per task."""
+    for_goal = getattr(engine, "for_goal", None)
+    return engine if for_goal is None else for_goal(goal)
