@@ -5,10 +5,9 @@ for every task, in alternating rounds (CPU time; the median of the rounds). The 
 (``--single`` one-box and ``--multi`` 2..``--max-boxes``-box tasks, seed ``--seed``) or a history's
 (``--history``, weighted by their frequencies, as the GA weighs them). Per hierarchy and refinement: auto's CPU over the variant's
 (``cpu_ratio``), and auto's plan costs over the variant's (geometric mean, worst, best; how many of auto's plans
-are dearer and cheaper). Variants:
-
-* ``wastar-always``: auto as it was before its weighted A* stage was kept for one-box tasks: weighted A* first
-  for every task, multi-box ones included.
+are dearer and cheaper). The variants are ``bench/searches.py``'s; the default, ``auto-wastar-always``, is auto as
+it was before its weighted A* stage was kept for one-box tasks: weighted A* first for every task, multi-box ones
+included.
 
 The last line is the ``RESULT`` line (the figures of the first hierarchy and refinement).
 
@@ -19,12 +18,12 @@ The last line is the ``RESULT`` line (the figures of the first hierarchy and ref
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import statistics
 import sys
 
 import numpy as np
+from searches import VARIANTS  # bench/searches.py: the variants of auto it compares
 
 from elvira_pddl.hierarchy.ahgraph import Hierarchy
 from elvira_pddl.hierarchy.baselines import baseline_hierarchy
@@ -35,14 +34,10 @@ from elvira_pddl.optimize.run import tasks_from_history
 from elvira_pddl.planner.base import Engine
 from elvira_pddl.planner.registry import DEFAULT_ENGINE
 from elvira_pddl.plans.records import PlanMethod, Refinement
-from elvira_pddl.searches import PORTFOLIOS, make_engine, portfolio_engine
+from elvira_pddl.searches import make_engine, portfolio_engine
 from elvira_pddl.taskgen import TaskKind, random_tasks
 from elvira_pddl.tasks import Task
 from elvira_pddl.world import World, load_world
-
-VARIANTS = {
-    "wastar-always": (dataclasses.replace(PORTFOLIOS["auto"][0], max_placed=None), *PORTFOLIOS["auto"][1:]),
-}
 
 
 def measure(world: World, tasks: list[Task], engine: Engine, hierarchy: Hierarchy,
@@ -65,7 +60,7 @@ def main() -> int:
     ap.add_argument("--multi", type=int, default=10, help="random multi-box tasks")
     ap.add_argument("--max-boxes", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1, help="task seed")
-    ap.add_argument("--variant", choices=sorted(VARIANTS), default="wastar-always")
+    ap.add_argument("--variant", choices=sorted(VARIANTS), default="auto-wastar-always")
     ap.add_argument("--hierarchies", default="rooms,groups")
     ap.add_argument("--refinement", default="whole,window", help="comma-separated: whole, window")
     ap.add_argument("--rounds", type=int, default=3)
