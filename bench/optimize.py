@@ -13,6 +13,12 @@ correlation (Spearman) between the measured planning time and the deterministic 
 stand-in) over every hierarchy the run scored. The last line is the ``RESULT`` line (bench/RESULTS.md).
 ``--save-best FILE`` writes the GA's best individual (JSON), so that it can be measured again later.
 
+With an effort cost (``effort``, ``planning-effort``) the GA ranks by the exact effort and measures nothing
+twice; the side by side is then measured in the kind it stands in for (``time``, ``planning``), ``inrun_ratio``
+is the in-run effort over the best's effort scored again (1 unless the effort were not deterministic), and
+``inrun_relative_ratio`` the best's effort relative to the baseline cheapest by effort, against the same ratio
+measured side by side: how far the effort's ranking holds in CPU time.
+
     python bench/optimize.py --world problems/elvira-end.json --history problems/elvira-end-history.jsonl \\
         --generations 30 --seed 1 --cost planning
 """
@@ -23,6 +29,7 @@ import argparse
 import math
 import statistics
 import sys
+from dataclasses import replace
 
 from scipy.stats import spearmanr
 
@@ -35,7 +42,7 @@ from elvira_pddl.history import read_history
 from elvira_pddl.hpwa.cache import SubproblemCache
 from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
 from elvira_pddl.optimize.kinds import CostKind
-from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, run_optimize
+from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, reference_baseline, run_optimize
 from elvira_pddl.planner.registry import DEFAULT_ENGINE
 from elvira_pddl.progress import Progress, progress_style
 from elvira_pddl.world import World, load_world
@@ -99,7 +106,7 @@ def main() -> int:
         print(f"warning: {args.history}:{line}: skipped: {reason}", file=sys.stderr)
     settings = OptimizeSettings(
         generations=args.generations, seed=args.seed,
-        ga=GAConfig(population_size=args.population, remeasure=0 if args.cost == "effort" else args.ga_remeasure),
+        ga=GAConfig(population_size=args.population, remeasure=args.ga_remeasure),
         fitness=FitnessConfig(cost=args.cost, refinement=args.refinement, plan_costs=args.plan_costs,
                               search=args.search, engine=args.engine, cap_factor=args.cap or None),
         workers=args.workers,
@@ -130,30 +137,47 @@ def main() -> int:
     seconds = statistics.mean(r.seconds for r in result.records)
     print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
           f"{result.best_evaluation.cost:.6g}")
-    medians = side_by_side(world, history.records, result, settings.fitness, args.seed, max(1, args.remeasure),
-                           args.quiet)
-    print(f"side by side (median of {max(1, args.remeasure)} rounds): "
+    kind = CostKind(args.cost)
+    # an effort cost stands in for a measured one: the result is judged by the measured kind
+    judged = replace(settings.fitness, cost=kind.measured_kind)
+    medians = side_by_side(world, history.records, result, judged, args.seed, max(1, args.remeasure), args.quiet)
+    print(f"side by side ({judged.cost.value}, median of {max(1, args.remeasure)} rounds): "
           + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
     best, rooms = medians.pop("best"), medians["rooms"]
     base = min(medians.values())
-    inrun = result.best_evaluation.cost
-    scored = [ev for ev in result.evaluations if math.isfinite(ev.cost) and "effort_s" in ev.extra]
-    rho = spearmanr([ev.planning_s for ev in scored], [ev.extra["effort_s"] for ev in scored]).statistic \
+    scored = [ev for ev in result.evaluations if math.isfinite(ev.cost) and "effort_s" in ev.extra
+              and "measured_s" in ev.extra and not ev.extra.get("capped")]
+    rho = spearmanr([ev.extra["measured_s"] for ev in scored], [ev.extra["effort_s"] for ev in scored]).statistic \
         if len(scored) > 2 else math.nan
-    print(f"in-run best {inrun:.6g} ({len(result.best_evaluation.extra.get('measurements', [inrun]))} measurements), "
-          f"re-measured {best:.6g}: ratio {inrun / best:.4f}; planning time vs effort over {len(scored)} "
-          f"hierarchies: Spearman {rho:.3f}")
-    # the in-run best relative to the baseline measured beside it when it was crowned, against the same ratio
-    # side by side: the machine's load may drift over a run, and a ratio measured side by side does not
-    beside = result.best_evaluation.extra.get("reference_cost")
     relative = math.nan
-    if result.reference is not None and beside:
-        relative = (inrun / beside) / (best / medians[result.reference])
-        print(f"in-run best / {result.reference} measured beside it: {inrun / beside:.4f}; side by side: "
-              f"{best / medians[result.reference]:.4f}; ratio {relative:.4f}")
+    if kind.measured:
+        inrun = result.best_evaluation.cost
+        print(f"in-run best {inrun:.6g} ({len(result.best_evaluation.extra.get('measurements', [inrun]))} "
+              f"measurements), re-measured {best:.6g}: ratio {inrun / best:.4f}")
+        # the in-run best relative to the baseline measured beside it when it was crowned, against the same ratio
+        # side by side: the machine's load may drift over a run, and a ratio measured side by side does not
+        beside = result.best_evaluation.extra.get("reference_cost")
+        if result.reference is not None and beside:
+            relative = (inrun / beside) / (best / medians[result.reference])
+            print(f"in-run best / {result.reference} measured beside it: {inrun / beside:.4f}; side by side: "
+                  f"{best / medians[result.reference]:.4f}; ratio {relative:.4f}")
+    else:
+        # the in-run cost is an exact effort (scored again, it is the same); what it claims is the best's
+        # standing against the baselines, which the measured kind checks
+        inrun = result.best_evaluation.cost
+        again = side_by_side(world, history.records, result, settings.fitness, args.seed, 1, True)["best"]
+        print(f"in-run best: effort {inrun:.6g}, scored again {again:.6g}: ratio {inrun / again:.4f}")
+        reference = reference_baseline(result.baselines)
+        if reference is not None:
+            by_effort = result.best_evaluation.cost / result.baselines[reference].cost
+            relative = by_effort / (best / medians[reference])
+            print(f"in-run best / {reference} by effort: {by_effort:.4f}; measured side by side: "
+                  f"{best / medians[reference]:.4f}; ratio {relative:.4f}")
+    print(f"planning time vs effort over {len(scored)} hierarchies: Spearman {rho:.3f}")
+    inrun_ratio = inrun / (best if kind.measured else again)
     print(f"RESULT seconds_per_generation={seconds:.3f} best_cost={best:.6g} best_baseline_cost={base:.6g} "
           f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f} inrun_best={inrun:.6g} "
-          f"inrun_ratio={inrun / best:.4f} inrun_relative_ratio={relative:.4f} effort_spearman={rho:.3f} "
+          f"inrun_ratio={inrun_ratio:.4f} inrun_relative_ratio={relative:.4f} effort_spearman={rho:.3f} "
           f"ga_ratio={best / base:.4f} "
           f"ga_s_per_gen={seconds:.3f}")
     return 0

@@ -54,7 +54,7 @@ def test_fitness_parts_and_cost_kinds(setting, evaluator_plans_checked):
     model = ExecutionCostModel.learn(records, world)
     maps = baseline_hierarchies(world)["rooms"].parent_maps()
     by_kind = {}
-    for kind in ("time", "planning", "effort"):
+    for kind in ("time", "planning", "effort", "planning-effort"):
         evaluator = HierarchyEvaluator(world, tasks, model, FitnessConfig(cost=kind))
         ev = evaluator.evaluate(evaluator.hierarchy(maps))
         assert ev.extra["failures"] == 0
@@ -62,6 +62,14 @@ def test_fitness_parts_and_cost_kinds(setting, evaluator_plans_checked):
         by_kind[kind] = ev
     assert by_kind["time"].cost == pytest.approx(by_kind["time"].planning_s + by_kind["time"].execution_s)
     assert by_kind["planning"].cost == pytest.approx(by_kind["planning"].planning_s)
+    assert by_kind["effort"].cost == pytest.approx(by_kind["effort"].planning_s + by_kind["effort"].execution_s)
+    # planning-effort: the effort alone, the same effort as the effort kind's planning part
+    assert by_kind["planning-effort"].cost == pytest.approx(by_kind["planning-effort"].planning_s)
+    assert by_kind["planning-effort"].planning_s == pytest.approx(by_kind["effort"].planning_s)
+    for ev in by_kind.values():  # every kind records both the effort and the measured planning time
+        assert ev.extra["effort_s"] == pytest.approx(by_kind["effort"].planning_s)
+        assert ev.extra["measured_s"] > 0
+    assert by_kind["planning"].extra["measured_s"] == pytest.approx(by_kind["planning"].planning_s)
     # h is the cost model's estimate of the produced plans, weighted by frequency; the planner minimises the
     # estimated driving time (it plans on the learned world: same ids, effective lengths)
     config = evaluator.config  # the evaluator's engine and search, on a fresh engine without its cache
@@ -142,6 +150,38 @@ def test_resumed_run_continues_like_an_uninterrupted_one(setting, tmp_path, eval
     assert result.solved and result.stats.get("validated") == 1.0
     ind.check_world_plan(world, goal, result.plan, cost=result.cost)
     assert evaluator_plans_checked, "the GA planned"
+
+
+def test_planning_effort_runs_repeat_exactly_and_count_no_execution(setting, tmp_path, evaluator_plans_checked):
+    """The GA on ``planning-effort``: two runs of one seed are the same run, no individual is measured again,
+    and the best's cost is its planning effort alone, while its measured planning time is recorded beside."""
+    world, records, _ = setting
+
+    def settings(sub):
+        return OptimizeSettings(generations=3, seed=7, ga=GAConfig(population_size=6, remeasure=2),
+                                fitness=FitnessConfig(cost="planning-effort"), workers=1,
+                                out=tmp_path / sub / "best.json", checkpoint=tmp_path / sub / "ckpt.json")
+
+    a = run_optimize(world, records, settings("a"))
+    b = run_optimize(world, records, settings("b"))
+    assert [r.best_cost for r in a.records] == [r.best_cost for r in b.records]
+    assert a.best_individual.to_obj() == b.best_individual.to_obj()
+    best = a.best_evaluation
+    assert best.cost == pytest.approx(best.extra["effort_s"]) and best.cost == pytest.approx(best.planning_s)
+    assert best.execution_s > 0 and best.cost < best.execution_s  # h is estimated, not added
+    assert "measurements" not in best.extra and best.extra["measured_s"] > 0
+    assert a.reference is None  # nothing measured beside the best: the effort is exact
+    assert evaluator_plans_checked, "the GA planned"
+
+
+def test_cost_kinds_say_what_they_count():
+    from elvira_pddl.optimize.kinds import CostKind
+
+    assert [k for k in CostKind if k.measured] == [CostKind.TIME, CostKind.PLANNING]
+    assert [k for k in CostKind if k.with_execution] == [CostKind.TIME, CostKind.EFFORT]
+    assert {k: k.measured_kind for k in CostKind} == {
+        CostKind.TIME: CostKind.TIME, CostKind.PLANNING: CostKind.PLANNING,
+        CostKind.EFFORT: CostKind.TIME, CostKind.PLANNING_EFFORT: CostKind.PLANNING}
 
 
 def test_optimize_cli_json_plot_and_bad_history_lines(setting, tmp_path):

@@ -40,14 +40,14 @@ def _read_history(path: str) -> list[HistoryRecord]:
               help="How parents are drawn: roulette (the paper's, proportional to fitness) or tournament.")
 @click.option("--cost", type=click.Choice([k.value for k in CostKind]), default="time", show_default=True,
               help="time: measured planning + estimated execution; planning: planning only; effort: "
-                   "deterministic planning effort + execution.")
+                   "deterministic planning effort + execution; planning-effort: that effort only.")
 @click.option("--refinement", type=click.Choice([r.value for r in Refinement]), default="whole", show_default=True,
               help="How HPWA refines each task when a hierarchy is scored (see 'plan --refinement').")
 @click.option("--plan-costs", type=click.Choice([k.value for k in PlanCosts]), default="learned", show_default=True,
               help="What the planner minimises: the learned driving time, or the distance.")
 @click.option("--remeasure", type=click.IntRange(0), default=2, show_default=True,
               help="Measure the best individuals of each generation this many more times; the run's best is the "
-                   "best median of such repeated measurements (not used with --cost effort, which is exact).")
+                   "best median of such repeated measurements (not used with the effort costs, which are exact).")
 @click.option("--search", default="auto", show_default=True, help="Planner search (as for plan --search).")
 @click.option("--cap", "cap_factor", type=click.FloatRange(min=0), default=4.0, show_default=True,
               help="Stop scoring a hierarchy once it costs this many times the best one so far (0: never).")
@@ -104,7 +104,7 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
     settings = OptimizeSettings(
         generations=generations, time_budget_s=time_budget, seed=seed,
         ga=GAConfig(population_size=population, selection=selection,
-                    remeasure=0 if CostKind(cost) is CostKind.EFFORT else remeasure),
+                    remeasure=remeasure),
         fitness=FitnessConfig(cost=CostKind(cost), refinement=Refinement(refinement),
                               plan_costs=PlanCosts(plan_costs), search=search,
                               cap_factor=cap_factor if cap_factor > 0 else None),

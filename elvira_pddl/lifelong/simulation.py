@@ -13,8 +13,8 @@
   ``(requests + frequency_prior)``, cost model learned from the history), one generation of each GA variant is
   run, a CSV row is written and the whole state is checkpointed (atomically).
 
-At equal times the loops run in that order (anchoring, tasks, optimizer, robot). With the ``effort`` cost a run
-is deterministic for its seed, and a run resumed from a checkpoint writes the same rows as an uninterrupted one;
+At equal times the loops run in that order (anchoring, tasks, optimizer, robot). With an effort cost
+(``effort``, ``planning-effort``) a run is deterministic for its seed, and a run resumed from a checkpoint writes the same rows as an uninterrupted one;
 with ``time`` (the default) the measured planning times differ from run to run.
 """
 

@@ -10,7 +10,13 @@ h sums are always reported apart. Three cost kinds:
 - ``planning``: measured planning time only;
 - ``effort``: a deterministic stand-in for planning time (per planner call, ground action and expanded state,
   scaled to seconds with constants measured for the fast engine) plus estimated execution time: for tests and
-  reproducible runs.
+  reproducible runs;
+- ``planning-effort``: that stand-in alone, the deterministic counterpart of ``planning``: a GA ranking by it is
+  not misled by the machine's drifting speed, which moves measured planning times by more than the differences
+  between good hierarchies (bench/RESULTS.md).
+
+Every evaluation records the measured planning time in ``extra["measured_s"]`` and the effort in
+``extra["effort_s"]``, whatever the kind, so that the two can be compared over a run.
 
 With ``plan_costs="learned"`` (the default) the planner minimises the estimated driving time: it plans on the
 cost model's ``learned_world`` (same places and connections, effective lengths), so a corridor the robot has
@@ -132,19 +138,21 @@ class HierarchyEvaluator:
         cap leaves, when the cost is measured time): such a hierarchy is worse than the cap, its cost is the cap
         and ``extra["capped"]`` is set. A bad hierarchy then costs a few times the best one's time to score,
         not the time limit of every task."""
-        planning = execution = effort = 0.0
+        kind = self.config.cost
+        planning = execution = effort = measured_s = 0.0
         per_task: list[dict[str, Any]] = []
         failures = 0
-        measured = self.config.cost is not CostKind.EFFORT
         for task in self.tasks:
             limit = self.config.timeout_s
-            if cap is not None and measured and task.frequency > 0:
-                spent = planning if self.config.cost is CostKind.PLANNING else planning + execution
+            if cap is not None and kind.measured and task.frequency > 0:
+                spent = planning + execution if kind.with_execution else planning
                 limit = min(limit, max(MIN_TASK_LIMIT_S, (cap - spent) / task.frequency))
             result = self.plan(hierarchy, task, limit)
             e = effort_seconds(result)
-            p = e if self.config.cost is CostKind.EFFORT else planning_seconds(result)
+            measured = planning_seconds(result)
+            p = measured if kind.measured else e
             effort += task.frequency * e
+            measured_s += task.frequency * measured
             cut = result.status is PlanStatus.TIMEOUT and limit < self.config.timeout_s
             if result.solved:
                 h = self.cost_model.estimate(result.plan)
@@ -155,10 +163,11 @@ class HierarchyEvaluator:
                 h = FAILURE_PENALTY_S
             planning += task.frequency * p
             execution += task.frequency * h
-            so_far = planning if self.config.cost is CostKind.PLANNING else planning + execution
+            so_far = planning + execution if kind.with_execution else planning
             if cap is not None and (cut or so_far > cap):
                 return Evaluation(cap, planning, execution, {
                     "capped": True, "cap": cap, "tasks_planned": len(per_task) + 1, "effort_s": effort,
+                    "measured_s": measured_s,
                     "levels": hierarchy.depth, "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
                 })
             per_task.append({
@@ -166,12 +175,13 @@ class HierarchyEvaluator:
                 "calls": result.calls, "expanded": result.expanded,
                 "plan_length": len(result.plan),
             })
-        cost = planning if self.config.cost is CostKind.PLANNING else planning + execution
-        if self.config.cost is CostKind.PLANNING and failures:
+        cost = planning + execution if kind.with_execution else planning
+        if not kind.with_execution and failures:
             cost += FAILURE_PENALTY_S * failures
         if not math.isfinite(cost):
             cost = math.inf
         return Evaluation(cost, planning, execution, {
             "tasks": per_task, "failures": failures, "levels": hierarchy.depth, "effort_s": effort,
+            "measured_s": measured_s,
             "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
         })

@@ -6,12 +6,29 @@ import enum
 
 
 class CostKind(enum.StrEnum):
-    """What a hierarchy's cost counts: planning + execution time (eq. 11), planning time only, or a
-    deterministic planning effort + execution time (see ``optimize.fitness``)."""
+    """What a hierarchy's cost counts: planning + execution time (eq. 11), planning time only, a deterministic
+    planning effort + execution time, or that effort alone (see ``optimize.fitness``)."""
 
     TIME = "time"
     PLANNING = "planning"
     EFFORT = "effort"
+    PLANNING_EFFORT = "planning-effort"
+
+    @property
+    def measured(self) -> bool:
+        """The planning part is a measured CPU time (noisy: the GA measures its head again), not the effort."""
+        return self in (CostKind.TIME, CostKind.PLANNING)
+
+    @property
+    def with_execution(self) -> bool:
+        """The cost adds the estimated execution time to the planning part (eq. 11)."""
+        return self in (CostKind.TIME, CostKind.EFFORT)
+
+    @property
+    def measured_kind(self) -> CostKind:
+        """The kind whose planning part is measured and that counts the same parts: an effort kind stands in
+        for it, and it is what a benchmark judges the result by."""
+        return {CostKind.EFFORT: CostKind.TIME, CostKind.PLANNING_EFFORT: CostKind.PLANNING}.get(self, self)
 
 
 class PlanCosts(enum.StrEnum):

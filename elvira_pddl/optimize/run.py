@@ -10,7 +10,7 @@ import math
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -148,6 +148,8 @@ def run_optimize(
 ) -> OptimizeResult:
     """Optimize the hierarchy of ``world`` for the tasks of ``records``; see the module docstring."""
     start = time.perf_counter()
+    if not settings.fitness.cost.measured and settings.ga.remeasure:  # an effort is exact: nothing to measure again
+        settings = replace(settings, ga=replace(settings.ga, remeasure=0))
     tasks = tasks_from_history(records, settings.decay_half_life_s)
     if not tasks:
         raise BadInput("the history has no usable task record")
