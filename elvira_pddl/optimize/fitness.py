@@ -4,7 +4,7 @@
 so that a loaded machine does not make one hierarchy look slower than another scored at a quieter moment);
 ``h(t)`` the execution time of the plan it
 produces, estimated by the execution-cost model learned from the task history. Costs are in seconds, the p and
-h sums are always reported apart. Three cost kinds:
+h sums are always reported apart. Four cost kinds:
 
 - ``time``: measured planning time plus estimated execution time (the paper's choice; the default);
 - ``planning``: measured planning time only;
