@@ -4,14 +4,15 @@ Prints the cost (the eq. 11 denominator, with its planning p and execution h par
 rooms, groups, site on a campus, community), then the GA's best and mean after each generation with the seconds
 it took. The GA measures the head of every generation ``--ga-remeasure`` more times (default 2) and reports as its
 best the best median of such repeated measurements: its *in-run best*. Then the GA's best and the baselines are
-measured again **side by side**: ``--remeasure`` rounds (default 5), each planning every task on every one of them
-in a rotating order with an empty subproblem cache, in this one process; the median of the rounds is what the
-``RESULT`` line compares, with the in-run best beside its re-measured cost (``inrun_ratio``), and the in-run best
+measured again **side by side**: ``--remeasure`` rounds (default 5) after an uncounted warm-up round, each planning
+every task on every one of them, task by task, in a rotating order with an empty subproblem cache, in this one
+process (see ``side_by_side``); the median of the rounds is what the ``RESULT`` line compares, with the in-run best beside its re-measured cost (``inrun_ratio``), and the in-run best
 relative to the baseline the GA measured beside it when it was crowned, against that ratio side by side
 (``inrun_relative_ratio``: free of the load's drift over the run). Finally the rank
 correlation (Spearman) between the measured planning time and the deterministic effort (``--cost effort``'s
 stand-in) over every hierarchy the run scored. The last line is the ``RESULT`` line (bench/RESULTS.md).
-``--save-best FILE`` writes the GA's best individual (JSON), so that it can be measured again later.
+``--save-best FILE`` writes the GA's best individual (JSON), so that it can be measured again later:
+``--judge FILE`` runs no GA and measures that individual side by side with the baselines.
 
 With an effort cost (``effort``, ``planning-effort``) the GA ranks by the exact effort and measures nothing
 twice; the side by side is then measured in the kind it stands in for (``time``, ``planning``), ``inrun_ratio``
@@ -34,49 +35,90 @@ from dataclasses import replace
 from scipy.stats import spearmanr
 
 from elvira_pddl.costmodel import ExecutionCostModel
-from elvira_pddl.fileio import write_json_atomic
+from elvira_pddl.fileio import read_json, write_json_atomic
 from elvira_pddl.hierarchy.baselines import baseline_hierarchy, baseline_names
 from elvira_pddl.hierarchy.ga.decode import decode_world
+from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.history import read_history
 from elvira_pddl.hpwa.cache import SubproblemCache
-from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
+from elvira_pddl.optimize.fitness import MIN_TASK_LIMIT_S, FitnessConfig, HierarchyEvaluator, history_cost
 from elvira_pddl.optimize.kinds import CostKind
-from elvira_pddl.optimize.run import OptimizeResult, OptimizeSettings, reference_baseline, run_optimize
+from elvira_pddl.optimize.run import (
+    OptimizeSettings,
+    reference_baseline,
+    run_optimize,
+    tasks_from_history,
+    tasks_in_world,
+)
 from elvira_pddl.planner.registry import DEFAULT_ENGINE
 from elvira_pddl.progress import Progress, progress_style
+from elvira_pddl.tasks import Task
 from elvira_pddl.world import World, load_world
 
 
-def side_by_side(world: World, records: list, result: OptimizeResult, fitness: FitnessConfig, seed: int,
-                 rounds: int, quiet: bool = False) -> dict[str, float]:
-    """Median cost of the GA's best and of each baseline over ``rounds`` interleaved, uncached measurements.
+def side_by_side(world: World, records: list, tasks: list[Task], individual: Individual, fitness: FitnessConfig,
+                 seed: int, rounds: int, quiet: bool = False) -> dict[str, float]:
+    """Median cost of ``individual`` ("best": the GA's best) and of each baseline on ``tasks`` over ``rounds``
+    rounds, measured task by task.
 
-    With ``fitness.cap_factor`` a measurement stops at that many times the cheapest measurement so far (the GA's
-    best is measured first): such a cost is a lower bound, marked in the output."""
-    evaluator = HierarchyEvaluator(world, result.tasks, ExecutionCostModel.learn(records, world), fitness)
-    hierarchies = {"best": evaluator.hierarchy(decode_world(result.best_individual, world.graph()), "best")}
+    A round plans every task on every hierarchy, one hierarchy after the other (in an order that rotates with
+    the round and the task), each from an empty subproblem cache: the hierarchies' measurements of one task lie
+    milliseconds apart, so the machine's drifting speed falls on all of them alike. A first round, not counted,
+    warms the process and gives each task its cheapest time (the GA's best first); with ``fitness.cap_factor``
+    a task's later plans are limited to that many times its cheapest time, and a hierarchy with a task cut so
+    is marked: its cost is a lower bound."""
+    evaluator = HierarchyEvaluator(world, tasks, ExecutionCostModel.learn(records, world), fitness)
+    hierarchies = {"best": evaluator.hierarchy(decode_world(individual, world.graph()), "best")}
     hierarchies.update((name, baseline_hierarchy(evaluator.plan_world, name, seed)) for name in baseline_names(world))
     names = list(hierarchies)
     costs: dict[str, list[float]] = {name: [] for name in names}
     capped: set[str] = set()
-    cheapest = math.inf
-    with Progress("side by side", rounds * len(names), unit="measurements", style=progress_style(quiet)) as bar:
-        for r in range(rounds):
-            for name in names[r % len(names):] + names[:r % len(names)]:
-                evaluator.cache = SubproblemCache()
-                cap = fitness.cap_factor * cheapest if fitness.cap_factor and math.isfinite(cheapest) else None
-                evaluation = evaluator.evaluate(hierarchies[name], cap)
-                costs[name].append(evaluation.cost)
-                if evaluation.extra.get("capped"):
-                    capped.add(name)
-                else:
-                    cheapest = min(cheapest, evaluation.cost)
-                bar.advance(1, f"round {r + 1}: {name}")
+    cheapest: dict[int, float] = {}  # task index -> its cheapest planning part so far
+    with Progress("side by side", (rounds + 1) * len(tasks), unit="tasks", style=progress_style(quiet)) as bar:
+        for r in range(rounds + 1):
+            parts = {name: [0.0, 0.0, 0] for name in names}  # planning, execution, failures
+            for t, task in enumerate(tasks):
+                k = (r + t) % len(names) if r else 0
+                for name in names[k:] + names[:k]:
+                    evaluator.cache = SubproblemCache()
+                    limit = None
+                    if fitness.cap_factor and t in cheapest:
+                        limit = min(fitness.timeout_s, max(MIN_TASK_LIMIT_S, fitness.cap_factor * cheapest[t]))
+                    score = evaluator.score_task(hierarchies[name], task, limit)
+                    if score.cut:
+                        capped.add(name)
+                    elif not score.failed:
+                        cheapest[t] = min(cheapest.get(t, math.inf), score.planning_s)
+                    part = parts[name]
+                    part[0] += task.frequency * score.planning_s
+                    part[1] += task.frequency * score.execution_s
+                    part[2] += score.failed
+                bar.advance(1, f"round {r + 1}" if r else "warm-up round")
+            if r:
+                for name in names:
+                    costs[name].append(history_cost(fitness.cost, *parts[name]))
         bar.finish()
     if capped:
-        print(f"capped at {fitness.cap_factor:g}x the cheapest (lower bounds): {', '.join(sorted(capped))}")
+        print(f"capped at {fitness.cap_factor:g}x a task's cheapest time (lower bounds): {', '.join(sorted(capped))}")
     return {name: statistics.median(values) for name, values in costs.items()}
+
+
+def judge(world: World, records: list, args: argparse.Namespace) -> int:
+    """``--judge FILE``: the saved individual side by side with the baselines; a RESULT line of the ratios."""
+    individual = Individual.from_obj(read_json(args.judge))
+    fitness = FitnessConfig(cost=CostKind(args.cost).measured_kind, refinement=args.refinement,
+                            plan_costs=args.plan_costs, search=args.search, engine=args.engine,
+                            cap_factor=args.cap or None)
+    tasks = tasks_in_world(tasks_from_history(records), world)
+    medians = side_by_side(world, records, tasks, individual, fitness, args.seed, max(1, args.remeasure), args.quiet)
+    print(f"side by side ({fitness.cost.value}, median of {max(1, args.remeasure)} rounds): "
+          + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
+    best = medians.pop("best")
+    base = min(medians, key=lambda n: (medians[n], n))
+    print(f"RESULT best_cost={best:.6g} best_baseline={base} best_baseline_cost={medians[base]:.6g} "
+          f"ratio={best / medians[base]:.4f} rooms_ratio={best / medians['rooms']:.4f}")
+    return 0
 
 
 def main() -> int:
@@ -99,11 +141,16 @@ def main() -> int:
     ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
     ap.add_argument("--save-best", default=None, metavar="FILE",
                     help="write the GA's best individual (its seed vectors, JSON) to FILE, to measure it again later")
+    ap.add_argument("--judge", default=None, metavar="FILE",
+                    help="run no GA: measure the individual saved in FILE (--save-best) side by side with the "
+                         "baselines, in the measured kind of --cost")
     args = ap.parse_args()
     world = load_world(args.world)
     history = read_history(args.history)
     for line, reason in history.problems:
         print(f"warning: {args.history}:{line}: skipped: {reason}", file=sys.stderr)
+    if args.judge:
+        return judge(world, history.records, args)
     settings = OptimizeSettings(
         generations=args.generations, seed=args.seed,
         ga=GAConfig(population_size=args.population, remeasure=args.ga_remeasure),
@@ -140,7 +187,8 @@ def main() -> int:
     kind = CostKind(args.cost)
     # an effort cost stands in for a measured one: the result is judged by the measured kind
     judged = replace(settings.fitness, cost=kind.measured_kind)
-    medians = side_by_side(world, history.records, result, judged, args.seed, max(1, args.remeasure), args.quiet)
+    medians = side_by_side(world, history.records, result.tasks, result.best_individual, judged, args.seed,
+                           max(1, args.remeasure), args.quiet)
     print(f"side by side ({judged.cost.value}, median of {max(1, args.remeasure)} rounds): "
           + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
     best, rooms = medians.pop("best"), medians["rooms"]
@@ -165,7 +213,9 @@ def main() -> int:
         # the in-run cost is an exact effort (scored again, it is the same); what it claims is the best's
         # standing against the baselines, which the measured kind checks
         inrun = result.best_evaluation.cost
-        again = side_by_side(world, history.records, result, settings.fitness, args.seed, 1, True)["best"]
+        scorer = HierarchyEvaluator(world, result.tasks, ExecutionCostModel.learn(history.records, world),
+                                    settings.fitness)
+        again = scorer.evaluate(scorer.hierarchy(decode_world(result.best_individual, world.graph()))).cost
         print(f"in-run best: effort {inrun:.6g}, scored again {again:.6g}: ratio {inrun / again:.4f}")
         reference = reference_baseline(result.baselines)
         if reference is not None:

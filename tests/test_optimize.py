@@ -174,6 +174,17 @@ def test_planning_effort_runs_repeat_exactly_and_count_no_execution(setting, tmp
     assert evaluator_plans_checked, "the GA planned"
 
 
+def test_history_cost_adds_execution_or_a_penalty_per_failure_as_the_kind_says():
+    from elvira_pddl.optimize.fitness import FAILURE_PENALTY_S, history_cost
+    from elvira_pddl.optimize.kinds import CostKind
+
+    assert history_cost(CostKind.TIME, 0.5, 100.0, 0) == 100.5
+    assert history_cost(CostKind.EFFORT, 0.5, 100.0, 1) == 100.5  # a failure's penalty is in its execution part
+    assert history_cost(CostKind.PLANNING, 0.5, 100.0, 0) == 0.5
+    assert history_cost(CostKind.PLANNING_EFFORT, 0.5, 100.0, 2) == 0.5 + 2 * FAILURE_PENALTY_S
+    assert history_cost(CostKind.PLANNING, float("nan"), 0.0, 0) == float("inf")
+
+
 def test_cost_kinds_say_what_they_count():
     from elvira_pddl.optimize.kinds import CostKind
 

@@ -100,6 +100,29 @@ def planning_seconds(plan: TaskPlan) -> float:
     return plan.planning_time_s + plan.cached_time_s
 
 
+def history_cost(kind: CostKind, planning: float, execution: float, failures: int) -> float:
+    """A hierarchy's cost from its frequency-weighted planning and execution parts and its failed tasks: the
+    execution part counts where the kind adds it (a failed task's is ``FAILURE_PENALTY_S``); where it does not,
+    each failed task adds ``FAILURE_PENALTY_S``."""
+    cost = planning + execution if kind.with_execution else planning + FAILURE_PENALTY_S * failures
+    return cost if math.isfinite(cost) else math.inf
+
+
+@dataclass(frozen=True)
+class TaskScore:
+    """One task planned on a hierarchy: its planning part (the measured time or the effort, as the cost kind
+    says), the estimated execution time, both planning figures, and how it ended (``failed``: not solved;
+    ``cut``: stopped by a limit shorter than the configuration's, so its cost is a lower bound)."""
+
+    planning_s: float
+    execution_s: float
+    effort_s: float
+    measured_s: float
+    failed: bool
+    cut: bool
+    plan: TaskPlan
+
+
 @dataclass
 class HierarchyEvaluator:
     """Scores hierarchies of one world on a weighted task set; keeps a warm engine and a subproblem cache."""
@@ -131,6 +154,20 @@ class HierarchyEvaluator:
             validate=False, refinement=self.config.refinement, window=self.config.window, cache=self.cache,
         )
 
+    def score_task(self, hierarchy: Hierarchy, task: Task, limit: float | None = None) -> TaskScore:
+        """Plan ``task`` on ``hierarchy`` within ``limit`` seconds (default: the configuration's) and score it
+        (unweighted: the caller weighs by ``task.frequency``)."""
+        limit = self.config.timeout_s if limit is None else limit
+        result = self.plan(hierarchy, task, limit)
+        effort, measured = effort_seconds(result), planning_seconds(result)
+        cut = result.status is PlanStatus.TIMEOUT and limit < self.config.timeout_s
+        if result.solved:
+            h = self.cost_model.estimate(result.plan)
+        else:
+            h = 0.0 if cut else FAILURE_PENALTY_S
+        return TaskScore(measured if self.config.cost.measured else effort, h, effort, measured,
+                         failed=not result.solved and not cut, cut=cut, plan=result)
+
     def evaluate(self, hierarchy: Hierarchy, cap: float | None = None) -> Evaluation:
         """The eq. 11 denominator for ``hierarchy`` (built with ``self.hierarchy``) with its p and h parts.
 
@@ -147,40 +184,27 @@ class HierarchyEvaluator:
             if cap is not None and kind.measured and task.frequency > 0:
                 spent = planning + execution if kind.with_execution else planning
                 limit = min(limit, max(MIN_TASK_LIMIT_S, (cap - spent) / task.frequency))
-            result = self.plan(hierarchy, task, limit)
-            e = effort_seconds(result)
-            measured = planning_seconds(result)
-            p = measured if kind.measured else e
-            effort += task.frequency * e
-            measured_s += task.frequency * measured
-            cut = result.status is PlanStatus.TIMEOUT and limit < self.config.timeout_s
-            if result.solved:
-                h = self.cost_model.estimate(result.plan)
-            elif cut:
-                h = 0.0
-            else:
-                failures += 1
-                h = FAILURE_PENALTY_S
-            planning += task.frequency * p
-            execution += task.frequency * h
+            score = self.score_task(hierarchy, task, limit)
+            result = score.plan
+            effort += task.frequency * score.effort_s
+            measured_s += task.frequency * score.measured_s
+            failures += score.failed
+            planning += task.frequency * score.planning_s
+            execution += task.frequency * score.execution_s
             so_far = planning + execution if kind.with_execution else planning
-            if cap is not None and (cut or so_far > cap):
+            if cap is not None and (score.cut or so_far > cap):
                 return Evaluation(cap, planning, execution, {
                     "capped": True, "cap": cap, "tasks_planned": len(per_task) + 1, "effort_s": effort,
                     "measured_s": measured_s,
                     "levels": hierarchy.depth, "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
                 })
             per_task.append({
-                "task": task.name, "status": result.status.value, "p_s": round(p, 6), "h_s": round(h, 3),
+                "task": task.name, "status": result.status.value, "p_s": round(score.planning_s, 6),
+                "h_s": round(score.execution_s, 3),
                 "calls": result.calls, "expanded": result.expanded,
                 "plan_length": len(result.plan),
             })
-        cost = planning + execution if kind.with_execution else planning
-        if not kind.with_execution and failures:
-            cost += FAILURE_PENALTY_S * failures
-        if not math.isfinite(cost):
-            cost = math.inf
-        return Evaluation(cost, planning, execution, {
+        return Evaluation(history_cost(kind, planning, execution, failures), planning, execution, {
             "tasks": per_task, "failures": failures, "levels": hierarchy.depth, "effort_s": effort,
             "measured_s": measured_s,
             "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
