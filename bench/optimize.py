@@ -194,7 +194,7 @@ def main() -> int:
     best, rooms = medians.pop("best"), medians["rooms"]
     base = min(medians.values())
     scored = [ev for ev in result.evaluations if math.isfinite(ev.cost) and "effort_s" in ev.extra
-              and "measured_s" in ev.extra and not ev.extra.get("capped")]
+              and "measured_s" in ev.extra]
     rho = spearmanr([ev.extra["measured_s"] for ev in scored], [ev.extra["effort_s"] for ev in scored]).statistic \
         if len(scored) > 2 else math.nan
     relative = math.nan

@@ -255,17 +255,23 @@ def test_history_generate_cli(tmp_path, setting, simulator_plans_checked):
     assert bad.exit_code == 2
 
 
-def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting, evaluator_plans_checked):
+def _local_pool(setting, cost: str):
+    """A one-process evaluation pool with the setting's context set."""
     from elvira_pddl.optimize.context import FitnessContext
-    from elvira_pddl.optimize.jobs import Baseline
     from elvira_pddl.optimize.pool import EvaluationPool
 
     world, records, _ = setting
-    tasks = tuple(tasks_from_history(records))
-    model = ExecutionCostModel.learn(records, world)
-    config = FitnessConfig(cost="planning")
-    with EvaluationPool(config, workers=1) as pool:
-        pool.set_context(FitnessContext.make(world, tasks, model, config.plan_costs))
+    config = FitnessConfig(cost=cost)
+    pool = EvaluationPool(config, workers=1)
+    pool.set_context(FitnessContext.make(world, tuple(tasks_from_history(records)),
+                                         ExecutionCostModel.learn(records, world), config.plan_costs))
+    return pool
+
+
+def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting, evaluator_plans_checked):
+    from elvira_pddl.optimize.jobs import Baseline
+
+    with _local_pool(setting, "planning") as pool:
         first = pool.evaluate([Baseline("rooms")])[0]
         assert pool.evaluate([Baseline("rooms")])[0] is first and pool.reused == 1
         assert pool._local is not None
@@ -276,6 +282,22 @@ def test_pool_remeasure_plans_again_and_keeps_the_warm_cache(setting, evaluator_
         assert again[0] is not first and again[0].planning_s > 0
         assert [t["plan_length"] for t in again[0].extra["tasks"]] == [t["plan_length"] for t in first.extra["tasks"]]
         assert len(pool._local.cache) == warm and pool._local.cache.hits == hits  # measured on a cache of its own
+    assert evaluator_plans_checked
+
+
+def test_pool_measures_a_pair_task_by_task_each_on_its_own_plans(setting, evaluator_plans_checked):
+    """``remeasure_pairs``: the two of a pair scored in one job, task by task, each with its own plans and
+    cache; with the exact effort, each the same as scoring it alone."""
+    from elvira_pddl.optimize.jobs import Baseline
+
+    with _local_pool(setting, "effort") as pool:
+        rooms, flat = pool.evaluate([Baseline("rooms"), Baseline("flat")])
+        pairs = pool.remeasure_pairs([(Baseline("rooms"), Baseline("flat")), (Baseline("flat"), Baseline("rooms"))])
+        assert pool.jobs == 4
+    assert [(a.cost, b.cost) for a, b in pairs] == [(rooms.cost, flat.cost), (flat.cost, rooms.cost)]
+    assert rooms.cost != flat.cost  # the two hierarchies plan differently: no plan of one is taken for the other
+    for a, b in pairs:
+        assert a.extra["sizes"] != b.extra["sizes"] and a.extra["measured_s"] > 0 and b.extra["measured_s"] > 0
     assert evaluator_plans_checked
 
 

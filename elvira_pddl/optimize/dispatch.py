@@ -105,7 +105,7 @@ class Dispatcher:
             self.reused += len(items) - submitted
         try:
             for i, pending in waiting.items():
-                evaluation, plans, cpu_s = pending.result()
+                evaluation, plans, cpu_s, _ = pending.result()
                 with self._lock:
                     self._scores[i], self._plans[i] = evaluation, plans
                     self.job_cpu_s += cpu_s
@@ -127,8 +127,27 @@ class Dispatcher:
             self.jobs += len(items)
         outcomes = [p.result() for p in pending]
         with self._lock:
-            self.job_cpu_s += sum(cpu_s for _, _, cpu_s in outcomes)
-        return [evaluation for evaluation, _, _ in outcomes]
+            self.job_cpu_s += sum(outcome[2] for outcome in outcomes)
+        return [outcome[0] for outcome in outcomes]
+
+    def remeasure_pairs(self, pairs: Sequence[tuple[Scored, Scored]]) -> list[tuple[Evaluation, Evaluation]]:
+        """A new measurement of each pair, in order, like ``remeasure``; the two items of a pair are measured in
+        one job, task by task (``HierarchyEvaluator.evaluate_together``), so that they are compared under the
+        same load; the pairs run in parallel."""
+        assert self.context is not None, "set a context first"
+        with self._lock:
+            cap = self._cap()
+            pending = [self._submit(Job(self.context.key, a, {}, False, fresh=True, cap=cap, beside=b))
+                       for a, b in pairs]
+            self.jobs += len(pairs)
+        outcomes = [p.result() for p in pending]
+        with self._lock:
+            self.job_cpu_s += sum(outcome[2] for outcome in outcomes)
+        result = []
+        for evaluation, _, _, beside in outcomes:
+            assert beside is not None
+            result.append((evaluation, beside))
+        return result
 
     def _cap(self) -> float | None:
         """``cap_factor`` times the best cost scored in this context so far (None: no cap yet, or none wanted)."""

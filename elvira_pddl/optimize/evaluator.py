@@ -34,6 +34,10 @@ class Evaluator(Protocol):
         """A new measurement of each item (nothing cached or memoised is reused), in order."""
         ...
 
+    def remeasure_pairs(self, pairs: Sequence[tuple[Scored, Scored]]) -> list[tuple[Evaluation, Evaluation]]:
+        """A new measurement of each pair, in order, its two items measured task by task in one job."""
+        ...
+
     def close(self, abandon: bool = False) -> None:
         """Release the workers (and a local cluster's processes); ``abandon``: without waiting for jobs."""
 

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -124,6 +125,51 @@ class TaskScore:
 
 
 @dataclass
+class _Tally:
+    """One hierarchy's evaluation under way: the frequency-weighted parts so far, its tasks, and the capped
+    evaluation once its cost has passed the cap."""
+
+    hierarchy: Hierarchy
+    planning: float = 0.0
+    execution: float = 0.0
+    effort: float = 0.0
+    measured: float = 0.0
+    failures: int = 0
+    per_task: list[dict[str, Any]] = field(default_factory=list)
+    capped: Evaluation | None = None
+
+    def cost_so_far(self, kind: CostKind) -> float:
+        return self.planning + self.execution if kind.with_execution else self.planning
+
+    def _common(self) -> dict[str, Any]:
+        return {"effort_s": self.effort, "measured_s": self.measured, "levels": self.hierarchy.depth,
+                "sizes": [lv.graph.number_of_nodes() for lv in self.hierarchy.levels]}
+
+    def add(self, kind: CostKind, task: Task, score: TaskScore, cap: float | None) -> None:
+        self.effort += task.frequency * score.effort_s
+        self.measured += task.frequency * score.measured_s
+        self.failures += score.failed
+        self.planning += task.frequency * score.planning_s
+        self.execution += task.frequency * score.execution_s
+        if cap is not None and (score.cut or self.cost_so_far(kind) > cap):
+            self.capped = Evaluation(cap, self.planning, self.execution, {
+                "capped": True, "cap": cap, "tasks_planned": len(self.per_task) + 1, **self._common()})
+            return
+        result = score.plan
+        self.per_task.append({
+            "task": task.name, "status": result.status.value, "p_s": round(score.planning_s, 6),
+            "h_s": round(score.execution_s, 3), "calls": result.calls, "expanded": result.expanded,
+            "plan_length": len(result.plan),
+        })
+
+    def evaluation(self, kind: CostKind) -> Evaluation:
+        if self.capped is not None:
+            return self.capped
+        return Evaluation(history_cost(kind, self.planning, self.execution, self.failures), self.planning,
+                          self.execution, {"tasks": self.per_task, "failures": self.failures, **self._common()})
+
+
+@dataclass
 class HierarchyEvaluator:
     """Scores hierarchies of one world on a weighted task set; keeps a warm engine and a subproblem cache."""
 
@@ -175,37 +221,30 @@ class HierarchyEvaluator:
         cap leaves, when the cost is measured time): such a hierarchy is worse than the cap, its cost is the cap
         and ``extra["capped"]`` is set. A bad hierarchy then costs a few times the best one's time to score,
         not the time limit of every task."""
+        return self.evaluate_together([hierarchy], cap, [self.cache])[0]
+
+    def evaluate_together(self, hierarchies: Sequence[Hierarchy], cap: float | None = None,
+                          caches: Sequence[SubproblemCache] | None = None) -> list[Evaluation]:
+        """``evaluate`` of each of ``hierarchies``, task by task: every task is planned on each hierarchy, one
+        after the other (the order reversed from one task to the next), each hierarchy with its own subproblem
+        cache (``caches``; default: a new, empty one each). A hierarchy's measurements of one task then lie
+        milliseconds from the others', so a change of the machine's speed falls on all of them alike."""
         kind = self.config.cost
-        planning = execution = effort = measured_s = 0.0
-        per_task: list[dict[str, Any]] = []
-        failures = 0
-        for task in self.tasks:
-            limit = self.config.timeout_s
-            if cap is not None and kind.measured and task.frequency > 0:
-                spent = planning + execution if kind.with_execution else planning
-                limit = min(limit, max(MIN_TASK_LIMIT_S, (cap - spent) / task.frequency))
-            score = self.score_task(hierarchy, task, limit)
-            result = score.plan
-            effort += task.frequency * score.effort_s
-            measured_s += task.frequency * score.measured_s
-            failures += score.failed
-            planning += task.frequency * score.planning_s
-            execution += task.frequency * score.execution_s
-            so_far = planning + execution if kind.with_execution else planning
-            if cap is not None and (score.cut or so_far > cap):
-                return Evaluation(cap, planning, execution, {
-                    "capped": True, "cap": cap, "tasks_planned": len(per_task) + 1, "effort_s": effort,
-                    "measured_s": measured_s,
-                    "levels": hierarchy.depth, "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
-                })
-            per_task.append({
-                "task": task.name, "status": result.status.value, "p_s": round(score.planning_s, 6),
-                "h_s": round(score.execution_s, 3),
-                "calls": result.calls, "expanded": result.expanded,
-                "plan_length": len(result.plan),
-            })
-        return Evaluation(history_cost(kind, planning, execution, failures), planning, execution, {
-            "tasks": per_task, "failures": failures, "levels": hierarchy.depth, "effort_s": effort,
-            "measured_s": measured_s,
-            "sizes": [lv.graph.number_of_nodes() for lv in hierarchy.levels],
-        })
+        tallies = [_Tally(h) for h in hierarchies]
+        own = [SubproblemCache() for _ in hierarchies] if caches is None else list(caches)
+        warm = self.cache
+        try:
+            for t, task in enumerate(self.tasks):
+                order = range(len(tallies)) if t % 2 == 0 else range(len(tallies) - 1, -1, -1)
+                for i in order:
+                    tally = tallies[i]
+                    if tally.capped is not None:
+                        continue
+                    limit = self.config.timeout_s
+                    if cap is not None and kind.measured and task.frequency > 0:
+                        limit = min(limit, max(MIN_TASK_LIMIT_S, (cap - tally.cost_so_far(kind)) / task.frequency))
+                    self.cache = own[i]
+                    tally.add(kind, task, self.score_task(tally.hierarchy, task, limit), cap)
+        finally:
+            self.cache = warm
+        return [tally.evaluation(kind) for tally in tallies]

@@ -49,8 +49,9 @@ Plans = dict[tuple[Atom, ...], TaskPlan]
 #: A context in plain data: the world's and the cost model's dictionaries and the weighted tasks.
 ContextPayload = tuple[dict[str, Any], tuple[Task, ...], dict[str, Any]]
 #: What a job returns: the evaluation, the plans of every task (those it was given and those it made; none
-#: unless the job asked for them) and the CPU seconds the job took (see ``job_cpu_seconds``).
-Outcome = tuple[Evaluation, Plans, float]
+#: unless the job asked for them), the CPU seconds the job took (see ``job_cpu_seconds``) and the evaluation of
+#: the job's ``beside`` item (None without one).
+Outcome = tuple[Evaluation, Plans, float, Evaluation | None]
 
 KEEP_CONTEXTS = 2  # contexts a worker keeps loaded
 
@@ -61,7 +62,9 @@ class Job:
     the plans of every task only when ``return_plans`` (they are what a later context may re-score from).
 
     ``fresh``: measure anew (an empty subproblem cache, no known plans: a re-measurement, see
-    ``hierarchy.ga.remeasure``); ``cap``: stop once the cost passes it (``HierarchyEvaluator.evaluate``)."""
+    ``hierarchy.ga.remeasure``); ``cap``: stop once the cost passes it (``HierarchyEvaluator.evaluate``);
+    ``beside`` (with ``fresh``): measure that item too, task by task with ``item``
+    (``HierarchyEvaluator.evaluate_together``), so that the two are compared under the same load."""
 
     key: str
     item: Scored
@@ -69,6 +72,7 @@ class Job:
     return_plans: bool = True
     fresh: bool = False
     cap: float | None = None
+    beside: Scored | None = None
 
 
 def job_cpu_seconds() -> float:
@@ -88,8 +92,12 @@ class _MemoEvaluator(HierarchyEvaluator):
     """An evaluator that takes the plans it is given instead of planning those tasks again."""
 
     known: Plans = field(default_factory=dict)
+    #: False for a re-measurement, which may score several hierarchies at once: every task is planned anew
+    memo: bool = True
 
     def plan(self, hierarchy: Hierarchy, task: Task, timeout: float | None = None) -> TaskPlan:
+        if not self.memo:
+            return super().plan(hierarchy, task, timeout)
         if task.goal in self.known:
             return self.known[task.goal]
         result = super().plan(hierarchy, task, timeout)
@@ -124,17 +132,16 @@ class WorkerState:
         start = job_cpu_seconds()
         evaluator, ground = self.scorer(job.key, payload)
         evaluator.known = {} if job.fresh else dict(job.plans)
-        if isinstance(job.item, Baseline):
-            hierarchy = baseline_hierarchy(evaluator.plan_world, job.item.name, job.item.seed)
-        else:
-            hierarchy = evaluator.hierarchy(decode_world(job.item, ground))
+        evaluator.memo = not job.fresh
+
+        def hierarchy(item: Scored) -> Hierarchy:
+            if isinstance(item, Baseline):
+                return baseline_hierarchy(evaluator.plan_world, item.name, item.seed)
+            return evaluator.hierarchy(decode_world(item, ground))
+
         if not job.fresh:
-            evaluation = evaluator.evaluate(hierarchy, job.cap)
-            return evaluation, evaluator.known if job.return_plans else {}, job_cpu_seconds() - start
-        warm = evaluator.cache
-        evaluator.cache = SubproblemCache()
-        try:
-            evaluation = evaluator.evaluate(hierarchy, job.cap)
-        finally:
-            evaluator.cache = warm
-        return evaluation, {}, job_cpu_seconds() - start
+            evaluation = evaluator.evaluate(hierarchy(job.item), job.cap)
+            return evaluation, evaluator.known if job.return_plans else {}, job_cpu_seconds() - start, None
+        items = [job.item] if job.beside is None else [job.item, job.beside]
+        evaluations = evaluator.evaluate_together([hierarchy(item) for item in items], job.cap)  # empty caches
+        return evaluations[0], {}, job_cpu_seconds() - start, evaluations[1] if job.beside is not None else None

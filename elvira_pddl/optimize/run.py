@@ -171,7 +171,8 @@ def run_optimize(
                 raise BadInput(f"{settings.checkpoint}: it was made with other fitness settings "
                                f"({data.get('fitness')})")
             with structure_of(str(settings.checkpoint), "optimize checkpoint"):
-                opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure)
+                opt = GeneticOptimizer.from_state(data["ga"], ground, evaluate, pool.remeasure,
+                                                  remeasure_pairs=pool.remeasure_pairs)
                 baselines = {k: Evaluation.from_obj(v) for k, v in data["baselines"].items()}
         else:
             named = baseline_hierarchies(world, settings.seed)
@@ -185,7 +186,7 @@ def run_optimize(
             if settings.seed_baselines:
                 initial = [individual_from_parent_maps(ground, h.parent_maps()) for h in named.values()]
             opt = GeneticOptimizer(ground, evaluate, np.random.default_rng(settings.seed), settings.ga, initial,
-                                   remeasure=pool.remeasure)
+                                   remeasure=pool.remeasure, remeasure_pairs=pool.remeasure_pairs)
         reference = reference_baseline(baselines) if settings.ga.remeasure else None
         if reference is not None:  # the baseline itself, not its nearest individual (see GeneticOptimizer._crown)
             opt.reference = Baseline(reference, settings.seed)

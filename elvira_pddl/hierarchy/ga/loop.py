@@ -41,6 +41,8 @@ from elvira_pddl.hierarchy.ga.selection import roulette_select, tournament_selec
 Evaluate = Callable[[list[Individual]], list[Evaluation]]
 #: Measures items anew: individuals, and whatever else the caller gives as a ``reference`` (e.g. a baseline).
 Remeasure = Callable[[list[Any]], list[Evaluation]]
+#: Measures pairs anew, the two of a pair side by side (task by task, under the same load).
+RemeasurePairs = Callable[[list[tuple[Any, Any]]], list[tuple[Evaluation, Evaluation]]]
 STATE_FORMAT = "elvira-ga-state"
 
 
@@ -93,16 +95,20 @@ class GeneticOptimizer:
         initial: Sequence[Individual] = (),
         remeasure: Remeasure | None = None,
         reference: object | None = None,
+        remeasure_pairs: RemeasurePairs | None = None,
     ) -> None:
         """``initial`` individuals (e.g. a rooms hierarchy) are injected before the random ones; ``remeasure``
         measures individuals anew (no cached result), needed when ``config.remeasure`` > 0. A ``reference``
         (an item ``remeasure`` measures: an individual, or the caller's handle of a baseline hierarchy) is
-        measured beside the best each time one is crowned (``_crown``)."""
+        measured beside the best each time one is crowned (``_crown``). ``remeasure_pairs``, when given,
+        measures the two of each such comparison together, task by task (otherwise they alternate in one
+        ``remeasure`` batch)."""
         self.config = config or GAConfig()
         if self.config.remeasure and remeasure is None:
             raise ValueError("config.remeasure > 0 needs a remeasure callback")
         self.evaluate = evaluate
         self.remeasure = remeasure
+        self.remeasure_pairs = remeasure_pairs
         self.reference = reference
         self.rng = rng
         self._set_ground_graph(ground)
@@ -187,10 +193,16 @@ class GeneticOptimizer:
         ``beside``, as many of it alternating with them in the same batch, and their median too."""
         assert self.remeasure is not None
         n = 1 + self.config.remeasure
-        items: list[object] = [ind] * n if beside is None else [ind, beside] * n
-        fresh = list(self.remeasure(items))
-        if len(fresh) != len(items):
-            raise ValueError(f"remeasure returned {len(fresh)} evaluations for {len(items)}")
+        if beside is not None and self.remeasure_pairs is not None:
+            pairs = list(self.remeasure_pairs([(ind, beside)] * n))
+            if len(pairs) != n:
+                raise ValueError(f"remeasure_pairs returned {len(pairs)} pairs for {n}")
+            fresh = [ev for pair in pairs for ev in pair]
+        else:
+            items: list[object] = [ind] * n if beside is None else [ind, beside] * n
+            fresh = list(self.remeasure(items))
+            if len(fresh) != len(items):
+                raise ValueError(f"remeasure returned {len(fresh)} evaluations for {len(items)}")
         self.evaluations += len(fresh)
         mine = fresh if beside is None else fresh[0::2]
         self.measurements[ind.key()].extend(mine)
@@ -379,9 +391,11 @@ class GeneticOptimizer:
     def from_state(
         cls, state: dict[str, Any], ground: nx.Graph | IndexedGraph, evaluate: Evaluate,
         remeasure: Remeasure | None = None, reference: object | None = None,
+        remeasure_pairs: RemeasurePairs | None = None,
     ) -> GeneticOptimizer:
         """Resume from ``to_state``; if ``ground`` is not the checkpoint's graph, the population is repaired
-        against it and the cache and best are dropped. ``remeasure`` and ``reference`` as in the constructor."""
+        against it and the cache and best are dropped. ``remeasure``, ``reference`` and ``remeasure_pairs`` as in
+        the constructor."""
         if state.get("format") != STATE_FORMAT or state.get("version") != 1:
             raise ValueError("not an elvira GA state (version 1)")
         opt = cls.__new__(cls)
@@ -393,6 +407,7 @@ class GeneticOptimizer:
         if not opt.population:
             raise ValueError("the population is empty")
         opt.remeasure = remeasure
+        opt.remeasure_pairs = remeasure_pairs
         opt.reference = reference
         if opt.config.remeasure and remeasure is None:
             raise ValueError("config.remeasure > 0 needs a remeasure callback")

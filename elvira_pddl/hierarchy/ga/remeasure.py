@@ -8,8 +8,9 @@ confirmed individuals can become the run's best. ``median_evaluation`` is that a
 
 The confirmed individual that looks best is still the minimum over many medians, so still picked partly for
 luck. It becomes the run's best only by its *verdict*: ``1 + remeasure`` further measurements made after it was
-picked, alternating in one batch with as many of the run's best, whose median (those alone) must beat the
-best's median among them: both under the same load, which may drift over a run (``GeneticOptimizer._verdict``).
+picked, alternating in one batch with as many of the run's best (or, given ``remeasure_pairs``, each made
+together with one of the best, task by task), whose median (those alone) must beat the best's median among
+them: both under the same load, which may drift over a run (``GeneticOptimizer._verdict``).
 An individual judged once keeps its verdict (it does not get measured again each time its luck makes it look
 best) and faces the best's own verdict if it challenges again. A verdict that won is itself the lowest of
 the verdicts compared, so the cost the run reports for its best is measured once more, ``1 + remeasure`` times
