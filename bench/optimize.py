@@ -11,7 +11,8 @@ relative to the baseline the GA measured beside it when it was crowned, against 
 (``inrun_relative_ratio``: free of the load's drift over the run). Finally the rank
 correlation (Spearman) between the measured planning time and the deterministic effort (``--cost effort``'s
 stand-in) over every hierarchy the run scored. The last line is the ``RESULT`` line (bench/RESULTS.md).
-``--save-best FILE`` writes the GA's best individual (JSON), so that it can be measured again later:
+``--save-best FILE`` writes the GA's best individual (JSON; the GA's own, also when ``optimize`` returns a
+baseline that cost less, ``kept_baseline``), so that it can be measured again later:
 ``--judge FILE`` runs no GA and measures that individual side by side with the baselines.
 
 With an effort cost (``effort``, ``planning-effort``) the GA ranks by the exact effort and measures nothing
@@ -180,14 +181,24 @@ def main() -> int:
         result = run_optimize(world, history.records, settings, report)
         bar.finish()
     if args.save_best:
-        write_json_atomic(args.save_best, result.best_individual.to_obj())
+        write_json_atomic(args.save_best, (result.ga_individual or result.best_individual).to_obj())
     seconds = statistics.mean(r.seconds for r in result.records)
-    print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
-          f"{result.best_evaluation.cost:.6g}")
+    if result.ga_evaluation is None:
+        print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
+              f"{result.best_evaluation.cost:.6g}")
+    else:
+        print(f"the GA's best hierarchy: levels {result.ga_evaluation.extra.get('sizes')}; in-run best "
+              f"{result.ga_evaluation.cost:.6g}")
     kind = CostKind(args.cost)
     # an effort cost stands in for a measured one: the result is judged by the measured kind
     judged = replace(settings.fitness, cost=kind.measured_kind)
-    medians = side_by_side(world, history.records, result.tasks, result.best_individual, judged, args.seed,
+    # the GA's own best, also when optimize returns a baseline that cost less (result.kept_baseline)
+    ga_individual = result.ga_individual or result.best_individual
+    ga_evaluation = result.ga_evaluation or result.best_evaluation
+    if result.kept_baseline is not None:
+        print(f"optimize returns the {result.kept_baseline} baseline: it cost less than the GA's best "
+              f"({ga_evaluation.cost:.6g}); the figures below are the GA's best's")
+    medians = side_by_side(world, history.records, result.tasks, ga_individual, judged, args.seed,
                            max(1, args.remeasure), args.quiet)
     print(f"side by side ({judged.cost.value}, median of {max(1, args.remeasure)} rounds): "
           + "  ".join(f"{name} {cost:.6g}" for name, cost in medians.items()))
@@ -199,12 +210,12 @@ def main() -> int:
         if len(scored) > 2 else math.nan
     relative = math.nan
     if kind.measured:
-        inrun = result.best_evaluation.cost
-        print(f"in-run best {inrun:.6g} ({len(result.best_evaluation.extra.get('measurements', [inrun]))} "
+        inrun = ga_evaluation.cost
+        print(f"in-run best {inrun:.6g} ({len(ga_evaluation.extra.get('measurements', [inrun]))} "
               f"measurements), re-measured {best:.6g}: ratio {inrun / best:.4f}")
         # the in-run best relative to the baseline measured beside it when it was crowned, against the same ratio
         # side by side: the machine's load may drift over a run, and a ratio measured side by side does not
-        beside = result.best_evaluation.extra.get("reference_cost")
+        beside = ga_evaluation.extra.get("reference_cost")
         if result.reference is not None and beside:
             relative = (inrun / beside) / (best / medians[result.reference])
             print(f"in-run best / {result.reference} measured beside it: {inrun / beside:.4f}; side by side: "
@@ -212,14 +223,14 @@ def main() -> int:
     else:
         # the in-run cost is an exact effort (scored again, it is the same); what it claims is the best's
         # standing against the baselines, which the measured kind checks
-        inrun = result.best_evaluation.cost
+        inrun = ga_evaluation.cost
         scorer = HierarchyEvaluator(world, result.tasks, ExecutionCostModel.learn(history.records, world),
                                     settings.fitness)
-        again = scorer.evaluate(scorer.hierarchy(decode_world(result.best_individual, world.graph()))).cost
+        again = scorer.evaluate(scorer.hierarchy(decode_world(ga_individual, world.graph()))).cost
         print(f"in-run best: effort {inrun:.6g}, scored again {again:.6g}: ratio {inrun / again:.4f}")
         reference = reference_baseline(result.baselines)
         if reference is not None:
-            by_effort = result.best_evaluation.cost / result.baselines[reference].cost
+            by_effort = ga_evaluation.cost / result.baselines[reference].cost
             relative = by_effort / (best / medians[reference])
             print(f"in-run best / {reference} by effort: {by_effort:.4f}; measured side by side: "
                   f"{best / medians[reference]:.4f}; ratio {relative:.4f}")
@@ -228,7 +239,7 @@ def main() -> int:
     print(f"RESULT seconds_per_generation={seconds:.3f} best_cost={best:.6g} best_baseline_cost={base:.6g} "
           f"ratio={best / base:.4f} rooms_ratio={best / rooms:.4f} inrun_best={inrun:.6g} "
           f"inrun_ratio={inrun_ratio:.4f} inrun_relative_ratio={relative:.4f} effort_spearman={rho:.3f} "
-          f"ga_ratio={best / base:.4f} "
+          f"ga_ratio={best / base:.4f} kept_baseline={result.kept_baseline or '-'} "
           f"ga_s_per_gen={seconds:.3f}")
     return 0
 

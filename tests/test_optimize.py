@@ -185,6 +185,32 @@ def test_history_cost_adds_execution_or_a_penalty_per_failure_as_the_kind_says()
     assert history_cost(CostKind.PLANNING, float("nan"), 0.0, 0) == float("inf")
 
 
+def test_optimize_returns_a_baseline_that_costs_less_than_the_gas_best(setting, tmp_path, evaluator_plans_checked):
+    """One generation of two random individuals (no seeded baselines), exact effort: the cheapest baseline
+    costs less than the GA's best, and ``optimize`` returns it, written to ``--out``, with the GA's own best
+    kept beside it."""
+    world, records, _ = setting
+    settings = OptimizeSettings(generations=1, seed=3, ga=GAConfig(population_size=2),
+                                fitness=FitnessConfig(cost="planning-effort"), workers=1, seed_baselines=False,
+                                out=tmp_path / "best.json", checkpoint=tmp_path / "ckpt.json")
+    result = run_optimize(world, records, settings)
+    cheapest = min(result.baselines, key=lambda n: result.baselines[n].cost)
+    assert result.ga_evaluation is not None and result.ga_individual is not None
+    assert result.baselines[cheapest].cost < result.ga_evaluation.cost  # the random individuals lost
+    assert result.kept_baseline == cheapest
+    assert result.best_evaluation.cost == result.baselines[cheapest].cost
+    assert result.best_evaluation.extra["kept_baseline"] == cheapest
+    built = baseline_hierarchies(world, settings.seed)[cheapest]
+    assert result.best.parent_maps() == built.parent_maps()
+    assert load_hierarchy(world, tmp_path / "best.json").parent_maps() == built.parent_maps()
+    assert result.to_json()["kept_baseline"]["name"] == cheapest
+    goal = result.tasks[0].goal
+    plan = plan_task(world, goal, get_engine("fast"), result.best, "hpwa")
+    assert plan.solved
+    ind.check_world_plan(world, goal, plan.plan, cost=plan.cost)
+    assert evaluator_plans_checked, "the GA planned"
+
+
 def test_cost_kinds_say_what_they_count():
     from elvira_pddl.optimize.kinds import CostKind
 
@@ -306,12 +332,17 @@ def test_optimize_remeasures_the_best_it_reports(setting, tmp_path, evaluator_pl
     settings = OptimizeSettings(generations=3, seed=2, workers=1, ga=GAConfig(population_size=6, remeasure=2),
                                 fitness=FitnessConfig(cost="planning"))
     result = run_optimize(world, records, settings)
-    assert len(result.best_evaluation.extra["measurements"]) == 3
+    ga_best = result.ga_evaluation or result.best_evaluation  # the GA's own best (see kept_baseline)
+    assert len(ga_best.extra["measurements"]) == 3
     assert set(result.baselines) == {"flat", "rooms", "groups", "community"}
     # the cheapest baseline was measured beside the best when it was crowned
     assert result.reference == min(result.baselines, key=lambda n: (result.baselines[n].cost, n))
-    beside = result.best_evaluation.extra["reference_cost"]
+    beside = ga_best.extra["reference_cost"]
     assert beside > 0 and result.to_json()["reference"] == {"name": result.reference, "cost_beside_best": beside}
+    # optimize returns that baseline exactly when it cost less beside the GA's best
+    assert (result.kept_baseline == result.reference) == (beside < ga_best.cost)
+    if result.kept_baseline is not None:
+        assert result.best_evaluation.cost == beside
     assert evaluator_plans_checked
 
 

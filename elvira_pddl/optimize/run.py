@@ -20,7 +20,7 @@ from elvira_pddl.costmodel import ExecutionCostModel
 from elvira_pddl.errors import BadInput
 from elvira_pddl.fileio import read_json, structure_of, write_json_atomic
 from elvira_pddl.hierarchy.ahgraph import Hierarchy, build_hierarchy
-from elvira_pddl.hierarchy.baselines import baseline_hierarchies
+from elvira_pddl.hierarchy.baselines import baseline_hierarchies, baseline_hierarchy
 from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig, GeneticOptimizer
@@ -31,6 +31,7 @@ from elvira_pddl.optimize.context import FitnessContext
 from elvira_pddl.optimize.evaluator import open_evaluator
 from elvira_pddl.optimize.fitness import FitnessConfig
 from elvira_pddl.optimize.jobs import Baseline
+from elvira_pddl.optimize.kinds import CostKind
 from elvira_pddl.tasks import Task, format_atom, parse_atom
 from elvira_pddl.world import World
 
@@ -95,6 +96,11 @@ class OptimizeResult:
     #: the baseline measured beside the best each time one was crowned (``GeneticOptimizer._crown``; None
     #: without re-measurement); its median cost then is ``best_evaluation.extra["reference_cost"]``
     reference: str | None = None
+    #: the baseline returned instead of the GA's best, which cost more than it (see ``run_optimize``); the GA's
+    #: own best is then ``ga_individual`` with the evaluation ``ga_evaluation``
+    kept_baseline: str | None = None
+    ga_individual: Individual | None = None
+    ga_evaluation: Evaluation | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -110,6 +116,9 @@ class OptimizeResult:
             "seconds": self.seconds,
             "reference": None if self.reference is None else {
                 "name": self.reference, "cost_beside_best": self.best_evaluation.extra.get("reference_cost")},
+            "kept_baseline": None if self.kept_baseline is None or self.ga_evaluation is None else {
+                "name": self.kept_baseline, "ga_best_cost": self.ga_evaluation.cost,
+                "ga_best_levels": self.ga_evaluation.extra.get("sizes")},
         }
 
 
@@ -213,7 +222,38 @@ def run_optimize(
     if opt.best is None:
         raise BadInput("no generation finished: nothing to report")
     best_ind, best_eval = opt.best
-    return OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
-                          time.perf_counter() - start, list(opt.cache.values()),
-                          reference if "reference_cost" in best_eval.extra else None)
+    result = OptimizeResult(hierarchy_of(world, best_ind), best_eval, best_ind, baselines, list(opt.history), tasks,
+                            time.perf_counter() - start, list(opt.cache.values()),
+                            reference if "reference_cost" in best_eval.extra else None)
+    kept = cheaper_baseline(result, settings.fitness.cost)
+    if kept is None:
+        return result
+    name, cost = kept
+    hierarchy = baseline_hierarchy(world, name, settings.seed)
+    base = baselines[name]
+    planning = cost - base.execution_s if settings.fitness.cost.with_execution else cost
+    if settings.out is not None:
+        write_json_atomic(settings.out, hierarchy.to_dict())
+    return replace(result, best=hierarchy, best_individual=individual_from_parent_maps(ground, hierarchy.parent_maps()),
+                   best_evaluation=Evaluation(cost, planning, base.execution_s,
+                                              {**base.extra, "kept_baseline": name, "reference_cost": cost}),
+                   kept_baseline=name, ga_individual=best_ind, ga_evaluation=best_eval)
+
+
+def cheaper_baseline(result: OptimizeResult, kind: CostKind) -> tuple[str, float] | None:
+    """The baseline to return instead of the GA's best, with its cost, when it costs less: with a measured cost,
+    the baseline measured beside the best (``reference_cost``: under the same load); with an exact effort, the
+    cheapest baseline's evaluation. None when the GA's best is at least as cheap, or when a measured best has no
+    baseline measured beside it (without re-measurement)."""
+    best = result.best_evaluation
+    if kind.measured:
+        if result.reference is None or "reference_cost" not in best.extra:
+            return None
+        name, cost = result.reference, float(best.extra["reference_cost"])
+    else:
+        cheapest = reference_baseline(result.baselines)
+        if cheapest is None:
+            return None
+        name, cost = cheapest, result.baselines[cheapest].cost
+    return (name, cost) if cost < best.cost else None
 
