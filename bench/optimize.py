@@ -42,8 +42,7 @@ from elvira_pddl.hierarchy.ga.decode import decode_world
 from elvira_pddl.hierarchy.ga.encoding import Individual
 from elvira_pddl.hierarchy.ga.loop import GAConfig
 from elvira_pddl.history import read_history
-from elvira_pddl.hpwa.cache import SubproblemCache
-from elvira_pddl.optimize.fitness import MIN_TASK_LIMIT_S, FitnessConfig, HierarchyEvaluator, history_cost
+from elvira_pddl.optimize.fitness import FitnessConfig, HierarchyEvaluator
 from elvira_pddl.optimize.kinds import CostKind
 from elvira_pddl.optimize.run import (
     OptimizeSettings,
@@ -61,47 +60,36 @@ from elvira_pddl.world import World, load_world
 def side_by_side(world: World, records: list, tasks: list[Task], individual: Individual, fitness: FitnessConfig,
                  seed: int, rounds: int, quiet: bool = False) -> dict[str, float]:
     """Median cost of ``individual`` ("best": the GA's best) and of each baseline on ``tasks`` over ``rounds``
-    rounds, measured task by task.
+    rounds, measured task by task (``HierarchyEvaluator.evaluate_together``).
 
-    A round plans every task on every hierarchy, one hierarchy after the other (in an order that rotates with
-    the round and the task), each from an empty subproblem cache: the hierarchies' measurements of one task lie
-    milliseconds apart, so the machine's drifting speed falls on all of them alike. A first round, not counted,
-    warms the process and gives each task its cheapest time (the GA's best first); with ``fitness.cap_factor``
-    a task's later plans are limited to that many times its cheapest time, and a hierarchy with a task cut so
-    is marked: its cost is a lower bound."""
+    A round plans every task on every hierarchy, one hierarchy after the other, each from an empty subproblem
+    cache: the hierarchies' measurements of one task lie milliseconds apart, so the machine's drifting speed
+    falls on all of them alike; the hierarchies' order rotates from round to round. A first round, not counted,
+    warms the process. With ``fitness.cap_factor`` a hierarchy's measurement stops at that many times the
+    cheapest cost measured so far (the GA's best, scored once alone first, sets the first cap): such a cost is a
+    lower bound, marked in the output."""
     evaluator = HierarchyEvaluator(world, tasks, ExecutionCostModel.learn(records, world), fitness)
     hierarchies = {"best": evaluator.hierarchy(decode_world(individual, world.graph()), "best")}
     hierarchies.update((name, baseline_hierarchy(evaluator.plan_world, name, seed)) for name in baseline_names(world))
     names = list(hierarchies)
     costs: dict[str, list[float]] = {name: [] for name in names}
     capped: set[str] = set()
-    cheapest: dict[int, float] = {}  # task index -> its cheapest planning part so far
-    with Progress("side by side", (rounds + 1) * len(tasks), unit="tasks", style=progress_style(quiet)) as bar:
+    cheapest = evaluator.evaluate_together([hierarchies["best"]])[0].cost if fitness.cap_factor else math.inf
+    with Progress("side by side", rounds + 1, unit="rounds", style=progress_style(quiet)) as bar:
         for r in range(rounds + 1):
-            parts = {name: [0.0, 0.0, 0] for name in names}  # planning, execution, failures
-            for t, task in enumerate(tasks):
-                k = (r + t) % len(names) if r else 0
-                for name in names[k:] + names[:k]:
-                    evaluator.cache = SubproblemCache()
-                    limit = None
-                    if fitness.cap_factor and t in cheapest:
-                        limit = min(fitness.timeout_s, max(MIN_TASK_LIMIT_S, fitness.cap_factor * cheapest[t]))
-                    score = evaluator.score_task(hierarchies[name], task, limit)
-                    if score.cut:
-                        capped.add(name)
-                    elif not score.failed:
-                        cheapest[t] = min(cheapest.get(t, math.inf), score.planning_s)
-                    part = parts[name]
-                    part[0] += task.frequency * score.planning_s
-                    part[1] += task.frequency * score.execution_s
-                    part[2] += score.failed
-                bar.advance(1, f"round {r + 1}" if r else "warm-up round")
-            if r:
-                for name in names:
-                    costs[name].append(history_cost(fitness.cost, *parts[name]))
+            order = names[r % len(names):] + names[:r % len(names)]
+            cap = fitness.cap_factor * cheapest if fitness.cap_factor and math.isfinite(cheapest) else None
+            for name, evaluation in zip(order, evaluator.evaluate_together([hierarchies[n] for n in order], cap)):
+                if evaluation.extra.get("capped"):
+                    capped.add(name)
+                else:
+                    cheapest = min(cheapest, evaluation.cost)
+                if r:
+                    costs[name].append(evaluation.cost)
+            bar.advance(1, f"round {r}" if r else "warm-up round")
         bar.finish()
     if capped:
-        print(f"capped at {fitness.cap_factor:g}x a task's cheapest time (lower bounds): {', '.join(sorted(capped))}")
+        print(f"capped at {fitness.cap_factor:g}x the cheapest (lower bounds): {', '.join(sorted(capped))}")
     return {name: statistics.median(values) for name, values in costs.items()}
 
 
@@ -181,20 +169,15 @@ def main() -> int:
         result = run_optimize(world, history.records, settings, report)
         bar.finish()
     if args.save_best:
-        write_json_atomic(args.save_best, (result.ga_individual or result.best_individual).to_obj())
+        write_json_atomic(args.save_best, result.ga_individual.to_obj())
     seconds = statistics.mean(r.seconds for r in result.records)
-    if result.ga_evaluation is None:
-        print(f"best hierarchy: levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; in-run best "
-              f"{result.best_evaluation.cost:.6g}")
-    else:
-        print(f"the GA's best hierarchy: levels {result.ga_evaluation.extra.get('sizes')}; in-run best "
-              f"{result.ga_evaluation.cost:.6g}")
+    print(f"the GA's best hierarchy: levels {result.ga_evaluation.extra.get('sizes')}; in-run best "
+          f"{result.ga_evaluation.cost:.6g}")
     kind = CostKind(args.cost)
     # an effort cost stands in for a measured one: the result is judged by the measured kind
     judged = replace(settings.fitness, cost=kind.measured_kind)
     # the GA's own best, also when optimize returns a baseline that cost less (result.kept_baseline)
-    ga_individual = result.ga_individual or result.best_individual
-    ga_evaluation = result.ga_evaluation or result.best_evaluation
+    ga_individual, ga_evaluation = result.ga_individual, result.ga_evaluation
     if result.kept_baseline is not None:
         print(f"optimize returns the {result.kept_baseline} baseline: it cost less than the GA's best "
               f"({ga_evaluation.cost:.6g}); the figures below are the GA's best's")

@@ -195,7 +195,7 @@ def test_optimize_returns_a_baseline_that_costs_less_than_the_gas_best(setting, 
                                 out=tmp_path / "best.json", checkpoint=tmp_path / "ckpt.json")
     result = run_optimize(world, records, settings)
     cheapest = min(result.baselines, key=lambda n: result.baselines[n].cost)
-    assert result.ga_evaluation is not None and result.ga_individual is not None
+    assert result.ga_best is not None
     assert result.baselines[cheapest].cost < result.ga_evaluation.cost  # the random individuals lost
     assert result.kept_baseline == cheapest
     assert result.best_evaluation.cost == result.baselines[cheapest].cost
@@ -332,7 +332,7 @@ def test_optimize_remeasures_the_best_it_reports(setting, tmp_path, evaluator_pl
     settings = OptimizeSettings(generations=3, seed=2, workers=1, ga=GAConfig(population_size=6, remeasure=2),
                                 fitness=FitnessConfig(cost="planning"))
     result = run_optimize(world, records, settings)
-    ga_best = result.ga_evaluation or result.best_evaluation  # the GA's own best (see kept_baseline)
+    ga_best = result.ga_evaluation  # the GA's own best (see kept_baseline)
     assert len(ga_best.extra["measurements"]) == 3
     assert set(result.baselines) == {"flat", "rooms", "groups", "community"}
     # the cheapest baseline was measured beside the best when it was crowned

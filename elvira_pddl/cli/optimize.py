@@ -148,7 +148,7 @@ def optimize(world_file: str, history_file: str, generations: int | None, time_b
         best = result.best_evaluation
         click.echo(f"best cost {best.cost:.5g} s (planning {best.planning_s:.4g} s, execution {best.execution_s:.5g} s),"
                    f" levels {[lv.graph.number_of_nodes() for lv in result.best.levels]}; wrote {out_path}")
-        if result.kept_baseline is not None and result.ga_evaluation is not None:
+        if result.kept_baseline is not None:
             click.echo(f"  the {result.kept_baseline} baseline, which cost less than the GA's best (cost "
                        f"{result.ga_evaluation.cost:.5g} s, levels {result.ga_evaluation.extra.get('sizes')})")
         for name, ev in result.baselines.items():

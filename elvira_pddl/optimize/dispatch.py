@@ -120,34 +120,27 @@ class Dispatcher:
     def remeasure(self, items: Sequence[Scored]) -> list[Evaluation]:
         """A new measurement of each item, in order: planned again with an empty subproblem cache and no known
         plans, in parallel; nothing is reused and the results are not kept as the items' scores."""
-        assert self.context is not None, "set a context first"
-        with self._lock:
-            cap = self._cap()
-            pending = [self._submit(Job(self.context.key, item, {}, False, fresh=True, cap=cap)) for item in items]
-            self.jobs += len(items)
-        outcomes = [p.result() for p in pending]
-        with self._lock:
-            self.job_cpu_s += sum(outcome[2] for outcome in outcomes)
-        return [outcome[0] for outcome in outcomes]
+        return [evaluation for evaluation, _ in self._fresh([(item, None) for item in items])]
 
     def remeasure_pairs(self, pairs: Sequence[tuple[Scored, Scored]]) -> list[tuple[Evaluation, Evaluation]]:
         """A new measurement of each pair, in order, like ``remeasure``; the two items of a pair are measured in
         one job, task by task (``HierarchyEvaluator.evaluate_together``), so that they are compared under the
         same load; the pairs run in parallel."""
+        measured = self._fresh(list(pairs))
+        return [(evaluation, beside) for evaluation, beside in measured if beside is not None]
+
+    def _fresh(self, items: Sequence[tuple[Scored, Scored | None]]) -> list[tuple[Evaluation, Evaluation | None]]:
+        """One fresh job per item (with the one to measure beside it, if any), in parallel; their evaluations."""
         assert self.context is not None, "set a context first"
         with self._lock:
             cap = self._cap()
-            pending = [self._submit(Job(self.context.key, a, {}, False, fresh=True, cap=cap, beside=b))
-                       for a, b in pairs]
-            self.jobs += len(pairs)
+            pending = [self._submit(Job(self.context.key, item, {}, False, fresh=True, cap=cap, beside=beside))
+                       for item, beside in items]
+            self.jobs += len(items)
         outcomes = [p.result() for p in pending]
         with self._lock:
-            self.job_cpu_s += sum(outcome[2] for outcome in outcomes)
-        result = []
-        for evaluation, _, _, beside in outcomes:
-            assert beside is not None
-            result.append((evaluation, beside))
-        return result
+            self.job_cpu_s += sum(cpu_s for _, _, cpu_s, _ in outcomes)
+        return [(evaluation, beside) for evaluation, _, _, beside in outcomes]
 
     def _cap(self) -> float | None:
         """``cap_factor`` times the best cost scored in this context so far (None: no cap yet, or none wanted)."""

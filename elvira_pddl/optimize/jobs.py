@@ -91,12 +91,11 @@ def context_payload(context: FitnessContext) -> ContextPayload:
 class _MemoEvaluator(HierarchyEvaluator):
     """An evaluator that takes the plans it is given instead of planning those tasks again."""
 
-    known: Plans = field(default_factory=dict)
-    #: False for a re-measurement, which may score several hierarchies at once: every task is planned anew
-    memo: bool = True
+    #: None for a re-measurement, which may score several hierarchies at once: every task is planned anew
+    known: Plans | None = field(default_factory=dict)
 
     def plan(self, hierarchy: Hierarchy, task: Task, timeout: float | None = None) -> TaskPlan:
-        if not self.memo:
+        if self.known is None:
             return super().plan(hierarchy, task, timeout)
         if task.goal in self.known:
             return self.known[task.goal]
@@ -131,17 +130,17 @@ class WorkerState:
         """Score the job's item; ``payload`` gives the job's context when it is not loaded yet."""
         start = job_cpu_seconds()
         evaluator, ground = self.scorer(job.key, payload)
-        evaluator.known = {} if job.fresh else dict(job.plans)
-        evaluator.memo = not job.fresh
+        known = None if job.fresh else dict(job.plans)
+        evaluator.known = known
 
         def hierarchy(item: Scored) -> Hierarchy:
             if isinstance(item, Baseline):
                 return baseline_hierarchy(evaluator.plan_world, item.name, item.seed)
             return evaluator.hierarchy(decode_world(item, ground))
 
-        if not job.fresh:
+        if known is not None:
             evaluation = evaluator.evaluate(hierarchy(job.item), job.cap)
-            return evaluation, evaluator.known if job.return_plans else {}, job_cpu_seconds() - start, None
+            return evaluation, known if job.return_plans else {}, job_cpu_seconds() - start, None
         items = [job.item] if job.beside is None else [job.item, job.beside]
         evaluations = evaluator.evaluate_together([hierarchy(item) for item in items], job.cap)  # empty caches
         return evaluations[0], {}, job_cpu_seconds() - start, evaluations[1] if job.beside is not None else None

@@ -96,11 +96,20 @@ class OptimizeResult:
     #: the baseline measured beside the best each time one was crowned (``GeneticOptimizer._crown``; None
     #: without re-measurement); its median cost then is ``best_evaluation.extra["reference_cost"]``
     reference: str | None = None
-    #: the baseline returned instead of the GA's best, which cost more than it (see ``run_optimize``); the GA's
-    #: own best is then ``ga_individual`` with the evaluation ``ga_evaluation``
+    #: the baseline returned instead of the GA's best, which cost more than it (see ``run_optimize``), and the
+    #: GA's own best then (individual, evaluation)
     kept_baseline: str | None = None
-    ga_individual: Individual | None = None
-    ga_evaluation: Evaluation | None = None
+    ga_best: tuple[Individual, Evaluation] | None = None
+
+    @property
+    def ga_individual(self) -> Individual:
+        """The GA's own best individual (``best_individual`` unless a baseline was kept)."""
+        return self.best_individual if self.ga_best is None else self.ga_best[0]
+
+    @property
+    def ga_evaluation(self) -> Evaluation:
+        """The GA's own best's evaluation (``best_evaluation`` unless a baseline was kept)."""
+        return self.best_evaluation if self.ga_best is None else self.ga_best[1]
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -116,7 +125,7 @@ class OptimizeResult:
             "seconds": self.seconds,
             "reference": None if self.reference is None else {
                 "name": self.reference, "cost_beside_best": self.best_evaluation.extra.get("reference_cost")},
-            "kept_baseline": None if self.kept_baseline is None or self.ga_evaluation is None else {
+            "kept_baseline": None if self.kept_baseline is None else {
                 "name": self.kept_baseline, "ga_best_cost": self.ga_evaluation.cost,
                 "ga_best_levels": self.ga_evaluation.extra.get("sizes")},
         }
@@ -237,7 +246,7 @@ def run_optimize(
     return replace(result, best=hierarchy, best_individual=individual_from_parent_maps(ground, hierarchy.parent_maps()),
                    best_evaluation=Evaluation(cost, planning, base.execution_s,
                                               {**base.extra, "kept_baseline": name, "reference_cost": cost}),
-                   kept_baseline=name, ga_individual=best_ind, ga_evaluation=best_eval)
+                   kept_baseline=name, ga_best=(best_ind, best_eval))
 
 
 def cheaper_baseline(result: OptimizeResult, kind: CostKind) -> tuple[str, float] | None:
