@@ -105,12 +105,14 @@ class _Tally:
     cpu: float = 0.0
     process: float = 0.0
     expanded: float = 0.0
+    work: float = 0.0
     measured: bool = True
 
     def add(self, result: PlanResult) -> None:
         self.wall += result.planning_time_s
         self.cpu += result.cpu_s
         self.expanded += result.stats.get("expanded", 0.0)
+        self.work += result.stats.get("work", 0.0)
         if result.cpu_time_s is None or "process_cpu_s" not in result.stats:
             self.measured = False
         else:
@@ -132,6 +134,8 @@ class PortfolioEngine:
     search: str
     #: the first stage run (``from_stage``): the stages before it are skipped
     start: int = 0
+    #: whether the improving stages reorder the manipulations (``without_reordering``)
+    reorder: bool = True
     name: str = field(init=False)
 
     def __post_init__(self) -> None:
@@ -143,9 +147,17 @@ class PortfolioEngine:
 
     @property
     def cache_key(self) -> str:
-        """What tells this portfolio's answers from another's in a subproblem cache: its search, and the stage
-        it starts at."""
-        return self.search if self.start == 0 else f"{self.search}@{self.start}"
+        """What tells this portfolio's answers from another's in a subproblem cache: its search, the stage it
+        starts at, and whether it reorders."""
+        key = self.search if self.start == 0 else f"{self.search}@{self.start}"
+        return key if self.reorder else f"{key}/no-reorder"
+
+    def without_reordering(self) -> PortfolioEngine:
+        """This portfolio with its improving stages keeping the order of the manipulations (routes and action
+        elimination only): for the abstract levels of HPWA's ``whole`` refinement, where the order of a plan is
+        not kept (the level below plans the whole task again, over the children of the nodes the plan used), so
+        that reordering it costs time and changes little (bench/RESULTS.md, "Abstract plans not reordered")."""
+        return self if not self.reorder else dataclasses.replace(self, reorder=False)
 
     def from_stage(self, stage: int) -> PortfolioEngine:
         """This portfolio starting at ``stage`` (0-based, as ``stats["stage"]`` counts; never earlier than it
@@ -194,7 +206,7 @@ class PortfolioEngine:
         if not improving:
             return list(plan), 0.0
         costs = edge_costs(problem)
-        better = improve_plan(problem, plan, any(s.reorder for s in improving))
+        better = improve_plan(problem, plan, self.reorder and any(s.reorder for s in improving))
         return better, float(metric_cost(problem, plan, costs) - metric_cost(problem, better, costs))
 
     @staticmethod
@@ -223,7 +235,8 @@ class PortfolioEngine:
         begin, cpu_begin = time.perf_counter(), time.thread_time()
         options = []
         for result in solved:
-            plan = improve_plan(problem, result.plan, stage.reorder) if stage.improve else list(result.plan)
+            plan = (improve_plan(problem, result.plan, stage.reorder and self.reorder) if stage.improve
+                    else list(result.plan))
             options.append((metric_cost(problem, plan), plan, result))
         cost, plan, result = min(options, key=lambda o: o[0])
         before = min(metric_cost(problem, r.plan) for r in solved)
@@ -235,7 +248,7 @@ class PortfolioEngine:
     @staticmethod
     def _answer(result: PlanResult, tally: _Tally, stage: int, improved: float) -> PlanResult:
         stats = dict(result.stats)
-        stats.update(expanded=tally.expanded, stage=float(stage), improved=improved)
+        stats.update(expanded=tally.expanded, work=tally.work, stage=float(stage), improved=improved)
         if tally.measured:
             stats["process_cpu_s"] = tally.process
         else:

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from elvira_pddl import searches as searches_module
 from elvira_pddl.atoms import placed_boxes
 from elvira_pddl.campus import generate_campus
 from elvira_pddl.cli import main
@@ -436,6 +437,36 @@ def test_hpwa_whole_starts_lower_levels_at_the_stage_that_answered_above(refinem
         assert places.calls == 1 and wastar.calls == 1  # the rooms level's call only
     else:
         assert wastar.calls == 1 + places.calls  # every chunk starts with weighted A*
+
+
+@pytest.mark.parametrize("refinement", [Refinement.WHOLE, Refinement.WINDOW])
+def test_hpwa_whole_improves_abstract_plans_without_reordering(refinement: Refinement, monkeypatch) -> None:
+    """With ``whole`` the abstract levels' plans only choose the nodes planned below, so their improvement keeps
+    their order (the portfolio's ``without_reordering``, cached apart); the places level and the final plan are
+    reordered. ``window`` refines the abstract plan in its order: every level is reordered."""
+    world = World.from_dict(json.loads((Path(__file__).parents[1] / "problems" / "elvira-end.json").read_text()))
+    task = random_tasks(world, 1, np.random.default_rng(11), max_boxes=5, min_boxes=5, kinds=[TaskKind.MOVE])[0]
+    calls: list[tuple[bool, bool]] = []  # (reordered, a problem over places)
+    real = searches_module.improve_plan
+
+    def recording(problem: PlanningProblem, plan: list, reorder: bool = True) -> list:
+        calls.append((reorder, set(problem.locations) <= set(world.places)))
+        return real(problem, plan, reorder)
+
+    monkeypatch.setattr(searches_module, "improve_plan", recording)
+    engine = make_engine("inprocess")
+    assert isinstance(engine, PortfolioEngine)
+    kept = engine.without_reordering()
+    assert not kept.reorder and kept.without_reordering() is kept and engine.reorder
+    assert engine_key(kept) != engine_key(engine) and engine_key(kept.from_stage(1)) != engine_key(engine.from_stage(1))
+    result = plan_task(world, task.goal, engine, rooms_hierarchy(world), PlanMethod.HPWA, timeout=120,
+                       refinement=refinement, validate=True)
+    assert result.solved, result.message
+    ind.check_world_plan(world, task.goal, result.plan, cost=result.cost)
+    abstract = [reordered for reordered, ground in calls if not ground]
+    ground = [reordered for reordered, ground in calls if ground]
+    assert abstract and ground and all(ground)
+    assert not any(abstract) if refinement is Refinement.WHOLE else all(abstract)
 
 
 # --------------------------------------------------------------------- weighted A* for one-box tasks only

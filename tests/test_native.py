@@ -358,3 +358,27 @@ def test_the_deadline_also_bounds_compiling_a_large_task():
     assert time.perf_counter() - start < 0.5
     solved = native.search(task, timeout=60)
     assert solved.status is SearchStatus.SOLVED and solved.plan == (0, 1, 2)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_work_units_are_counted_for_every_search_and_repeat_exactly(seed):
+    """The work units (FF evaluations by the size of their relaxation, the raced blind search's expansions) are
+    a count: the same on every run of a task; every FF evaluation of one search counts the same units (the size of
+    its relaxation), and a search without the race has no blind work."""
+    task = larger_task(seed)
+    raced, again = native.search(task), native.search(task)
+    assert raced.ff_work > 0 and (raced.ff_work, raced.blind_work) == (again.ff_work, again.blind_work)
+    assert (raced.blind_work > 0) == (raced.blind_expanded > 0)
+    exact = native.search(task, exact=True)
+    for alone in (exact, native.search(task, Algorithm.GREEDY)):
+        assert alone.blind_work == 0 and alone.ff_work > 0 and alone.ff_work % alone.evaluated == 0
+    per_evaluation = exact.ff_work // exact.evaluated
+    assert raced.ff_work == (raced.evaluated - raced.reopened) * per_evaluation
+
+
+def test_a_search_out_of_time_before_it_starts_reports_no_work():
+    """A deadline already passed: the result is whole (every counter, the work units 0), not a shorter tuple."""
+    task = hard_task()
+    result = native.run(native.compiled(task), task.initial, task.goal, timeout=0.0)
+    assert result.status is SearchStatus.TIMEOUT and result.plan == () and result.cost is None
+    assert (result.expanded, result.ff_work, result.blind_work) == (0, 0, 0)

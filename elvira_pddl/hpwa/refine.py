@@ -12,6 +12,13 @@ multi-box task, and greedy search answered), the levels below start at the stage
 (``PortfolioEngine.from_stage``) instead of paying for the failing stages again on a larger problem: measured
 on five campuses' histories, three hierarchies each, a lower level needed an earlier stage once in 289 pairs
 of consecutive levels (bench/RESULTS.md). ``window``'s chunks plan other, smaller goals and keep the whole portfolio.
+
+With ``whole``, an abstract level's plan serves only to choose the nodes the level below plans over: the level
+below plans the whole task again and keeps nothing of the abstract plan's order. Its improvement then keeps the
+order of the manipulations (shortest routes and action elimination, no reordering: the engine's
+``without_reordering`` variant, when it has one); the level-0 plan is improved in full. Reordering the abstract
+plans cost 5-37% of a campus history's planning time and made no final plan cheaper (bench/RESULTS.md, "Abstract
+plans not reordered"). ``window`` refines the abstract plan in its order, so its levels are all reordered.
 """
 
 from __future__ import annotations
@@ -59,6 +66,9 @@ class _Context:
     prune_sites: bool = True
     #: start the next levels' calls at the portfolio stage that answered this one (``whole`` refinement)
     carry_stage: bool = False
+    #: plan the abstract levels with the engine's ``without_reordering`` variant, where it has one (``whole``
+    #: refinement: the order of an abstract plan is not kept below)
+    keep_abstract_order: bool = False
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
     cached_time: float = 0.0
@@ -130,12 +140,13 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     compiled = compile_state(ctx.world, ctx.hierarchy.levels[state.level].graph, state, goal, nodes, in_scope,
                              ctx.use_costs,
                              prune_sites=ctx.prune_sites)
-    result = ctx.cache.get(engine_key(ctx.engine), compiled.problem) if ctx.cache is not None else None
+    engine = _abstract_engine(ctx.engine) if ctx.keep_abstract_order and state.level > 0 else ctx.engine
+    result = ctx.cache.get(engine_key(engine), compiled.problem) if ctx.cache is not None else None
     cached = result is not None
     if result is None:
-        result = ctx.engine.solve(compiled.problem, ctx.remaining(len(nodes)))
+        result = engine.solve(compiled.problem, ctx.remaining(len(nodes)))
         if ctx.cache is not None:
-            ctx.cache.put(engine_key(ctx.engine), compiled.problem, result)
+            ctx.cache.put(engine_key(engine), compiled.problem, result)
     ctx.planner_time += result.planning_time_s
     if cached:
         ctx.cached_time += result.planning_time_s
@@ -156,6 +167,13 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     if ctx.carry_stage:
         ctx.engine = _from_answering_stage(ctx.engine, result)
     return compiled.plan_ids(result.plan)
+
+
+def _abstract_engine(engine: Engine) -> Engine:
+    """``engine`` as it plans an abstract level of the ``whole`` refinement: its ``without_reordering`` variant
+    when it has one (a portfolio's improvement keeps the plan's order), else ``engine``."""
+    without = getattr(engine, "without_reordering", None)
+    return engine if without is None else without()
 
 
 def _from_answering_stage(engine: Engine, result: PlanResult) -> Engine:
@@ -281,17 +299,21 @@ def plan_hpwa(
     cache: SubproblemCache | None = None,
     prune_sites: bool = True,
     carry_stage: bool = True,
+    keep_abstract_order: bool | None = None,
 ) -> TaskPlan:
     """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids. ``carry_stage``
     (``whole`` refinement only): the levels below one that a later stage of a portfolio engine answered start
-    at that stage (see the module docstring)."""
+    at that stage; ``keep_abstract_order`` (default: on for ``whole``): the abstract levels' plans are improved
+    without reordering (see the module docstring)."""
     start, cpu_start = time.perf_counter(), time.thread_time()
     if cache is not None:
         cache.check_version(world.version)
     boxes = relevant_boxes(world, goal) if prune else set(world.boxes)
     ctx = _Context(world, hierarchy, engine_for_task(engine, goal), boxes, use_costs,
                    None if timeout is None else start + timeout, cache, prune_sites=prune_sites,
-                   carry_stage=carry_stage and Refinement(refinement) is Refinement.WHOLE)
+                   carry_stage=carry_stage and Refinement(refinement) is Refinement.WHOLE,
+                   keep_abstract_order=(Refinement(refinement) is Refinement.WHOLE if keep_abstract_order is None
+                                        else keep_abstract_order))
     plan: list[Action] = []
     status, message = PlanStatus.SOLVED, ""
     failed_level: int | None = None

@@ -1753,10 +1753,8 @@ static int run_search(Search *s, const int32_t *initial, int32_t *goal_id) {
                 h = ff(s, s->vals);
                 if (h == -2) return ST_ERROR;
                 s->h[cur] = h;
-                if (s->blind) {
-                    s->ff_work += s->ff_eval_work;
-                    if (blind_catch_up(s)) return s->blind_state;
-                }
+                s->ff_work += s->ff_eval_work; /* counted always: the call's work, reported with the result */
+                if (s->blind && blind_catch_up(s)) return s->blind_state;
             }
             if (h >= 0) {
                 if (pred < 0) {
@@ -1881,8 +1879,8 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
         int built = build_relaxation(self, unit_view, s.deadline);
         if (built == -1) { PyErr_NoMemory(); goto out; }
         if (built == -2) { /* out of time before the search could start: nothing kept */
-            result = Py_BuildValue("(i[]LLLLLLLdiL)", ST_TIMEOUT, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, now_s() - start,
-                                   0, 0LL);
+            result = Py_BuildValue("(i[]LLLLLLLdiLLL)", ST_TIMEOUT, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, 0LL, now_s() - start,
+                                   0, 0LL, 0LL, 0LL);
             goto out;
         }
     }
@@ -1917,10 +1915,10 @@ static PyObject *task_search(TaskObject *self, PyObject *args, PyObject *kwds) {
         }
         if (PyList_Reverse(plan) < 0) { Py_DECREF(plan); goto out; }
     }
-    result = Py_BuildValue("(iNLLLLLLLdiL)", status, plan, (long long)cost, (long long)s.expanded,
+    result = Py_BuildValue("(iNLLLLLLLdiLLL)", status, plan, (long long)cost, (long long)s.expanded,
                            (long long)s.generated, (long long)s.evaluated, (long long)s.reopened,
                            (long long)s.dead_ends, (long long)s.nstates, now_s() - start, optimal,
-                           (long long)blind_expanded);
+                           (long long)blind_expanded, (long long)s.ff_work, (long long)s.blind_work);
 out:
     Py_XDECREF(ifast);
     free(init); free(gv.a);
@@ -1948,7 +1946,7 @@ static PyMethodDef task_methods[] = {
     {"search", (PyCFunction)(void (*)(void))task_search, METH_VARARGS | METH_KEYWORDS,
      "search(initial, goal, algorithm=0, weight=3, timeout=-1.0, max_states=0, max_bytes=0, exact=False)\n"
      "-> (status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds, optimal,\n"
-     "    blind_expanded)"},
+     "    blind_expanded, ff_work, blind_work)"},
     {"arrays", (PyCFunction)task_arrays, METH_NOARGS,
      "arrays() -> (domains, pre_start, pre, eff_start, eff, costs): the compiled operators, for tests"},
     {NULL, NULL, 0, NULL},

@@ -113,6 +113,8 @@ class InProcessEngine:
             "operators": task.operator_count,
             # the raced blind search: its expansions, and 1 when it ended first (the plan is optimal)
             "blind_expanded": found.blind_expanded, "optimal": float(found.optimal),
+            # the work units both searches spent: a measure of the call's effort that the load does not move
+            "work": found.ff_work + found.blind_work,
             # no planner process: the whole CPU time is this thread's, which callers measure around the call
             "process_cpu_s": 0.0,
         }

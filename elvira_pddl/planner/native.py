@@ -78,6 +78,9 @@ class SearchResult:
     solved; ``states`` counts the states registered; ``search_time_s`` is the search's wall time. The counters
     are the weighted A*'s (or greedy search's); ``blind_expanded`` counts the raced blind search's expansions and
     ``optimal`` says that the blind search ended the race: the plan is optimal (or unsolvability proved).
+    ``ff_work`` and ``blind_work`` are the work units each search spent (an FF evaluation counts the entries of
+    the relaxation it may touch; a blind expansion a base plus a share per successor): a count that, unlike a
+    time, does not depend on the machine's load.
     """
 
     status: SearchStatus
@@ -92,6 +95,8 @@ class SearchResult:
     search_time_s: float
     optimal: bool = False
     blind_expanded: int = 0
+    ff_work: int = 0
+    blind_work: int = 0
 
     @property
     def message(self) -> str:
@@ -175,10 +180,11 @@ def run(native: object, initial: tuple[int, ...], goal: tuple[tuple[int, int], .
             0 if max_memory_mb is None else max(1, int(max_memory_mb * 2**20)), exact)
     except (ValueError, TypeError) as exc:
         raise BadInput(f"SAS+ task: {exc}") from None
-    status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds, optimal, blind = raw
+    (status, plan, cost, expanded, generated, evaluated, reopened, dead_ends, states, seconds, optimal, blind,
+     ff_work, blind_work) = raw
     status = _STATUS[status]
     return SearchResult(status, tuple(plan), cost if status is SearchStatus.SOLVED else None, expanded, generated,
-                        evaluated, reopened, dead_ends, states, seconds, bool(optimal), blind)
+                        evaluated, reopened, dead_ends, states, seconds, bool(optimal), blind, ff_work, blind_work)
 
 
 def box_task(locations: int, boxes: int, moves: tuple[int, ...], places: list[int], movable: list[int],

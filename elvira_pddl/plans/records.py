@@ -41,17 +41,22 @@ class SubproblemRecord:
     cached: bool
     widened: int
     status: str
+    #: the in-process search's work units (``native.SearchResult``), 0 where another engine planned
+    work: int = 0
+    #: the plan's length (steps)
+    steps: int = 0
 
     @classmethod
     def of(cls, problem: PlanningProblem, result: PlanResult, cached: bool, widened: int = 0) -> SubproblemRecord:
         """The record of solving ``problem`` with ``result`` (``cached``: taken from the subproblem cache)."""
         return cls(len(problem.locations), len(problem.boxes), result.planning_time_s,
                    int(result.stats.get("expanded", 0)), problem.ground_action_count(), cached, widened,
-                   result.status.value)
+                   result.status.value, int(result.stats.get("work", 0)), len(result.plan))
 
     def to_dict(self) -> dict[str, Any]:
         return {"nodes": self.nodes, "boxes": self.boxes, "time_s": round(self.time_s, 6), "expanded": self.expanded,
-                "actions": self.actions, "cached": self.cached, "widened": self.widened, "status": self.status}
+                "actions": self.actions, "cached": self.cached, "widened": self.widened, "status": self.status,
+                "work": self.work, "steps": self.steps}
 
 
 @dataclass
