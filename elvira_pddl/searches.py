@@ -154,9 +154,10 @@ class PortfolioEngine:
 
     def without_reordering(self) -> PortfolioEngine:
         """This portfolio with its improving stages keeping the order of the manipulations (routes and action
-        elimination only): for the abstract levels of HPWA's ``whole`` refinement, where the order of a plan is
-        not kept (the level below plans the whole task again, over the children of the nodes the plan used), so
-        that reordering it costs time and changes little (bench/RESULTS.md, "Abstract plans not reordered")."""
+        elimination only): for the levels above level 1 of HPWA's ``whole`` refinement, where the order of a plan
+        is not kept (the level below plans the whole task again, over the children of the nodes the plan used),
+        so that reordering it costs time and changes little (``hpwa.refine``; bench/RESULTS.md, "Abstract plans
+        not reordered")."""
         return self if not self.reorder else dataclasses.replace(self, reorder=False)
 
     def from_stage(self, stage: int) -> PortfolioEngine:

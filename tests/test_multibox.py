@@ -36,9 +36,10 @@ from elvira_pddl.domains.validate import validate_with_up
 from elvira_pddl.errors import BadInput, UsageError
 from elvira_pddl.generator import generate_world
 from elvira_pddl.graphs import Graph
-from elvira_pddl.hierarchy.builders import rooms_hierarchy, site_hierarchy
+from elvira_pddl.hierarchy.builders import groups_hierarchy, rooms_hierarchy, site_hierarchy
 from elvira_pddl.history import read_history
 from elvira_pddl.hpwa.cache import engine_key
+from elvira_pddl.hpwa.refine import KEEP_ORDER_ABOVE
 from elvira_pddl.methods import plan_task
 from elvira_pddl.planner.base import Engine, PlanResult, PlanStatus, engine_for_task
 from elvira_pddl.planner.inprocess_engine import MAX_MEMORY_MB, InProcessEngine
@@ -440,17 +441,23 @@ def test_hpwa_whole_starts_lower_levels_at_the_stage_that_answered_above(refinem
 
 
 @pytest.mark.parametrize("refinement", [Refinement.WHOLE, Refinement.WINDOW])
-def test_hpwa_whole_improves_abstract_plans_without_reordering(refinement: Refinement, monkeypatch) -> None:
-    """With ``whole`` the abstract levels' plans only choose the nodes planned below, so their improvement keeps
-    their order (the portfolio's ``without_reordering``, cached apart); the places level and the final plan are
-    reordered. ``window`` refines the abstract plan in its order: every level is reordered."""
+def test_hpwa_whole_improves_plans_above_level_one_without_reordering(refinement: Refinement, monkeypatch) -> None:
+    """With ``whole`` the plans above level 1 only choose the clusters planned below, so their improvement keeps
+    their order (the portfolio's ``without_reordering``, cached apart); level 1's plan, which chooses the places,
+    the places level's and the final plan are reordered. ``window`` refines the abstract plan in its order: every
+    level is reordered."""
     world = World.from_dict(json.loads((Path(__file__).parents[1] / "problems" / "elvira-end.json").read_text()))
     task = random_tasks(world, 1, np.random.default_rng(11), max_boxes=5, min_boxes=5, kinds=[TaskKind.MOVE])[0]
-    calls: list[tuple[bool, bool]] = []  # (reordered, a problem over places)
+    hierarchy = groups_hierarchy(world)
+    assert hierarchy.top >= 3
+    level_of = {node: level for level in range(hierarchy.top) for node in hierarchy.levels[level].graph.nodes}
+    calls: list[tuple[int, bool]] = []  # (the problem's level, reordered)
     real = searches_module.improve_plan
 
     def recording(problem: PlanningProblem, plan: list, reorder: bool = True) -> list:
-        calls.append((reorder, set(problem.locations) <= set(world.places)))
+        levels = {level_of[x] for x in problem.locations}
+        assert len(levels) == 1
+        calls.append((levels.pop(), reorder))
         return real(problem, plan, reorder)
 
     monkeypatch.setattr(searches_module, "improve_plan", recording)
@@ -459,14 +466,13 @@ def test_hpwa_whole_improves_abstract_plans_without_reordering(refinement: Refin
     kept = engine.without_reordering()
     assert not kept.reorder and kept.without_reordering() is kept and engine.reorder
     assert engine_key(kept) != engine_key(engine) and engine_key(kept.from_stage(1)) != engine_key(engine.from_stage(1))
-    result = plan_task(world, task.goal, engine, rooms_hierarchy(world), PlanMethod.HPWA, timeout=120,
-                       refinement=refinement, validate=True)
+    result = plan_task(world, task.goal, engine, hierarchy, PlanMethod.HPWA, timeout=120, refinement=refinement,
+                       validate=True)
     assert result.solved, result.message
     ind.check_world_plan(world, task.goal, result.plan, cost=result.cost)
-    abstract = [reordered for reordered, ground in calls if not ground]
-    ground = [reordered for reordered, ground in calls if ground]
-    assert abstract and ground and all(ground)
-    assert not any(abstract) if refinement is Refinement.WHOLE else all(abstract)
+    assert {level for level, _ in calls} >= {0, 1, 2}
+    for level, reordered in calls:
+        assert reordered is (refinement is Refinement.WINDOW or level <= KEEP_ORDER_ABOVE), (level, reordered)
 
 
 # --------------------------------------------------------------------- weighted A* for one-box tasks only

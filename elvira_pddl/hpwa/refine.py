@@ -14,11 +14,14 @@ on five campuses' histories, three hierarchies each, a lower level needed an ear
 of consecutive levels (bench/RESULTS.md). ``window``'s chunks plan other, smaller goals and keep the whole portfolio.
 
 With ``whole``, an abstract level's plan serves only to choose the nodes the level below plans over: the level
-below plans the whole task again and keeps nothing of the abstract plan's order. Its improvement then keeps the
-order of the manipulations (shortest routes and action elimination, no reordering: the engine's
-``without_reordering`` variant, when it has one); the level-0 plan is improved in full. Reordering the abstract
-plans cost 5-37% of a campus history's planning time and made no final plan cheaper (bench/RESULTS.md, "Abstract
-plans not reordered"). ``window`` refines the abstract plan in its order, so its levels are all reordered.
+below plans the whole task again and keeps nothing of the abstract plan's order, only the nodes its tour passes.
+Above level 1 those nodes are clusters of small abstract problems, so the plans there are improved keeping the
+order of their manipulations (shortest routes and action elimination, no reordering: the engine's
+``without_reordering`` variant, when it has one). Level 1's plan chooses the places of the ground problem, where
+the search is dearest and a longer tour can cost it several times over, so it is reordered, as is the level-0
+plan (bench/RESULTS.md, "Abstract plans not reordered": reordering every abstract level made deep hierarchies'
+multi-box histories up to a third slower; not reordering level 1 either made one office history's 5-box task
+1.6x slower). ``window`` refines the abstract plan in its order, so its levels are all reordered.
 """
 
 from __future__ import annotations
@@ -44,6 +47,10 @@ from elvira_pddl.plans.check import finish
 from elvira_pddl.plans.records import LevelRecord, PlanMethod, Refinement, SubproblemRecord, TaskPlan
 from elvira_pddl.world import World
 
+#: With ``whole`` refinement the plans of the levels above this one are improved without reordering (see the
+#: module docstring): level 1's plan chooses the places of the ground problem and is reordered.
+KEEP_ORDER_ABOVE = 1
+
 
 class _Failed(Exception):
     """A subproblem over ``nodes`` nodes that the planner did not solve."""
@@ -66,8 +73,8 @@ class _Context:
     prune_sites: bool = True
     #: start the next levels' calls at the portfolio stage that answered this one (``whole`` refinement)
     carry_stage: bool = False
-    #: plan the abstract levels with the engine's ``without_reordering`` variant, where it has one (``whole``
-    #: refinement: the order of an abstract plan is not kept below)
+    #: plan the levels above level 1 with the engine's ``without_reordering`` variant, where it has one (``whole``
+    #: refinement: the order of an abstract plan is not kept below; see the module docstring)
     keep_abstract_order: bool = False
     records: dict[int, LevelRecord] = field(default_factory=dict)
     planner_time: float = 0.0
@@ -140,7 +147,8 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
     compiled = compile_state(ctx.world, ctx.hierarchy.levels[state.level].graph, state, goal, nodes, in_scope,
                              ctx.use_costs,
                              prune_sites=ctx.prune_sites)
-    engine = _abstract_engine(ctx.engine) if ctx.keep_abstract_order and state.level > 0 else ctx.engine
+    keep_order = ctx.keep_abstract_order and state.level > KEEP_ORDER_ABOVE
+    engine = _abstract_engine(ctx.engine) if keep_order else ctx.engine
     result = ctx.cache.get(engine_key(engine), compiled.problem) if ctx.cache is not None else None
     cached = result is not None
     if result is None:
@@ -170,8 +178,9 @@ def _solve(ctx: _Context, state: LevelState, goal: tuple[Atom, ...], nodes: set[
 
 
 def _abstract_engine(engine: Engine) -> Engine:
-    """``engine`` as it plans an abstract level of the ``whole`` refinement: its ``without_reordering`` variant
-    when it has one (a portfolio's improvement keeps the plan's order), else ``engine``."""
+    """``engine`` as it plans a level above ``KEEP_ORDER_ABOVE`` in the ``whole`` refinement: its
+    ``without_reordering`` variant when it has one (a portfolio's improvement keeps the plan's order), else
+    ``engine``."""
     without = getattr(engine, "without_reordering", None)
     return engine if without is None else without()
 
@@ -303,8 +312,8 @@ def plan_hpwa(
 ) -> TaskPlan:
     """Plan ``goal`` (world ids) with HPWA over ``hierarchy``; the result's plan is in world ids. ``carry_stage``
     (``whole`` refinement only): the levels below one that a later stage of a portfolio engine answered start
-    at that stage; ``keep_abstract_order`` (default: on for ``whole``): the abstract levels' plans are improved
-    without reordering (see the module docstring)."""
+    at that stage; ``keep_abstract_order`` (default: on for ``whole``): the plans of the levels above level 1
+    are improved without reordering (see the module docstring)."""
     start, cpu_start = time.perf_counter(), time.thread_time()
     if cache is not None:
         cache.check_version(world.version)
