@@ -1,9 +1,10 @@
-"""HPWA's abstract levels improved without reordering (the default of ``whole`` refinement) against reordered.
+"""HPWA's plans above level 1 improved without reordering (the default of ``whole`` refinement) against reordered.
 
 Plans every task of a history on every hierarchy given (the baselines, and saved GA individuals with
-``--individual``) both ways, ``whole`` refinement, the default search: **kept** (the abstract levels' plans
-improved by shortest routes and action elimination only, the level-0 plan in full: the default) and
-**reordered** (every level's plan reordered too, as before). Task by task, every (hierarchy, variant) one after
+``--individual``) both ways, ``whole`` refinement, the default search: **kept** (the plans of the levels above
+``hpwa.refine.KEEP_ORDER_ABOVE`` improved by shortest routes and action elimination only, level 1's and level
+0's in full: the default) and **reordered** (every level's plan reordered). A hierarchy with no planned level
+above level 1 (rooms) plans the same both ways: its ratio is the measurement's spread. Task by task, every (hierarchy, variant) one after
 the other in an order reversed from one task to the next, an empty subproblem cache each time, ``--rounds``
 rounds after an uncounted warm-up round. Per hierarchy it prints the frequency-weighted planning CPU time of both
 (median over the rounds), their ratio, and the execution-cost ratio of the final plans (the history's learned
