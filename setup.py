@@ -1,8 +1,9 @@
-"""Build of the compiled search (``elvira_pddl.planner._search``) and shortest-route trees
-(``elvira_pddl._routes``); everything else is in pyproject.toml.
+"""Build of the compiled search (``elvira_pddl.planner._search``), shortest-route trees (``elvira_pddl._routes``)
+and the domain's steps on sets of atoms (``elvira_pddl._steps``); everything else is in pyproject.toml.
 
-Both extensions are optional: without a C compiler the install still succeeds, the in-process engine hands
-every problem to Fast Downward (``Fallback.UNAVAILABLE``) and plan improvement computes its routes in Python.
+The extensions are optional: without a C compiler the install still succeeds, the in-process engine hands
+every problem to Fast Downward (``Fallback.UNAVAILABLE``) and plan improvement computes its routes and applies
+its steps in Python.
 """
 
 from setuptools import Extension, setup
@@ -19,5 +20,6 @@ setup(
     ext_modules=[
         optional_extension("elvira_pddl.planner._search", "elvira_pddl/planner/_search.c"),
         optional_extension("elvira_pddl._routes", "elvira_pddl/_routes.c"),
+        optional_extension("elvira_pddl._steps", "elvira_pddl/_steps.c"),
     ],
 )

@@ -22,18 +22,33 @@ from collections.abc import Sequence
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.reorder import reorder_manipulations
 from elvira_pddl.domains.routes import Routes
-from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step, drive
+from elvira_pddl.domains.semantics import State, applicable_steps, apply_step, drive, steps_cost
 
 #: Rounds of (routes, elimination, reordering) at most.
 MAX_ROUNDS = 4
 
 
+#: The tables ``edge_costs`` made last, by the identity of the problem's edges (the portfolio prices a problem's
+#: plans several times, and the compiler hands out one edges tuple per node set): key -> (edges, table).
+_EDGE_COSTS: dict[tuple[int, bool], tuple[tuple[tuple[str, str, int], ...], dict[tuple[str, str], int]]] = {}
+#: How many tables ``edge_costs`` keeps.
+EDGE_COSTS_KEPT = 8
+
+
 def edge_costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
-    """The cost of each move, both directions of every edge, under the problem's metric."""
+    """The cost of each move, both directions of every edge, under the problem's metric (a table shared by the
+    calls for the same edges: read it, never change it)."""
     unit = not problem.use_costs
+    key = (id(problem.edges), unit)
+    known = _EDGE_COSTS.get(key)
+    if known is not None and known[0] is problem.edges:
+        return known[1]
     costs: dict[tuple[str, str], int] = {}
     for a, b, c in problem.edges:
         costs[(a, b)] = costs[(b, a)] = 1 if unit else c
+    if len(_EDGE_COSTS) >= EDGE_COSTS_KEPT:
+        _EDGE_COSTS.pop(next(iter(_EDGE_COSTS)))
+    _EDGE_COSTS[key] = (problem.edges, costs)
     return costs
 
 
@@ -41,8 +56,7 @@ def metric_cost(problem: PlanningProblem, plan: Sequence[Action], costs: dict[tu
               ) -> int:
     """The plan's cost under the problem's metric."""
     costs = edge_costs(problem) if costs is None else costs
-    manipulation = problem.manipulation_cost
-    return sum(costs[(s[1], s[2])] if s[0] == "move" else manipulation for s in plan)
+    return steps_cost(plan, costs, problem.manipulation_cost)
 
 
 def shorten_routes(problem: PlanningProblem, plan: Sequence[Action],
@@ -85,7 +99,7 @@ def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
     manipulations alone, the robot set at each one's place, from the state before the dropped one (kept as the
     scan goes), not by replaying every step from the start."""
     costs = edge_costs(problem) if costs is None else costs
-    edges = set(costs)
+    edges = costs.keys()  # the moves' pairs (membership only)
     manipulation = problem.manipulation_cost
     current = list(plan)
     end = _robot_after(problem.robot, current)
@@ -93,20 +107,16 @@ def eliminate_actions(problem: PlanningProblem, plan: Sequence[Action],
     here = problem.robot
     i = 0
     while i < len(current):
-        if current[i][0] == "move":
-            here = drive(prefix, here, current[i][2])
-            i += 1
+        if current[i][0] == "move":  # a run of moves takes the robot to its last move's end
+            j = i + 1
+            while j < len(current) and current[j][0] == "move":
+                j += 1
+            here = drive(prefix, here, current[j - 1][2])
+            i = j
             continue
-        state, at = set(prefix), here
-        kept = current[:i]
-        for step in current[i + 1:]:
-            if step[0] != "move":
-                at = drive(state, at, step[-1])
-                try:
-                    apply_step(edges, state, step)
-                except InvalidPlan:
-                    continue
-            kept.append(step)
+        state = set(prefix)
+        rest, at = applicable_steps(edges, state, here, current[i + 1:])
+        kept = current[:i] + rest
         drive(state, at, end)
         # only manipulations are dropped: the candidate is cheaper exactly when manipulations cost something
         if manipulation > 0 and _goal_holds(state, problem.goal):

@@ -38,11 +38,11 @@ graph.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Container, Iterable, Iterator, Sequence
 
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.routes import Routes
-from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step, drive
+from elvira_pddl.domains.semantics import InvalidPlan, State, apply_step, drive, record_steps, run_steps
 from elvira_pddl.domains.towers import nearest_in_sum, towers
 
 #: The longest block of consecutive manipulations moved at once (a box fetched from under two others and carried
@@ -62,23 +62,20 @@ def _place(action: Action) -> str:
 
 
 def _valid(problem: PlanningProblem, prefix: tuple[set[Atom], str], order: Sequence[Action],
-           edges: set[tuple[str, str]]) -> bool:
+           edges: Container[tuple[str, str]]) -> bool:
     """Whether the manipulations ``order``, the robot driven to each one's place, are applicable in turn from the
     state ``prefix`` (atoms and the robot's place) and reach the goal."""
-    atoms, here = set(prefix[0]), prefix[1]
-    for step in order:
-        here = drive(atoms, here, _place(step))
-        try:
-            apply_step(edges, atoms, step)
-        except InvalidPlan:
-            return False
+    atoms = set(prefix[0])
+    here = run_steps(edges, atoms, prefix[1], order)
+    if here is None:
+        return False
     end = _goal_place(problem)
     if end is not None:
         drive(atoms, here, end)
     return all(a in atoms for a in problem.goal)
 
 
-def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tuple[str, str]],
+def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: Container[tuple[str, str]],
               known: _Reordering | None = None) -> tuple[list[tuple[set[Atom], str]], list[bool]]:
     """The state before each manipulation of ``order`` (and after the last), and whether the hand is empty there;
     ``known``: a reordering whose states before the manipulations ``order`` shares with it are taken as they are
@@ -96,11 +93,9 @@ def _prefixes(problem: PlanningProblem, order: Sequence[Action], edges: set[tupl
         atoms = State.initial(problem).atoms
         here = problem.robot
         states, empty = [(set(atoms), here)], [("hand-empty",) in atoms]
-    for step in order[keep:]:
-        here = drive(atoms, here, _place(step))
-        apply_step(edges, atoms, step)
-        states.append((set(atoms), here))
-        empty.append(("hand-empty",) in atoms)
+    more_states, more_empty = record_steps(edges, atoms, here, order[keep:])
+    states.extend(more_states)
+    empty.extend(more_empty)
     return states, empty
 
 
@@ -118,7 +113,7 @@ def reorder_manipulations(problem: PlanningProblem, plan: Sequence[Action], cost
     if len(order) < 2:
         return list(plan)
     routes = Routes(costs) if routes is None else routes
-    search = _Reordering(problem, order, routes, set(costs), hubs=_hubs(problem, order, routes))
+    search = _Reordering(problem, order, routes, costs.keys(), hubs=_hubs(problem, order, routes))
     improved = False
     for _ in range(MAX_PASSES):
         changed = search.or_opt()
@@ -136,7 +131,7 @@ class _Reordering:
     """The current order of the manipulations, the places of its tour, the state before each manipulation."""
 
     def __init__(self, problem: PlanningProblem, order: list[Action], routes: Routes,
-                 edges: set[tuple[str, str]], like: _Reordering | None = None, hubs: Sequence[str] = ()) -> None:
+                 edges: Container[tuple[str, str]], like: _Reordering | None = None, hubs: Sequence[str] = ()) -> None:
         """The reordering of ``order``; ``like``: one of the same manipulations whose distance table (and hubs) to
         share; ``hubs``: places where a stack may be built besides those of the manipulations."""
         self.problem = problem
@@ -152,7 +147,7 @@ class _Reordering:
             names = [self.start, self.end] + sorted(({_place(m) for m in order} | set(hubs))
                                                     - {self.start, self.end})
             self.index = {name: k for k, name in enumerate(names) if name is not None}
-            self.dist = [[0.0 if a is None or b is None else routes.distance(a, b) for b in names] for a in names]
+            self.dist = [[0.0] * len(names) if a is None else routes.distance_row(a, names) for a in names]
         self.manipulation = problem.manipulation_cost
         self._set(order, like)
 
@@ -168,9 +163,15 @@ class _Reordering:
         return [0] + [index[_place(m)] for m in order] + [1]
 
     def tour(self, order: Sequence[Action]) -> float:
-        dist = self.dist
-        return (sum(dist[a][b] for a, b in itertools.pairwise(self.place_indices(order)))
-                + len(order) * self.manipulation)
+        """The length of ``order``'s tour (``place_indices``) plus its manipulations' cost."""
+        dist, index = self.dist, self.index
+        total: float = 0  # summed in the order of the tour, as sum() over its legs
+        here = 0
+        for step in order:
+            there = index[step[-1]]
+            total += dist[here][there]
+            here = there
+        return total + dist[here][1] + len(order) * self.manipulation
 
     def valid(self, candidate: Sequence[Action], low: int) -> bool:
         """Whether ``candidate``, equal to the current order before index ``low``, is a plan."""
@@ -399,7 +400,7 @@ def _hubs(problem: PlanningProblem, order: Sequence[Action], routes: Routes) -> 
 
 
 def _follow(problem: PlanningProblem, prefix: tuple[set[Atom], str], steps: Sequence[Action], old: str, new: str,
-            edges: set[tuple[str, str]]) -> list[Action] | None:
+            edges: Container[tuple[str, str]]) -> list[Action] | None:
     """``steps`` from the state ``prefix`` with every manipulation at ``old`` of a box that is now at ``new`` (a box
     taken, or the box stacked onto) made there; None when a step does not apply."""
     atoms, here = set(prefix[0]), prefix[1]

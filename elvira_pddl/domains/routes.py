@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+from collections.abc import Sequence
 from types import ModuleType
 
 from elvira_pddl.domains.problem import Action
@@ -113,6 +114,23 @@ class Routes:
         k = self._graph.index.get(b)
         d = -1 if k is None else compiled[0][k]
         return float("inf") if d < 0 else d
+
+    def distance_row(self, a: str, targets: Sequence[str | None]) -> list[float]:
+        """``distance(a, b)`` for each ``b`` of ``targets`` in turn, 0 for a None."""
+        compiled = self._compiled_tree(a)
+        if compiled is None:
+            return [0.0 if b is None else self.distance(a, b) for b in targets]
+        assert self._graph is not None
+        index, dist, inf = self._graph.index, compiled[0], float("inf")
+        row = []
+        for b in targets:
+            if b is None:
+                row.append(0.0)
+                continue
+            k = index.get(b)
+            d = -1 if k is None else dist[k]
+            row.append(inf if d < 0 else d)
+        return row
 
     def moves(self, a: str, b: str) -> list[Action]:
         """The moves of a shortest route from ``a`` to ``b`` (``b`` reachable from ``a``)."""

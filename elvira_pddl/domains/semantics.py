@@ -2,13 +2,25 @@
 
 This is a fast in-process check used on hot paths (HPWA refinement, the GA); every plan that is reported as
 solved is, in addition, validated with unified-planning's validator (``validate.py``).
+
+Plan improvement applies runs of steps many times over (``run_steps``, ``record_steps``, ``applicable_steps``);
+those run in the optional compiled twin of ``apply_step`` (``elvira_pddl._steps``, the same checks and set
+operations on the same sets of atoms) when it is built, else here.
 """
 
 from __future__ import annotations
 
+from collections.abc import Container, Sequence
 from dataclasses import dataclass
+from types import ModuleType
 
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
+
+_compiled: ModuleType | None
+try:
+    from elvira_pddl import _steps as _compiled  # type: ignore[attr-defined, no-redef]
+except ImportError:  # not built (no C compiler at install time): the Python loops below
+    _compiled = None
 
 
 class InvalidPlan(Exception):
@@ -39,9 +51,11 @@ def _check(s: set[Atom], action: Action, atoms: tuple[Atom, ...]) -> None:
             raise _unmet(action, atom)
 
 
-def apply_step(problem_edges: set[tuple[str, str]], s: set[Atom], action: Action) -> None:
+def apply_step(problem_edges: Container[tuple[str, str]], s: set[Atom], action: Action) -> None:
     """Apply ``action`` to the atoms ``s`` in place; ``InvalidPlan`` (with ``s`` unchanged) when it is not
     applicable. ``problem_edges`` holds both directions of every edge."""
+    if _compiled is not None and type(action) is tuple and type(s) is set and _compiled.apply(s, action, problem_edges):
+        return  # applied; when it does not apply, the Python below says why
     name, arity = action[0], len(action) - 1
     if name == "move" and arity == 2:
         a, b = action[1], action[2]
@@ -84,6 +98,67 @@ def drive(atoms: set[Atom], here: str, place: str) -> str:
         atoms.discard(("robot-at", here))
         atoms.add(("robot-at", place))
     return place
+
+
+def run_steps(edges: Container[tuple[str, str]], atoms: set[Atom], here: str, steps: Sequence[Action]
+              ) -> str | None:
+    """Each of ``steps`` applied to ``atoms`` in place, the robot first driven to the step's place (its last
+    argument, ``drive``) from ``here``: the robot's place after the last step, or None when a step does not apply
+    (``atoms`` then holds the state before it). ``edges``: as ``apply_step``'s."""
+    if _compiled is not None:
+        return _compiled.run(atoms, here, steps, edges)  # type: ignore[no-any-return]
+    for step in steps:
+        here = drive(atoms, here, step[-1])
+        try:
+            apply_step(edges, atoms, step)
+        except InvalidPlan:
+            return None
+    return here
+
+
+def record_steps(edges: Container[tuple[str, str]], atoms: set[Atom], here: str, steps: Sequence[Action]
+                 ) -> tuple[list[tuple[set[Atom], str]], list[bool]]:
+    """As ``run_steps`` (``atoms`` changed in place), the state after each step recorded: a copy of the atoms
+    with the robot's place, and whether the hand is empty; ``InvalidPlan`` when a step does not apply."""
+    if _compiled is not None:
+        recorded = _compiled.prefixes(atoms, here, steps, edges)
+        if isinstance(recorded, int):
+            raise InvalidPlan(f"{'(' + ' '.join(steps[recorded]) + ')'}: not applicable where the robot is driven")
+        return recorded  # type: ignore[no-any-return]
+    states: list[tuple[set[Atom], str]] = []
+    empty: list[bool] = []
+    for step in steps:
+        here = drive(atoms, here, step[-1])
+        apply_step(edges, atoms, step)
+        states.append((set(atoms), here))
+        empty.append(("hand-empty",) in atoms)
+    return states, empty
+
+
+def applicable_steps(edges: Container[tuple[str, str]], atoms: set[Atom], here: str, steps: Sequence[Action]
+                     ) -> tuple[list[Action], str]:
+    """The steps of ``steps`` that apply in turn to ``atoms`` (changed in place) from ``here``, and the robot's
+    place after them: each manipulation is driven to (``drive``) and, when it does not apply, left out; moves
+    are kept and not applied (a plan's moves stay applicable when only manipulations are dropped)."""
+    if _compiled is not None:
+        return _compiled.scan(atoms, here, steps, edges)  # type: ignore[no-any-return]
+    kept: list[Action] = []
+    for step in steps:
+        if step[0] != "move":
+            here = drive(atoms, here, step[-1])
+            try:
+                apply_step(edges, atoms, step)
+            except InvalidPlan:
+                continue
+        kept.append(step)
+    return kept, here
+
+
+def steps_cost(plan: Sequence[Action], costs: dict[tuple[str, str], int], manipulation: int) -> int:
+    """The cost of ``plan``: ``costs[(a, b)]`` for each move, ``manipulation`` for every other step."""
+    if _compiled is not None:
+        return _compiled.cost(plan, costs, manipulation)  # type: ignore[no-any-return]
+    return sum(costs[(s[1], s[2])] if s[0] == "move" else manipulation for s in plan)
 
 
 def simulate(problem: PlanningProblem, plan: list[Action], check_goal: bool = True) -> State:
