@@ -203,11 +203,17 @@ static PyObject *place_of(PyObject *step) {
     return PyTuple_GET_ITEM(step, PyTuple_GET_SIZE(step) - 1);
 }
 
-static int parse(PyObject *args, PyObject **atoms, PyObject **here, PyObject **steps, PyObject **edges) {
+/* The arguments (atoms, here, steps, edges) of run, prefixes and scan; ``*steps`` a new reference to the steps as
+ * a fast sequence, ``*items`` and ``*n`` its items. 0, or -1 on error. */
+static int parse(PyObject *args, PyObject **atoms, PyObject **here, PyObject **steps, PyObject **edges,
+                 PyObject ***items, Py_ssize_t *n) {
     PyObject *sequence;
     if (!PyArg_ParseTuple(args, "O!OOO", &PySet_Type, atoms, here, &sequence, edges)) return -1;
     *steps = PySequence_Fast(sequence, "steps must be a sequence");
-    return *steps == NULL ? -1 : 0;
+    if (*steps == NULL) return -1;
+    *items = PySequence_Fast_ITEMS(*steps);
+    *n = PySequence_Fast_GET_SIZE(*steps);
+    return 0;
 }
 
 static PyObject *py_apply(PyObject *module, PyObject *args) {
@@ -218,56 +224,50 @@ static PyObject *py_apply(PyObject *module, PyObject *args) {
     return PyBool_FromLong(applied);
 }
 
-static PyObject *py_run(PyObject *module, PyObject *args) {
-    PyObject *atoms, *here, *steps, *edges;
-    if (parse(args, &atoms, &here, &steps, &edges) < 0) return NULL;
-    PyObject *result = NULL;
-    Py_ssize_t n = PySequence_Fast_GET_SIZE(steps);
-    PyObject **items = PySequence_Fast_ITEMS(steps);
+/* The steps ``items[0..n)`` in turn, the robot first driven from ``*here`` to each step's place; with ``states``
+ * and ``empty`` (lists of length n), the state after each step recorded (a copy of the atoms with the robot's
+ * place; whether the hand is empty). The index of the first step that does not apply, n when every one does, -1
+ * on error; ``*here`` is then the robot's place (borrowed from the steps). */
+static Py_ssize_t walk(PyObject *atoms, PyObject **here, PyObject **items, Py_ssize_t n, PyObject *edges,
+                       PyObject *states, PyObject *empty) {
     for (Py_ssize_t k = 0; k < n; k++) {
         PyObject *place = place_of(items[k]);
-        if (place == NULL || drive(atoms, &here, place) < 0) goto out;
+        if (place == NULL || drive(atoms, here, place) < 0) return -1;
         int applied = apply_one(atoms, items[k], edges);
-        if (applied < 0) goto out;
-        if (!applied) {
-            result = Py_NewRef(Py_None);
-            goto out;
-        }
+        if (applied <= 0) return applied < 0 ? -1 : k;
+        if (states == NULL) continue;
+        PyObject *copy = PySet_New(atoms);
+        if (copy == NULL) return -1;
+        PyObject *state = PyTuple_Pack(2, copy, *here);
+        Py_DECREF(copy);
+        if (state == NULL) return -1;
+        PyList_SET_ITEM(states, k, state);
+        int hand = PySet_Contains(atoms, hand_empty);
+        if (hand < 0) return -1;
+        PyList_SET_ITEM(empty, k, PyBool_FromLong(hand));
     }
-    result = Py_NewRef(here);
-out:
+    return n;
+}
+
+static PyObject *py_run(PyObject *module, PyObject *args) {
+    PyObject *atoms, *here, *steps, *edges, **items;
+    Py_ssize_t n;
+    if (parse(args, &atoms, &here, &steps, &edges, &items, &n) < 0) return NULL;
+    Py_ssize_t done = walk(atoms, &here, items, n, edges, NULL, NULL);
+    PyObject *result = done < 0 ? NULL : Py_NewRef(done < n ? Py_None : here);
     Py_DECREF(steps);
     return result;
 }
 
 static PyObject *py_prefixes(PyObject *module, PyObject *args) {
-    PyObject *atoms, *here, *steps, *edges;
-    if (parse(args, &atoms, &here, &steps, &edges) < 0) return NULL;
-    Py_ssize_t n = PySequence_Fast_GET_SIZE(steps);
-    PyObject **items = PySequence_Fast_ITEMS(steps);
+    PyObject *atoms, *here, *steps, *edges, **items;
+    Py_ssize_t n;
+    if (parse(args, &atoms, &here, &steps, &edges, &items, &n) < 0) return NULL;
     PyObject *states = PyList_New(n), *empty = PyList_New(n), *result = NULL;
-    if (states == NULL || empty == NULL) goto out;
-    for (Py_ssize_t k = 0; k < n; k++) {
-        PyObject *place = place_of(items[k]);
-        if (place == NULL || drive(atoms, &here, place) < 0) goto out;
-        int applied = apply_one(atoms, items[k], edges);
-        if (applied < 0) goto out;
-        if (!applied) {
-            result = PyLong_FromSsize_t(k);
-            goto out;
-        }
-        PyObject *copy = PySet_New(atoms);
-        if (copy == NULL) goto out;
-        PyObject *state = PyTuple_Pack(2, copy, here);
-        Py_DECREF(copy);
-        if (state == NULL) goto out;
-        PyList_SET_ITEM(states, k, state);
-        int hand = PySet_Contains(atoms, hand_empty);
-        if (hand < 0) goto out;
-        PyList_SET_ITEM(empty, k, PyBool_FromLong(hand));
+    if (states != NULL && empty != NULL) {
+        Py_ssize_t done = walk(atoms, &here, items, n, edges, states, empty);
+        if (done >= 0) result = done < n ? PyLong_FromSsize_t(done) : PyTuple_Pack(2, states, empty);
     }
-    result = PyTuple_Pack(2, states, empty);
-out:
     Py_XDECREF(states);
     Py_XDECREF(empty);
     Py_DECREF(steps);
@@ -275,10 +275,9 @@ out:
 }
 
 static PyObject *py_scan(PyObject *module, PyObject *args) {
-    PyObject *atoms, *here, *steps, *edges;
-    if (parse(args, &atoms, &here, &steps, &edges) < 0) return NULL;
-    Py_ssize_t n = PySequence_Fast_GET_SIZE(steps);
-    PyObject **items = PySequence_Fast_ITEMS(steps);
+    PyObject *atoms, *here, *steps, *edges, **items;
+    Py_ssize_t n;
+    if (parse(args, &atoms, &here, &steps, &edges, &items, &n) < 0) return NULL;
     PyObject *kept = PyList_New(0), *result = NULL;
     if (kept == NULL) goto out;
     for (Py_ssize_t k = 0; k < n; k++) {
