@@ -167,3 +167,17 @@ def test_elimination_gives_what_the_replay_definition_gives(problem: PlanningPro
         ind.check_problem_plan(problem, eliminated)
     if padded is not None:  # the pair is dropped, whatever else is
         assert metric_cost(problem, eliminate_actions(problem, padded)) < metric_cost(problem, padded)
+
+
+def test_edge_cost_tables_are_shared_only_by_problems_with_the_same_edges_and_metric() -> None:
+    edges = (("a", "b", 7), ("b", "c", 2))
+    problem = PlanningProblem("p", ("a", "b", "c"), edges, (), "a", (), (), (("robot-at", "c"),))
+    assert edge_costs(problem) == {("a", "b"): 7, ("b", "a"): 7, ("b", "c"): 2, ("c", "b"): 2}
+    same_edges = PlanningProblem("q", ("a", "b", "c"), edges, (), "b", (), (), (("robot-at", "a"),))
+    assert edge_costs(same_edges) is edge_costs(problem)
+    unit = PlanningProblem("u", ("a", "b", "c"), edges, (), "a", (), (), (("robot-at", "c"),), use_costs=False)
+    assert edge_costs(unit) == {("a", "b"): 1, ("b", "a"): 1, ("b", "c"): 1, ("c", "b"): 1}
+    other = PlanningProblem("o", ("a", "b", "c"), (("a", "b", 7), ("b", "c", 3)), (), "a", (), (),
+                            (("robot-at", "c"),))
+    assert edge_costs(other)[("c", "b")] == 3
+    assert edge_costs(problem)[("c", "b")] == 2

@@ -17,6 +17,7 @@ Costs are the problem's own (edge costs for moves with action costs, else one pe
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 
 from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
@@ -33,6 +34,7 @@ MAX_ROUNDS = 4
 _EDGE_COSTS: dict[tuple[int, bool], tuple[tuple[tuple[str, str, int], ...], dict[tuple[str, str], int]]] = {}
 #: How many tables ``edge_costs`` keeps.
 EDGE_COSTS_KEPT = 8
+_EDGE_COSTS_LOCK = threading.Lock()
 
 
 def edge_costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
@@ -46,9 +48,10 @@ def edge_costs(problem: PlanningProblem) -> dict[tuple[str, str], int]:
     costs: dict[tuple[str, str], int] = {}
     for a, b, c in problem.edges:
         costs[(a, b)] = costs[(b, a)] = 1 if unit else c
-    if len(_EDGE_COSTS) >= EDGE_COSTS_KEPT:
-        _EDGE_COSTS.pop(next(iter(_EDGE_COSTS)))
-    _EDGE_COSTS[key] = (problem.edges, costs)
+    with _EDGE_COSTS_LOCK:  # planning threads may share the tables (the life-long optimizers' two GAs)
+        while len(_EDGE_COSTS) >= EDGE_COSTS_KEPT:
+            _EDGE_COSTS.pop(next(iter(_EDGE_COSTS)))
+        _EDGE_COSTS[key] = (problem.edges, costs)
     return costs
 
 
