@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from elvira_pddl.domains import semantics
 from elvira_pddl.domains.improve import improve_plan
-from elvira_pddl.domains.problem import Action, Atom
+from elvira_pddl.domains.problem import Action, Atom, PlanningProblem
 from elvira_pddl.domains.semantics import (
     InvalidPlan,
     applicable_steps,
@@ -128,3 +128,13 @@ def test_plan_improvement_gives_the_same_plans_with_and_without_the_extension(pr
     improved = improve_plan(problem, found.plan)
     assert improved == _python(improve_plan, problem, found.plan)
     ind.check_problem_plan(problem, improved)
+
+
+def test_a_plan_given_as_lists_is_improved_as_the_same_plan_of_tuples() -> None:
+    problem = PlanningProblem("p", ("a", "b", "c"), (("a", "b", 1), ("b", "c", 1)), ("x",), "a", (("x", "b"),), (),
+                              (("box-at", "x", "c"),))
+    plan = [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "a"), ("move", "a", "b"), ("move", "b", "c"),
+            ("put-down", "x", "c")]
+    improved = improve_plan(problem, [list(step) for step in plan])
+    assert improved == improve_plan(problem, plan)
+    assert improved == [("move", "a", "b"), ("pick-up", "x", "b"), ("move", "b", "c"), ("put-down", "x", "c")]

@@ -140,7 +140,7 @@ def improve_plan(problem: PlanningProblem, plan: Sequence[Action], reorder: bool
     ``reorder``) reordering."""
     costs = edge_costs(problem)
     routes = Routes(costs)  # one set of shortest-route trees for every round and step
-    current = list(plan)
+    current = [step if type(step) is tuple else tuple(step) for step in plan]  # the compiled steps take tuples
     cost = metric_cost(problem, current, costs)
     for _ in range(MAX_ROUNDS):
         better = eliminate_actions(problem, shorten_routes(problem, current, costs, routes), costs)
